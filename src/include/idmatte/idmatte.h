@@ -1,0 +1,21 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file idmatte.h
+/// Everything idmatte offers, in stages resolved once:
+///   File (headers, layers) -> Layer (channels, manifest) -> Selection (a list resolved to
+///   sorted id bits) -> kernels that compare integers (matte, keyable, preview, pick).
+/// Errors are idmatte::Error, whose message names the file, layer or entry at fault.
+
+#include <idmatte/error.h>
+#include <idmatte/file.h>
+#include <idmatte/hash.h>
+#include <idmatte/manifest.h>
+#include <idmatte/matte.h>
+#include <idmatte/matte_list.h>
+#include <idmatte/rank_image.h>
+
+namespace idmatte {
+/// The library version, "major.minor.patch".
+const char* version();
+}  // namespace idmatte

@@ -1,0 +1,72 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file matte.h
+/// Pixel operations over a RankImage, in the style of OIIO's ImageBufAlgo.
+///
+/// Shared rules:
+/// - Inputs first, then options, then `ROI roi = {}, int nthreads = 0`. A default ROI means the
+///   whole region the RankImage holds; any ROI is intersected with it.
+/// - `nthreads = 0` uses OpenImageIO's global thread setting (`OIIO::attribute("threads")`);
+///   the work runs on OIIO's thread pool, never on threads of our own.
+/// - Results are float32 ImageBufs whose data window is the ROI and whose display window is the
+///   source's; ids never pass through filtering, colour transforms or premultiplication.
+/// - Ids are compared as uint32 bits, exactly.
+
+#include <idmatte/matte_list.h>
+#include <idmatte/rank_image.h>
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <string>
+#include <vector>
+
+namespace idmatte {
+
+/// One channel "A": per pixel, the summed coverage of the ranks whose id is in `selection`.
+OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::ROI roi = {},
+                     int nthreads = 0);
+
+/// The keyable image (R, G, B): R and G are the coverage-weighted id colours, B is the rank-0 id
+/// itself, bit-exact, so an eyedropper sample of B is an id.
+OIIO::ImageBuf keyable(const RankImage& ranks, OIIO::ROI roi = {}, int nthreads = 0);
+
+/// The colour of an id in the keyable image (the reference tools' formula).
+void keyable_color(uint32_t id, float& r, float& g);
+
+enum class PreviewMode {
+    Colors,  ///< per-id colours blended by coverage (as artists know them from Nuke)
+    Edges,   ///< the colours weighted by 2 * rank-1 coverage: bright only where ids meet
+};
+/// Parse "colors" / "edges"; throws Error otherwise.
+PreviewMode parse_preview_mode(std::string_view text);
+
+/// An RGB preview. Pixels selected by `highlight` (when not empty) are lifted halfway to white
+/// by their matte, so the current selection shows on top of the colours.
+OIIO::ImageBuf preview(const RankImage& ranks, PreviewMode mode, const Selection& highlight = {},
+                       OIIO::ROI roi = {}, int nthreads = 0);
+
+/// The preview colour of an id (sum of these times coverage gives the colours preview).
+void preview_color(uint32_t id, float rgb[3]);
+
+enum class PickMode { Add, Remove };
+PickMode parse_pick_mode(std::string_view text);
+
+struct Pick {
+    bool found = false;  ///< false: nothing to add or remove at that pixel
+    uint32_t id = 0;
+    float coverage = 0.f;
+    int rank = -1;
+};
+
+/// Add: the highest-ranked id at (x, y) that is not 0, has coverage > 0 and is not in
+/// `current`. Remove: the highest-ranked id there that is in `current`.
+Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& current = {});
+
+/// Edit list entries by a pick: Add appends the id's entry; Remove drops every entry that
+/// selects exactly that id by name or raw id. Wildcard entries are kept (they name no single id).
+std::vector<std::string> apply_pick(const std::vector<std::string>& entries, const Pick& picked,
+                                    PickMode mode, const Manifest& manifest,
+                                    HashKind hash = HashKind::Murmur3);
+
+}  // namespace idmatte

@@ -1,0 +1,69 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file matte_list.h
+/// Matte lists exactly as Nuke's and Fusion's Cryptomatte tools read and write them, and their
+/// resolution into a Selection of ids. Two levels of escaping (FORMAT.md):
+///   list text <-> entries   CSV: commas, optional double quotes, backslash makes the next
+///                           character literal;
+///   entry     <-> name      a pattern: unescaped `*`, `?`, `[...]` are wildcards matched against
+///                           manifest names, `\x` is x literally; `<number>` is a raw float id.
+/// A Selection is resolved once (hashing, wildcard matching) so that pixel kernels compare only
+/// integers. It is immutable and safe to share between threads.
+
+#include <idmatte/hash.h>
+#include <idmatte/manifest.h>
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace idmatte {
+
+/// List text -> entries. Throws Error on an unclosed quote or a dangling backslash.
+std::vector<std::string> parse_list(std::string_view text);
+/// Entries -> list text, quoting and escaping only where needed; parse_list inverts it.
+std::string format_list(const std::vector<std::string>& entries);
+
+/// The entry that matches exactly `name`: a backslash before each of `\ * ? [ ]`.
+std::string escape_name(std::string_view name);
+/// The entry for a raw id: `<%.12g>` of its float.
+std::string raw_id_entry(uint32_t id);
+/// The entry an id is picked as: its escaped manifest name, or the raw form without one.
+std::string entry_for_id(uint32_t id, const Manifest& manifest);
+
+/// True if the entry has an unescaped wildcard (`*`, `?` or a closed `[...]`).
+bool has_wildcards(std::string_view entry);
+/// The literal name of an entry without wildcards (escapes removed).
+std::string unescape_entry(std::string_view entry);
+/// If the entry is `<number>`, its id bits.
+bool parse_raw_id_entry(std::string_view entry, uint32_t& id);
+/// fnmatch-style match of a pattern entry against a name (case-sensitive, UTF-8 aware:
+/// `?` matches one character, not one byte).
+bool match_entry(std::string_view pattern, std::string_view name);
+
+/// A list resolved against one layer: the sorted set of ids it selects.
+class Selection {
+public:
+    Selection() = default;
+    /// From id bits directly.
+    explicit Selection(std::vector<uint32_t> ids);
+
+    /// Resolve entries: raw ids as given; wildcard patterns against manifest names; plain names
+    /// by the manifest's id when it has the name, else by hashing with `hash`. Patterns that match
+    /// no name are reported in `unmatched` (they select nothing).
+    static Selection resolve(const std::vector<std::string>& entries, const Manifest& manifest,
+                             HashKind hash = HashKind::Murmur3,
+                             std::vector<std::string>* unmatched = nullptr);
+
+    const std::vector<uint32_t>& ids() const { return m_ids; }
+    bool contains(uint32_t id) const;
+    bool empty() const { return m_ids.empty(); }
+    size_t size() const { return m_ids.size(); }
+
+private:
+    std::vector<uint32_t> m_ids;  // sorted, unique
+};
+
+}  // namespace idmatte

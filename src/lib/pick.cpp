@@ -1,0 +1,61 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// The eyedropper: which id is under the cursor, and how it edits a list.
+#include <idmatte/error.h>
+#include <idmatte/matte.h>
+
+#include <algorithm>
+
+namespace idmatte {
+
+PickMode parse_pick_mode(std::string_view text)
+{
+    if (text == "add")
+        return PickMode::Add;
+    if (text == "remove")
+        return PickMode::Remove;
+    throw Error("pick", "unknown mode '" + std::string(text) + "' (expected add or remove)");
+}
+
+Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& current)
+{
+    Pick result;
+    const RankSample* px = ranks.pixel(x, y);
+    if (!px)
+        return result;  // outside the data window there are no ids to pick
+    for (int k = 0; k < ranks.depth(); ++k) {
+        const RankSample& s = px[k];
+        const bool wanted = mode == PickMode::Add
+                                ? (s.id != 0 && s.coverage > 0.f && !current.contains(s.id))
+                                : current.contains(s.id);
+        if (wanted) {
+            result.found = true;
+            result.id = s.id;
+            result.coverage = s.coverage;
+            result.rank = k;
+            return result;
+        }
+    }
+    return result;
+}
+
+std::vector<std::string> apply_pick(const std::vector<std::string>& entries, const Pick& picked,
+                                    PickMode mode, const Manifest& manifest, HashKind hash)
+{
+    if (!picked.found)
+        return entries;
+    if (mode == PickMode::Add) {
+        std::vector<std::string> out = entries;
+        out.push_back(entry_for_id(picked.id, manifest));
+        return out;
+    }
+    std::vector<std::string> out;
+    for (const std::string& e : entries) {
+        const bool names_it = !has_wildcards(e)
+                              && Selection::resolve({ e }, manifest, hash).contains(picked.id);
+        if (!names_it)
+            out.push_back(e);
+    }
+    return out;
+}
+
+}  // namespace idmatte

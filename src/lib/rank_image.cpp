@@ -1,0 +1,15 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#include <idmatte/error.h>
+#include <idmatte/rank_image.h>
+
+namespace idmatte {
+
+RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<RankSample> samples)
+    : m_roi(roi), m_display(display), m_depth(depth), m_samples(std::move(samples))
+{
+    m_roi.zbegin = 0, m_roi.zend = 1, m_roi.chbegin = 0, m_roi.chend = 1;
+    if (depth < 0 || m_samples.size() != size_t(m_roi.npixels()) * size_t(depth))
+        throw Error("RankImage", "sample count does not match region and depth");
+}
+
+}  // namespace idmatte

@@ -1,0 +1,45 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#include <idmatte/matte_list.h>
+
+#include <algorithm>
+
+namespace idmatte {
+
+Selection::Selection(std::vector<uint32_t> ids) : m_ids(std::move(ids))
+{
+    std::sort(m_ids.begin(), m_ids.end());
+    m_ids.erase(std::unique(m_ids.begin(), m_ids.end()), m_ids.end());
+}
+
+Selection Selection::resolve(const std::vector<std::string>& entries, const Manifest& manifest,
+                             HashKind hash, std::vector<std::string>* unmatched)
+{
+    std::vector<uint32_t> ids;
+    for (const std::string& entry : entries) {
+        uint32_t raw;
+        if (parse_raw_id_entry(entry, raw)) {
+            ids.push_back(raw);
+        } else if (has_wildcards(entry)) {
+            const size_t before = ids.size();
+            for (const Manifest::Entry& e : manifest.entries())
+                if (match_entry(entry, e.name))
+                    ids.push_back(e.id);
+            if (ids.size() == before && unmatched)
+                unmatched->push_back(entry);
+        } else {
+            // The manifest is authoritative for names it lists (some writers store ids made
+            // another way); any other name is hashed, so a missing manifest still works.
+            const std::string name = unescape_entry(entry);
+            const auto listed = manifest.find_id(name);
+            ids.push_back(listed ? *listed : hash_name(name, hash));
+        }
+    }
+    return Selection(std::move(ids));
+}
+
+bool Selection::contains(uint32_t id) const
+{
+    return std::binary_search(m_ids.begin(), m_ids.end(), id);
+}
+
+}  // namespace idmatte

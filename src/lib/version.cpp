@@ -1,0 +1,6 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#include <idmatte/idmatte.h>
+
+namespace idmatte {
+const char* version() { return IDMATTE_VERSION; }
+}  // namespace idmatte

@@ -1,0 +1,20 @@
+# Tests. Unit tests (gtest) link the core only; the CLI and Python suites run the built artefacts.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(IDMATTE_FIXTURES "$ENV{IDMATTE_FIXTURES}")
+if(NOT IDMATTE_FIXTURES)
+    set(IDMATTE_FIXTURES "${PROJECT_SOURCE_DIR}/../shared/fixtures")
+endif()
+
+# idmatte_add_unit_test(<name> <sources...>): one gtest binary, each TEST its own ctest entry.
+function(idmatte_add_unit_test name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE idmatte GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_compile_definitions(${name} PRIVATE
+        IDMATTE_FIXTURES_DEFAULT="${IDMATTE_FIXTURES}"
+        IDMATTE_TEST_TMP="${PROJECT_BINARY_DIR}/test_tmp")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+add_subdirectory(unit)
