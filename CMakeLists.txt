@@ -37,5 +37,7 @@ if(IDMATTE_BUILD_PYTHON)
 endif()
 if(IDMATTE_BUILD_TESTS)
     enable_testing()
+    # The README's C++ examples: depend on the public headers only.
+    add_subdirectory(examples/cpp)
     add_subdirectory(tests)
 endif()

@@ -2,6 +2,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/test_tmp)
 set(IDMATTE_FIXTURES "$ENV{IDMATTE_FIXTURES}")
 if(NOT IDMATTE_FIXTURES)
     set(IDMATTE_FIXTURES "${PROJECT_SOURCE_DIR}/../shared/fixtures")
@@ -18,3 +19,8 @@ function(idmatte_add_unit_test name)
 endfunction()
 
 add_subdirectory(unit)
+
+# The README's C++ example, run on a real fixture; its matte is checked by tests/docs.
+add_test(NAME example_extract_matte
+    COMMAND example_extract_matte ${IDMATTE_FIXTURES}/psyop/special_chars.exr special_chars
+            "\"name, with, comma\"" ${PROJECT_BINARY_DIR}/test_tmp/example_matte.exr)

@@ -10,6 +10,7 @@ add_library(idmatte
     keyable.cpp
     pick.cpp
     version.cpp
+    decrypt.cpp
 )
 target_include_directories(idmatte PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>)

@@ -7,6 +7,7 @@
 ///   sorted id bits) -> kernels that compare integers (matte, keyable, preview, pick).
 /// Errors are idmatte::Error, whose message names the file, layer or entry at fault.
 
+#include <idmatte/decrypt.h>
 #include <idmatte/error.h>
 #include <idmatte/file.h>
 #include <idmatte/hash.h>

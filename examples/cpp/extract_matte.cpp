@@ -1,0 +1,29 @@
+// Extract one matte from a Cryptomatte EXR with the idmatte C++ API.
+//   extract_matte IN.exr LAYER 'LIST' OUT.exr
+#include <idmatte/idmatte.h>
+
+#include <cstdio>
+
+int main(int argc, char** argv)
+{
+    if (argc != 5) {
+        std::fprintf(stderr, "usage: %s IN.exr LAYER LIST OUT.exr\n", argv[0]);
+        return 2;
+    }
+    try {
+        idmatte::FileRef file = idmatte::File::open(argv[1]);        // headers only
+        idmatte::LayerRef layer = file->layer(argv[2]);               // exact name or suffix
+        idmatte::Selection sel = layer->select(argv[3]);              // list -> sorted id bits
+        OIIO::ImageBuf matte = idmatte::matte(*layer->ranks(), sel);  // one float channel "A"
+        std::printf("%s: %zu id(s) selected in layer %s (%d ranks)\n", argv[1], sel.size(),
+                    layer->name().c_str(), layer->depth());
+        if (!matte.write(argv[4])) {
+            std::fprintf(stderr, "%s: %s\n", argv[4], matte.geterror().c_str());
+            return 2;
+        }
+    } catch (const idmatte::Error& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
+    }
+    return 0;
+}

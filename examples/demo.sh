@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The main job of `make demo`: render the demo scene with the built-in sampler, inspect it,
+# and pull a matte and a keyable image out of it. Needs nothing but the build.
+set -euo pipefail
+build=${1:-build}
+here=$(cd "$(dirname "$0")/.." && pwd)
+idmatte="$build/bin/idmatte"
+out="$here/demo"
+mkdir -p "$out"
+
+echo "== rendering examples/demo.json"
+"$idmatte" --render "$here/examples/demo.json" -o "$out/render.exr"
+echo "== idmatte demo/render.exr --info"
+"$idmatte" "$out/render.exr" --info
+echo "== matte of bunny1:* and the keyable image"
+"$idmatte" "$out/render.exr" --layer CryptoObject --matte 'bunny1:*' \
+    -o "$out/matte.exr" -o "$out/matte.png"
+"$idmatte" "$out/render.exr" --layer CryptoObject --keyable -o "$out/keyable.png"
+"$idmatte" "$out/render.exr" --layer CryptoObject --preview:mode=colors -o "$out/preview.png"
+echo
+echo "demo outputs:"
+ls -1 "$out" | sed "s|^|  $out/|"

@@ -1,0 +1,41 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file decrypt.h
+/// Every manifest name's matte at once, in one pass over the pixels. Most objects cover a small
+/// part of the frame, so each matte is kept cropped to the bounding box of the pixels where its
+/// id has non-zero coverage: a 1,500-name UHD layer then costs megabytes, not tens of gigabytes.
+/// Shared rules as in matte.h (ROI, nthreads, float32, exact id comparison).
+
+#include <idmatte/manifest.h>
+#include <idmatte/rank_image.h>
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <string>
+#include <vector>
+
+namespace idmatte {
+
+/// One name's matte, cropped: `pixels` holds bbox.width() * bbox.height() floats, rows top to
+/// bottom; outside bbox (and within the decrypted region) the matte is 0. An id found in no
+/// pixel has an empty bbox and no pixels.
+struct SparseMatte {
+    std::string name;
+    uint32_t id = 0;
+    OIIO::ROI bbox;             ///< in image coordinates; empty (undefined) when no coverage
+    std::vector<float> pixels;  ///< cropped to bbox
+    /// The matte at (x, y), 0 outside bbox.
+    float at(int x, int y) const;
+};
+
+/// The mattes of every manifest name (names sharing an id each get the same matte), in manifest
+/// name order, over `roi` (default: everything the ranks hold).
+std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifest,
+                                 OIIO::ROI roi = {}, int nthreads = 0);
+
+/// A sparse matte expanded to a full one-channel "A" image over `region` with display window
+/// `display` (the same layout matte() produces).
+OIIO::ImageBuf expand(const SparseMatte& matte, OIIO::ROI region, OIIO::ROI display);
+
+}  // namespace idmatte

@@ -1,0 +1,139 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Decrypt: all mattes in two passes. Pass 1 finds each id's bounding box, pass 2 fills the
+// cropped mattes. Both passes run over rows on OIIO's pool; pass 1 keeps one box table per
+// chunk and merges them, so no locks are taken per pixel.
+#include <idmatte/decrypt.h>
+
+#include "kernel_pvt.h"
+
+#include <OpenImageIO/parallel.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace idmatte {
+
+float SparseMatte::at(int x, int y) const
+{
+    if (pixels.empty() || x < bbox.xbegin || x >= bbox.xend || y < bbox.ybegin || y >= bbox.yend)
+        return 0.f;
+    return pixels[size_t(y - bbox.ybegin) * size_t(bbox.width()) + size_t(x - bbox.xbegin)];
+}
+
+namespace {
+struct Box {
+    int x0 = INT32_MAX, y0 = INT32_MAX, x1 = INT32_MIN, y1 = INT32_MIN;
+    void add(int x, int y)
+    {
+        x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x + 1),
+        y1 = std::max(y1, y + 1);
+    }
+    void add(const Box& b)
+    {
+        x0 = std::min(x0, b.x0), y0 = std::min(y0, b.y0), x1 = std::max(x1, b.x1),
+        y1 = std::max(y1, b.y1);
+    }
+    bool empty() const { return x1 <= x0; }
+};
+}  // namespace
+
+std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifest, OIIO::ROI roi,
+                                 int nthreads)
+{
+    roi = pvt::resolve_roi(ranks, roi);
+    // Distinct ids of the manifest, each with a dense slot index.
+    std::unordered_map<uint32_t, uint32_t> slot_of;
+    std::vector<uint32_t> slot_ids;
+    for (const Manifest::Entry& e : manifest.entries())
+        if (slot_of.emplace(e.id, uint32_t(slot_ids.size())).second)
+            slot_ids.push_back(e.id);
+    const size_t nslots = slot_ids.size();
+    const int depth = ranks.depth();
+
+    // Pass 1: bounding boxes, one table per row band, merged afterwards.
+    // Few bands: each holds a box per manifest id, and manifests can have 100,000 names.
+    const int bands = std::max(1, std::min(roi.height(), 8));
+    std::vector<std::vector<Box>> band_boxes(static_cast<size_t>(bands), std::vector<Box>(nslots));
+    OIIO::parallel_for(0, bands, [&](int band) {
+        std::vector<Box>& boxes = band_boxes[size_t(band)];
+        const int y0 = roi.ybegin + int(int64_t(roi.height()) * band / bands);
+        const int y1 = roi.ybegin + int(int64_t(roi.height()) * (band + 1) / bands);
+        for (int y = y0; y < y1; ++y) {
+            const RankSample* px = ranks.pixel(roi.xbegin, y);
+            for (int x = roi.xbegin; x < roi.xend; ++x, px += depth)
+                for (int k = 0; k < depth; ++k) {
+                    if (px[k].coverage == 0.f)
+                        continue;
+                    auto it = slot_of.find(px[k].id);
+                    if (it != slot_of.end())
+                        boxes[it->second].add(x, y);
+                }
+        }
+    }, OIIO::paropt(nthreads));
+    std::vector<Box> boxes(nslots);
+    for (const auto& b : band_boxes)
+        for (size_t s = 0; s < nslots; ++s)
+            boxes[s].add(b[s]);
+    band_boxes.clear();
+
+    // Pass 2: allocate each crop and fill it. Rows of one id never overlap between bands.
+    std::vector<std::vector<float>> crops(nslots);
+    for (size_t s = 0; s < nslots; ++s)
+        if (!boxes[s].empty())
+            crops[s].assign(size_t(boxes[s].x1 - boxes[s].x0) * size_t(boxes[s].y1 - boxes[s].y0),
+                            0.f);
+    OIIO::parallel_for(roi.ybegin, roi.yend, [&](int y) {
+        const RankSample* px = ranks.pixel(roi.xbegin, y);
+        for (int x = roi.xbegin; x < roi.xend; ++x, px += depth)
+            for (int k = 0; k < depth; ++k) {
+                if (px[k].coverage == 0.f)
+                    continue;
+                auto it = slot_of.find(px[k].id);
+                if (it == slot_of.end())
+                    continue;
+                const Box& b = boxes[it->second];
+                crops[it->second][size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)]
+                    += px[k].coverage;
+            }
+    }, OIIO::paropt(nthreads));
+
+    std::vector<SparseMatte> out;
+    out.reserve(manifest.size());
+    for (const Manifest::Entry& e : manifest.entries()) {
+        const uint32_t s = slot_of.at(e.id);
+        SparseMatte m;
+        m.name = e.name;
+        m.id = e.id;
+        if (!boxes[s].empty()) {
+            m.bbox = OIIO::ROI(boxes[s].x0, boxes[s].x1, boxes[s].y0, boxes[s].y1);
+            m.pixels = crops[s];  // names sharing an id (collisions) each get a copy
+        }
+        out.push_back(std::move(m));
+    }
+    return out;
+}
+
+OIIO::ImageBuf expand(const SparseMatte& matte, OIIO::ROI region, OIIO::ROI display)
+{
+    OIIO::ImageSpec spec(region.width(), region.height(), 1, OIIO::TypeDesc::FLOAT);
+    spec.x = region.xbegin;
+    spec.y = region.ybegin;
+    spec.full_x = display.xbegin;
+    spec.full_y = display.ybegin;
+    spec.full_width = display.width();
+    spec.full_height = display.height();
+    spec.channelnames = { "A" };
+    spec.alpha_channel = -1;
+    OIIO::ImageBuf dst(spec, OIIO::InitializePixels::Yes);
+    float* out = static_cast<float*>(dst.localpixels());
+    if (!matte.pixels.empty()) {
+        const OIIO::ROI r = OIIO::roi_intersection(matte.bbox, region);
+        for (int y = r.ybegin; y < r.yend; ++y)
+            for (int x = r.xbegin; x < r.xend; ++x)
+                out[size_t(y - region.ybegin) * size_t(region.width()) + size_t(x - region.xbegin)]
+                    = matte.at(x, y);
+    }
+    return dst;
+}
+
+}  // namespace idmatte
