@@ -9,6 +9,11 @@ add_library(idmatte
     matte.cpp
     keyable.cpp
     pick.cpp
+    # the reference sampler
+    scene.cpp
+    filter.cpp
+    sampler.cpp
+    render_writer.cpp
     version.cpp
     decrypt.cpp
 )

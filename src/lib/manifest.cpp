@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 
 namespace idmatte {
@@ -64,10 +65,37 @@ std::vector<std::vector<std::string>> Manifest::collisions() const
 
 std::string Manifest::to_json() const
 {
-    nlohmann::ordered_json j = nlohmann::ordered_json::object();
-    for (const Entry& e : m_by_name)
-        j[e.name] = id_hex(e.id);
-    return j.dump();
+    // Written here rather than by nlohmann's dump(), which throws on names that are not UTF-8 (the
+    // tolerant parser recovers such names from real files) or would replace their bytes: a name
+    // must survive byte for byte, because its bytes are what was hashed.
+    std::string out = "{";
+    for (const Entry& e : m_by_name) {
+        if (out.size() > 1)
+            out += ',';
+        out += '"';
+        for (unsigned char c : e.name) {
+            switch (c) {
+            case '"': out += "\\\""; break;
+            case '\\': out += "\\\\"; break;
+            case '\n': out += "\\n"; break;
+            case '\r': out += "\\r"; break;
+            case '\t': out += "\\t"; break;
+            case '\b': out += "\\b"; break;
+            case '\f': out += "\\f"; break;
+            default:
+                if (c < 0x20) {
+                    char buf[8];
+                    std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                    out += buf;
+                } else {
+                    out += char(c);
+                }
+            }
+        }
+        out += "\":\"" + id_hex(e.id) + "\"";
+    }
+    out += '}';
+    return out;
 }
 
 namespace {
@@ -91,6 +119,8 @@ public:
     bool binary(binary_t&) override { return value("binary"); }
     bool string(string_t& val) override
     {
+        if (m_depth == 0)
+            return value("a string");
         if (m_depth != 1)
             return true;
         uint32_t bits;

@@ -150,7 +150,8 @@ namespace {
         {
             const int64_t i = integer(v, path);
             if (i < lo)
-                fail(path, "must be >= " + std::to_string(lo));
+                fail(path, lo == 1 ? std::string("must be > 0")
+                                   : "must be >= " + std::to_string(lo));
             if (i > hi)
                 fail(path, "must be <= " + std::to_string(hi)
                                + (limit_hint ? std::string(" (") + limit_hint + ")" : ""));
@@ -400,7 +401,8 @@ Scene parse_scene(std::string_view json_text, std::string_view context, const Sc
         // keep the part a user can act on.
         std::string what = e.what();
         const size_t at = what.find("] ");
-        throw Error(context, "invalid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
+        throw Error(context,
+                    "invalid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
     }
     ObjectReader r(doc, "", context);
     Scene scene;
@@ -444,7 +446,8 @@ Scene parse_scene(std::string_view json_text, std::string_view context, const Sc
     else if (manifest == "sidecar")
         scene.manifest = ManifestMode::Sidecar;
     else
-        r.fail("manifest", "unknown manifest mode '" + manifest + "' (expected embedded or sidecar)");
+        r.fail("manifest",
+               "unknown manifest mode '" + manifest + "' (expected embedded or sidecar)");
     r.get("split", scene.split);
 
     const json& objects = r.require("objects");
@@ -456,7 +459,8 @@ Scene parse_scene(std::string_view json_text, std::string_view context, const Sc
                               + " (SceneLimits::max_objects; pass larger limits to raise it)");
     scene.objects.reserve(objects.size());
     for (size_t i = 0; i < objects.size(); ++i)
-        scene.objects.push_back(parse_object(objects[i], index_path("objects", i), context, limits));
+        scene.objects.push_back(
+            parse_object(objects[i], index_path("objects", i), context, limits));
     r.finish();
 
     // The checks that span keys (width*height*samples, names, shape ranges) live in one place.

@@ -1,0 +1,229 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+// The pieces of the `idmatte` command, private to it.
+//
+// How a command line runs (oiiotool style):
+//   1. parse_command_line() splits argv into global options (--threads, --frames, ...) and a
+//      chain of Steps read left to right; every `--op:mod=val` is split once here.
+//   2. plan_chain() walks the chain once before any work: it checks modifiers, parses lists,
+//      coordinates and names files, checks that each -o has something to write and a format
+//      that can be written. Usage errors stop here (exit 2) and nothing is read or written.
+//   3. run_batch() runs the chain once per frame (one frame when the input is a plain file) on
+//      OIIO's thread pool. A frame reads its input once; every command of the chain works on
+//      the layer's cached ranks. Errors are caught per frame and become the exit code.
+
+#include <idmatte/idmatte.h>
+#include <idmatte/sampler.h>
+#include <idmatte/scene.h>
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace idmatte::cli {
+
+/// Bad usage, found before any work is done (exit 2).
+struct UsageError : Error {
+    using Error::Error;
+};
+/// An input that cannot be read or decoded (exit 2 for a single file, 1 in a batch).
+struct InputError : Error {
+    using Error::Error;
+};
+/// An output that cannot be written (exit 1).
+struct OutputError : Error {
+    using Error::Error;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Frame sequences (sequence.cpp)
+
+/// A path that may hold one frame token: a run of `#` or `@` (one digit each, Nuke style),
+/// `%0Nd` or `%d`.
+class PathPattern {
+public:
+    PathPattern() = default;
+    explicit PathPattern(std::string text);
+    const std::string& text() const { return m_text; }
+    bool has_frame() const { return m_token_len > 0; }
+    /// The path for a frame (the text itself when it has no token).
+    std::string at(int frame) const;
+    /// Frames of files on disk that match the pattern, sorted.
+    std::vector<int> frames_on_disk() const;
+
+private:
+    std::string m_text;
+    size_t m_token_pos = 0, m_token_len = 0;
+    int m_pad = 0;
+};
+
+/// "1-240", "1-240x2", "1,5,10-12" -> frames in the order given, duplicates dropped.
+std::vector<int> parse_frame_list(const std::string& text);
+/// "K/N" -> (K, N), 1 <= K <= N.
+std::pair<int, int> parse_chunk(const std::string& text);
+/// The K-th (1-based) of N contiguous, near-equal slices of `frames`; the N slices together
+/// hold every frame exactly once.
+std::vector<int> chunk_slice(const std::vector<int>& frames, int k, int n);
+
+// ---------------------------------------------------------------------------------------------
+// The command line (args.cpp)
+
+using Modifiers = std::map<std::string, std::string>;
+
+/// One action of the chain, as typed, plus what plan_chain() parsed out of it.
+struct Step {
+    std::string name;  ///< "--matte", "-o", or "input" for a positional argument
+    std::string arg;   ///< the argument, if the command takes one
+    Modifiers mods;
+    int position = 0;  ///< index in argv, for messages
+
+    // Filled by planning (so per-frame work never parses text).
+    PathPattern path;                  ///< input / output / scene / names file
+    std::vector<std::string> entries;  ///< --matte, --matte-file, highlight
+    bool has_entries = false;
+    int x = 0, y = 0;                  ///< --pick
+    int int_value = 0;                 ///< modifiers that are numbers or flags
+    std::string text_value;            ///< modifiers that are words
+};
+
+struct Options {
+    int threads = 0;  ///< 0: all cores
+    int verbosity = 1;  ///< 0 quiet, 1 normal, 2 verbose
+    std::string frames_text;
+    std::optional<std::pair<int, int>> chunk;
+    bool strict = false;
+    bool skip_existing = false;
+    bool help = false, version = false;
+};
+
+struct CommandLine {
+    Options options;
+    std::vector<Step> chain;
+};
+
+CommandLine parse_command_line(int argc, const char* const* argv);
+
+// ---------------------------------------------------------------------------------------------
+// Per-frame state and the command table (commands.cpp)
+
+enum class ResultKind { None, Matte, Color, Rgba, Decrypt, Render };
+const char* result_kind_name(ResultKind kind);
+
+/// The current result of the chain: what the next -o writes.
+struct Result {
+    ResultKind kind = ResultKind::None;
+    OIIO::ImageBuf image;                 ///< Matte, Color, Rgba
+    std::vector<SparseMatte> mattes;      ///< Decrypt
+    OIIO::ROI region, display;            ///< Decrypt: the data and display windows
+    LayerRef layer;                       ///< the layer it came from
+    std::string list_text;                ///< Matte: the list it was made from
+    bool inverted = false;
+    bool split = false;                   ///< Decrypt: one file per name
+    std::optional<Scene> scene;           ///< Render: parsed, rendered by -o
+};
+
+/// Everything one frame's run of the chain knows. One per frame; never shared.
+struct FrameState {
+    const Options* options = nullptr;
+    int frame = 0;
+    bool batch = false;
+    std::string input;  ///< the current input path (this frame's)
+    FileRef file;       ///< opened on first use
+    std::string layer_name;
+    std::vector<std::string> entries;  ///< the current list
+    bool has_list = false;
+    Result result;
+    std::string out;  ///< text for stdout, printed in frame order
+    std::vector<std::string> warnings;
+    std::vector<std::string> written;
+    std::vector<std::string> inputs_seen;  ///< files this frame read, never to be overwritten
+    int status = 0;  ///< 1 when a check found problems
+
+    const File& open_file();
+    LayerRef layer();
+};
+
+/// What planning tracks while it walks the chain (the kind of the current result).
+struct PlanState {
+    ResultKind kind = ResultKind::None;
+    bool has_input = false;
+    bool render_pending = false;
+    bool split = false;  ///< the current decrypt writes one file per name
+    std::vector<std::string> outputs;  ///< output pattern texts, to refuse duplicates
+    std::vector<std::string> inputs;
+};
+
+struct ModifierHelp {
+    const char* name;
+    const char* help;
+};
+
+struct Command {
+    const char* name;      ///< "--matte"
+    const char* alias;     ///< another spelling, or nullptr
+    const char* arg_name;  ///< nullptr when the command takes no argument
+    std::vector<ModifierHelp> modifiers;
+    const char* help;
+    bool global;  ///< an option for the whole run, not a step of the chain
+    /// Global options: apply to Options (called while parsing).
+    std::function<void(Options&, const Step&)> apply;
+    /// Chain steps: check and pre-parse (before any work), then run (once per frame).
+    std::function<void(PlanState&, Step&)> plan;
+    std::function<void(FrameState&, const Step&)> run;
+};
+
+const std::vector<Command>& command_table();
+const Command* find_command(const std::string& name);
+void plan_chain(std::vector<Step>& chain);
+void run_step(FrameState& state, const Step& step);
+std::string help_text();
+
+// ---------------------------------------------------------------------------------------------
+// Outputs (output.cpp)
+
+/// Throws UsageError when `path` cannot be written as `kind` (unknown extension, a format that
+/// cannot hold the result, a missing or read-only folder when the folder is known up front).
+void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known);
+/// Throws when the OCIO config has no such colour space ("none" is always fine).
+void check_colorspace(const std::string& name);
+
+struct WriteSettings {
+    bool keep_metadata = false;
+    std::string colorspace;  ///< "" = the config's default display view; "none" = raw
+    std::string type;        ///< "" = default for the format
+};
+
+/// Write the current result to `path` (temporary name in the same folder, then rename).
+/// Returns the paths written.
+std::vector<std::string> write_result(const Result& result, const std::string& path,
+                                      const WriteSettings& settings, int nthreads);
+
+/// Render a scene to `path` (and its sibling files) through a temporary folder.
+std::vector<std::string> write_render_output(const Scene& scene, const std::string& path,
+                                             int nthreads);
+
+/// A name usable as an EXR channel or file name: [A-Za-z0-9_-] kept, the rest '_'; `used`
+/// makes it unique.
+std::string safe_name(const std::string& name, std::map<std::string, int>& used);
+
+/// Install the SIGINT/SIGTERM handler that removes in-flight temporary files.
+void install_signal_handlers();
+
+// ---------------------------------------------------------------------------------------------
+// Info and check (info.cpp)
+
+/// Human or JSON description of a file; `check` adds the FORMAT.md validation.
+/// Returns the number of problems found (0 without check).
+int describe_file(const File& file, bool json, bool check, std::string& out);
+
+// ---------------------------------------------------------------------------------------------
+// Running (batch.cpp)
+
+int run_batch(const CommandLine& cl);
+
+}  // namespace idmatte::cli

@@ -1,0 +1,680 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// The command table: one small function per command. Planning (before any work) checks and
+// pre-parses each step; running (per frame) calls one library function on the current state.
+#include "cli.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/strutil.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace idmatte::cli {
+
+const char* result_kind_name(ResultKind kind)
+{
+    switch (kind) {
+    case ResultKind::Matte: return "matte";
+    case ResultKind::Color: return "colour image";
+    case ResultKind::Rgba: return "RGBA image";
+    case ResultKind::Decrypt: return "decrypt";
+    case ResultKind::Render: return "render";
+    default: return "nothing";
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// FrameState
+
+const File& FrameState::open_file()
+{
+    if (!file) {
+        if (input.empty())
+            throw UsageError("idmatte", "no input file before this command");
+        try {
+            file = File::open(input);
+        } catch (const Error& e) {
+            throw InputError(e.what());
+        }
+        inputs_seen.push_back(input);
+    }
+    return *file;
+}
+
+LayerRef FrameState::layer()
+{
+    const File& f = open_file();
+    try {
+        LayerRef l = f.layer(layer_name);
+        l->check_decodable();
+        return l;
+    } catch (const Error& e) {
+        throw InputError(e.what());
+    }
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Modifier helpers (planning)
+
+int flag_modifier(const Step& step, const char* name, int fallback)
+{
+    auto it = step.mods.find(name);
+    if (it == step.mods.end())
+        return fallback;
+    if (it->second == "1" || it->second == "true" || it->second == "on")
+        return 1;
+    if (it->second == "0" || it->second == "false" || it->second == "off")
+        return 0;
+    throw UsageError(step.name + ":" + name, "expected 0 or 1, not '" + it->second + "'");
+}
+
+std::string word_modifier(const Step& step, const char* name, const char* fallback,
+                          std::initializer_list<const char*> allowed)
+{
+    auto it = step.mods.find(name);
+    const std::string value = it == step.mods.end() ? fallback : it->second;
+    for (const char* a : allowed)
+        if (value == a)
+            return value;
+    throw UsageError(step.name + ":" + name,
+                     "expected " + OIIO::Strutil::join(std::vector<std::string>(allowed.begin(), allowed.end()), " or ")
+                         + ", not '" + value + "'");
+}
+
+std::vector<std::string> parse_list_arg(const std::string& where, const std::string& text)
+{
+    try {
+        return parse_list(text);
+    } catch (const Error& e) {
+        throw UsageError(where, e.what());
+    }
+}
+
+void need_layer_input(const PlanState& ps, const Step& step)
+{
+    if (!ps.has_input)
+        throw UsageError(step.name, "needs an input file before it");
+}
+
+void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const char* what)
+{
+    if (ps.kind != kind)
+        throw UsageError(step.name, std::string("needs ") + what + " before it (the current result is "
+                                        + result_kind_name(ps.kind) + ")");
+}
+
+void warn_unmatched(FrameState& st, const Layer& layer, const std::vector<std::string>& unmatched)
+{
+    for (const std::string& u : unmatched)
+        st.warnings.push_back(layer.context() + ": pattern '" + u + "' matches no name");
+}
+
+// The matte of the current list, as the current result.
+void make_matte(FrameState& st)
+{
+    LayerRef layer = st.layer();
+    std::vector<std::string> unmatched;
+    const Selection sel = layer->select(st.entries, &unmatched);
+    warn_unmatched(st, *layer, unmatched);
+    Result r;
+    r.kind = ResultKind::Matte;
+    r.image = matte(*layer->ranks(), sel);
+    r.layer = layer;
+    r.list_text = format_list(st.entries);
+    st.result = std::move(r);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Chain steps
+
+void plan_input(PlanState& ps, Step& step)
+{
+    step.path = PathPattern(step.arg);
+    ps.has_input = true;
+    ps.kind = ResultKind::None;
+    ps.inputs.push_back(step.arg);
+}
+void run_input(FrameState& st, const Step& step)
+{
+    st.input = step.path.at(st.frame);
+    st.file.reset();
+    st.result = Result();
+}
+
+void plan_info(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    step.text_value = word_modifier(step, "format", "text", { "text", "json" });
+    step.int_value = flag_modifier(step, "check", 0);
+}
+void run_info(FrameState& st, const Step& step)
+{
+    std::string text;
+    if (describe_file(st.open_file(), step.text_value == "json", step.int_value != 0, text) > 0)
+        st.status = 1;
+    st.out += text;
+}
+
+void plan_layer(PlanState&, Step& step)
+{
+    if (step.arg.empty())
+        throw UsageError("--layer", "empty layer name");
+}
+void run_layer(FrameState& st, const Step& step)
+{
+    st.layer_name = step.arg;
+    if (st.file || !st.input.empty())
+        st.layer();  // fail here, naming the layer, rather than at the next command
+}
+
+void plan_matte(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    step.entries = parse_list_arg("--matte", step.arg);
+    ps.kind = ResultKind::Matte;
+}
+void run_matte(FrameState& st, const Step& step)
+{
+    st.entries = step.entries;
+    st.has_list = true;
+    make_matte(st);
+}
+
+void plan_matte_file(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    // One entry per line, as a Python list holds one entry per item: no comma splitting, so
+    // names pasted from a manifest need no quoting. Empty lines are skipped.
+    std::ifstream in(step.arg, std::ios::binary);
+    if (!in)
+        throw UsageError(step.arg, "cannot read the names file");
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line.back() == '\r')
+            line.pop_back();
+        if (!line.empty())
+            step.entries.push_back(line);
+    }
+    if (in.bad())
+        throw UsageError(step.arg, "cannot read the names file");
+    ps.kind = ResultKind::Matte;
+}
+
+void plan_invert(PlanState& ps, Step& step) { need_kind(ps, step, ResultKind::Matte, "a matte"); }
+void run_invert(FrameState& st, const Step&)
+{
+    st.result.image = OIIO::ImageBufAlgo::invert(st.result.image);
+    st.result.inverted = !st.result.inverted;
+}
+
+void plan_premult(PlanState& ps, Step& step)
+{
+    need_kind(ps, step, ResultKind::Matte, "a matte");
+    ps.kind = ResultKind::Rgba;
+}
+// The input's beauty RGBA: the layer's own part if it has R, G, B, else the first part that does.
+OIIO::ImageBuf read_beauty(const File& file, int prefer)
+{
+    std::vector<int> order = { prefer };
+    for (int s = 0; s < int(file.specs().size()); ++s)
+        if (s != prefer)
+            order.push_back(s);
+    for (int s : order) {
+        const OIIO::ImageSpec& spec = file.specs()[size_t(s)];
+        const int r = spec.channelindex("R"), g = spec.channelindex("G"),
+                  b = spec.channelindex("B"), a = spec.channelindex("A");
+        if (r < 0 || g < 0 || b < 0)
+            continue;
+        const int lo = std::min({ r, g, b, a < 0 ? r : a });
+        const int hi = std::max({ r, g, b, a }) + 1;
+        OIIO::ImageBuf buf(file.path(), s, 0);
+        if (!buf.read(s, 0, lo, hi, true, OIIO::TypeDesc::FLOAT))
+            throw InputError(file.path(), "cannot read the beauty RGBA: " + buf.geterror());
+        const int order4[4] = { r - lo, g - lo, b - lo, a < 0 ? -1 : a - lo };
+        const float fill[4] = { 0.f, 0.f, 0.f, 1.f };
+        const std::string names[4] = { "R", "G", "B", "A" };
+        return OIIO::ImageBufAlgo::channels(buf, 4, order4, fill, names);
+    }
+    throw InputError(file.path(), "--premult needs beauty channels R, G, B (none in any part)");
+}
+void run_premult(FrameState& st, const Step&)
+{
+    const OIIO::ImageBuf rgba = read_beauty(st.open_file(), st.result.layer->subimage());
+    const int spread[4] = { 0, 0, 0, 0 };
+    const OIIO::ImageBuf m4 = OIIO::ImageBufAlgo::channels(st.result.image, 4, spread);
+    OIIO::ImageBuf out = OIIO::ImageBufAlgo::mul(rgba, m4);
+    if (out.has_error())
+        throw InputError(st.input, "--premult: " + out.geterror());
+    st.result.image = std::move(out);
+    st.result.kind = ResultKind::Rgba;
+}
+
+void plan_keyable(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    ps.kind = ResultKind::Color;
+}
+void run_keyable(FrameState& st, const Step&)
+{
+    LayerRef layer = st.layer();
+    Result r;
+    r.kind = ResultKind::Color;
+    r.image = keyable(*layer->ranks());
+    r.layer = layer;
+    st.result = std::move(r);
+}
+
+void plan_preview(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    step.text_value = word_modifier(step, "mode", "colors", { "colors", "colours", "edges" });
+    if (auto it = step.mods.find("highlight"); it != step.mods.end()) {
+        step.entries = parse_list_arg("--preview:highlight", it->second);
+        step.has_entries = true;
+    }
+    ps.kind = ResultKind::Color;
+}
+void run_preview(FrameState& st, const Step& step)
+{
+    LayerRef layer = st.layer();
+    Selection highlight;
+    if (step.has_entries) {
+        std::vector<std::string> unmatched;
+        highlight = layer->select(step.entries, &unmatched);
+        warn_unmatched(st, *layer, unmatched);
+    }
+    Result r;
+    r.kind = ResultKind::Color;
+    r.image = preview(*layer->ranks(), parse_preview_mode(step.text_value), highlight);
+    r.layer = layer;
+    st.result = std::move(r);
+}
+
+void plan_pick(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    const auto xy = OIIO::Strutil::splitsv(step.arg, ",");
+    auto number = [&](std::string_view text, int& v) {
+        OIIO::string_view s = OIIO::Strutil::strip(text);
+        return OIIO::Strutil::parse_int(s, v) && s.empty();
+    };
+    if (xy.size() != 2 || !number(xy[0], step.x) || !number(xy[1], step.y))
+        throw UsageError("--pick " + step.arg, "expected pixel coordinates X,Y, e.g. 120,45");
+    step.text_value = word_modifier(step, "mode", "add", { "add", "remove" });
+    if (word_modifier(step, "format", "text", { "text", "json" }) == "json")
+        step.int_value = 1;
+}
+void run_pick(FrameState& st, const Step& step)
+{
+    LayerRef layer = st.layer();
+    const PickMode mode = parse_pick_mode(step.text_value);
+    const Selection current = layer->select(st.entries);
+    const Pick picked = pick(*layer->ranks(), step.x, step.y, mode, current);
+    const std::vector<std::string> before = st.entries;
+    st.entries = apply_pick(st.entries, picked, mode, layer->manifest(), layer->hash());
+    st.has_list = true;
+    const std::string list = format_list(st.entries);
+    if (!picked.found)
+        st.warnings.push_back(layer->context() + ": nothing to " + step.text_value + " at "
+                              + std::to_string(step.x) + "," + std::to_string(step.y));
+    const std::string prefix = st.batch ? st.input + ": " : "";
+    if (step.int_value) {
+        nlohmann::ordered_json j;
+        j["x"] = step.x;
+        j["y"] = step.y;
+        j["mode"] = step.text_value;
+        j["found"] = picked.found;
+        j["id"] = picked.found ? nlohmann::ordered_json(id_hex(picked.id)) : nullptr;
+        const std::string* name = picked.found ? layer->manifest().find_name(picked.id) : nullptr;
+        j["name"] = name ? nlohmann::ordered_json(*name) : nullptr;
+        j["coverage"] = picked.found ? nlohmann::ordered_json(picked.coverage) : nullptr;
+        j["rank"] = picked.found ? nlohmann::ordered_json(picked.rank) : nullptr;
+        j["entry"] = picked.found ? nlohmann::ordered_json(entry_for_id(picked.id, layer->manifest()))
+                                  : nullptr;
+        j["list"] = list;
+        st.out += prefix + j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    } else {
+        st.out += prefix + list + "\n";
+    }
+    // The matte on the stack follows the edited list, so `--pick ... -o` writes it.
+    if (st.result.kind == ResultKind::Matte && st.entries != before)
+        make_matte(st);
+}
+
+void plan_decrypt(PlanState& ps, Step& step)
+{
+    need_layer_input(ps, step);
+    step.int_value = flag_modifier(step, "split", 0);
+    ps.kind = ResultKind::Decrypt;
+    ps.split = step.int_value != 0;
+}
+void run_decrypt(FrameState& st, const Step& step)
+{
+    LayerRef layer = st.layer();
+    const Manifest& manifest = layer->manifest();
+    if (manifest.empty())
+        throw InputError(layer->context(), "has no manifest names: nothing to decrypt");
+    const auto ranks = layer->ranks();
+    Result r;
+    r.kind = ResultKind::Decrypt;
+    r.mattes = decrypt(*ranks, manifest);
+    r.region = ranks->roi();
+    r.display = ranks->display_window();
+    r.layer = layer;
+    r.split = step.int_value != 0;
+    st.result = std::move(r);
+}
+
+void plan_render(PlanState& ps, Step& step)
+{
+    step.path = PathPattern(step.arg);
+    ps.kind = ResultKind::Render;
+    ps.render_pending = true;
+    ps.inputs.push_back(step.arg);
+}
+void run_render(FrameState& st, const Step& step)
+{
+    Result r;
+    r.kind = ResultKind::Render;
+    try {
+        r.scene = load_scene(step.path.at(st.frame));
+    } catch (const Error& e) {
+        throw InputError(e.what());
+    }
+    st.result = std::move(r);
+}
+
+void plan_output(PlanState& ps, Step& step)
+{
+    if (ps.kind == ResultKind::None)
+        throw UsageError("-o " + step.arg, "nothing to write: put --matte, --keyable, --preview, "
+                                           "--decrypt, --premult or --render before -o");
+    step.path = PathPattern(step.arg);
+    flag_modifier(step, "keep-metadata", 0);
+    word_modifier(step, "type", "default", { "default", "float", "half", "uint8", "uint16" });
+    for (const std::string& o : ps.outputs)
+        if (o == step.arg)
+            throw UsageError("-o " + step.arg, "is written twice in one chain");
+    for (const std::string& i : ps.inputs)
+        if (i == step.arg)
+            throw UsageError("-o " + step.arg, "is also an input; refusing to overwrite an input");
+    ps.outputs.push_back(step.arg);
+    // The result a split decrypt writes is a set of files, one per name.
+    if (ps.kind == ResultKind::Decrypt && ps.split)
+        step.text_value = "split";
+    step.int_value = int(ps.kind);
+    // The folder can be checked now unless it changes per frame or per name.
+    const size_t slash = step.arg.rfind('/');
+    const std::string folder = slash == std::string::npos ? "" : step.arg.substr(0, slash);
+    const bool folder_known = !PathPattern(folder).has_frame()
+                              && folder.find("{name}") == std::string::npos;
+    check_output_path(step.arg, ps.kind, ps.split && ps.kind == ResultKind::Decrypt, folder_known);
+    if (auto it = step.mods.find("colorspace"); it != step.mods.end())
+        check_colorspace(it->second);
+    if (ps.kind == ResultKind::Render) {
+        // After the render is written, it is the input of what follows.
+        ps.render_pending = false;
+        ps.has_input = true;
+        ps.kind = ResultKind::None;
+        ps.inputs.push_back(step.arg);
+    }
+}
+void run_output(FrameState& st, const Step& step)
+{
+    const std::string path = step.path.at(st.frame);
+    // Refuse to replace anything this frame read (the same file under another spelling too).
+    std::error_code ec;
+    const fs::path target = fs::weakly_canonical(path, ec);
+    for (const std::string& in : st.inputs_seen) {
+        std::error_code ec2;
+        if (!ec && fs::weakly_canonical(in, ec2) == target && !ec2)
+            throw OutputError(path, "is an input of this chain; refusing to overwrite it");
+    }
+    if (st.result.kind == ResultKind::Render) {
+        const auto written = write_render_output(*st.result.scene, path, st.options->threads);
+        st.written.insert(st.written.end(), written.begin(), written.end());
+        st.input = written.front();
+        st.file.reset();
+        st.result = Result();
+        return;
+    }
+    WriteSettings ws;
+    ws.keep_metadata = flag_modifier(step, "keep-metadata", 0) != 0;
+    if (auto it = step.mods.find("colorspace"); it != step.mods.end())
+        ws.colorspace = it->second;
+    if (auto it = step.mods.find("type"); it != step.mods.end() && it->second != "default")
+        ws.type = it->second;
+    const auto written = write_result(st.result, path, ws, st.options->threads);
+    st.written.insert(st.written.end(), written.begin(), written.end());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Global options
+
+int int_arg(const Step& step, int lo, int hi)
+{
+    int v = 0;
+    OIIO::string_view s = step.arg;
+    if (!OIIO::Strutil::parse_int(s, v) || !s.empty() || v < lo || v > hi)
+        throw UsageError(step.name + " " + step.arg, "expected a whole number from "
+                                                         + std::to_string(lo) + " to "
+                                                         + std::to_string(hi));
+    return v;
+}
+
+std::vector<Command> make_table()
+{
+    auto global = [](const char* name, const char* alias, const char* arg, const char* help,
+                     std::function<void(Options&, const Step&)> apply) {
+        Command c { name, alias, arg, {}, help, true, std::move(apply), nullptr, nullptr };
+        return c;
+    };
+    auto step = [](const char* name, const char* arg, std::vector<ModifierHelp> mods,
+                   const char* help, std::function<void(PlanState&, Step&)> plan,
+                   std::function<void(FrameState&, const Step&)> run) {
+        Command c { name, nullptr, arg, std::move(mods), help, false, nullptr, std::move(plan),
+                    std::move(run) };
+        return c;
+    };
+    return {
+        step("--info", nullptr,
+             { { "format", "text (default) or json (schema: see --help)" },
+               { "check", "1: validate against the format rules, list every problem, exit 1 if any" } },
+             "Describe the current input: parts, windows, layers, depth, manifests, warnings.",
+             plan_info, run_info),
+        step("--layer", "NAME", {},
+             "Choose the crypto layer by full name or unambiguous suffix (CryptoObject matches "
+             "ViewLayer.CryptoObject); optional when the file has one layer.",
+             plan_layer, run_layer),
+        step("--matte", "LIST", {},
+             "Matte of a Nuke-style list (commas, \"quotes\", \\ escapes, wildcards, <raw id>).",
+             plan_matte, run_matte),
+        step("--matte-file", "FILE", {},
+             "Matte of the entries in FILE, one entry (name or pattern) per line, no quoting.",
+             plan_matte_file, run_matte),
+        step("--invert", nullptr, {}, "Invert the current matte (1 - matte).", plan_invert,
+             run_invert),
+        step("--premult", nullptr, {},
+             "Multiply the input's beauty RGBA by the current matte.", plan_premult, run_premult),
+        step("--keyable", nullptr, {},
+             "Keyable image: R, G id colours blended by coverage, B the rank-0 id (float, exact).",
+             plan_keyable, run_keyable),
+        step("--preview", nullptr,
+             { { "mode", "colors (default) or edges" },
+               { "highlight", "a list whose pixels are lifted towards white" } },
+             "Colour preview of the ids, as Nuke shows them.", plan_preview, run_preview),
+        step("--pick", "X,Y",
+             { { "mode", "add (default) or remove" },
+               { "format", "text (default: the new list) or json ({id, name, coverage, rank, list})" } },
+             "Pick the id at pixel X,Y and print the edited list (edits the --matte before it; "
+             "modifiers may also follow the coordinates: --pick 120,45:mode=remove).",
+             plan_pick, run_pick),
+        step("--decrypt", nullptr,
+             { { "split", "1: one file per name ({name} in the -o path, else .<name> before the "
+                          "extension)" } },
+             "One matte channel per manifest name (safe, unique channel names; the real names in "
+             "the header attribute idmatte/channel_names).",
+             plan_decrypt, run_decrypt),
+        step("--render", "SCENE", {},
+             "Render a scene JSON with the reference sampler; the next -o writes it (.exr), and "
+             "the written file becomes the input of what follows.",
+             plan_render, run_render),
+        step("-o", "PATH",
+             { { "keep-metadata", "1: copy the layer's cryptomatte/* metadata (sidecar manifests "
+                                  "become inline)" },
+               { "colorspace", "OCIO colour space for colour images in PNG/TIFF/JPEG (default: "
+                               "the config's default display view, sRGB; none: no transform)" },
+               { "type", "float, half, uint8 or uint16 (default: float for EXR, uint16 for "
+                         "PNG/TIFF, uint8 for JPEG)" } },
+             "Write the current result. Several -o in one chain are fine; the input is read once.",
+             plan_output, run_output),
+        global("--frames", nullptr, "LIST",
+               "Frames of the sequence: 1-240, 1-240x2, 1,5,10-12 (default: the files on disk).",
+               [](Options& o, const Step& s) {
+                   parse_frame_list(s.arg);
+                   o.frames_text = s.arg;
+               }),
+        global("--chunk", nullptr, "K/N",
+               "Run only the K-th of N equal slices of the frame list (farm tasks, K = 1..N).",
+               [](Options& o, const Step& s) { o.chunk = parse_chunk(s.arg); }),
+        global("--strict", nullptr, nullptr, "Stop at the first frame that fails.",
+               [](Options& o, const Step&) { o.strict = true; }),
+        global("--skip-existing", nullptr, nullptr,
+               "Skip frames whose outputs all exist already (resume a farm job).",
+               [](Options& o, const Step&) { o.skip_existing = true; }),
+        global("--threads", nullptr, "N", "Threads to use (default 0: all cores).",
+               [](Options& o, const Step& s) { o.threads = int_arg(s, 0, 1024); }),
+        global("-q", "--quiet", nullptr, "Quiet: errors only.",
+               [](Options& o, const Step&) { o.verbosity = 0; }),
+        global("-v", "--verbose", nullptr, "Verbose: every file written, timings.",
+               [](Options& o, const Step&) { o.verbosity = 2; }),
+        global("--help", "-h", nullptr, "This help.", [](Options& o, const Step&) { o.help = true; }),
+        global("--version", nullptr, nullptr, "Print the version.",
+               [](Options& o, const Step&) { o.version = true; }),
+    };
+}
+
+}  // namespace
+
+const std::vector<Command>& command_table()
+{
+    static const std::vector<Command> table = make_table();
+    return table;
+}
+
+const Command* find_command(const std::string& name)
+{
+    for (const Command& c : command_table())
+        if (name == c.name || (c.alias && name == c.alias))
+            return &c;
+    return nullptr;
+}
+
+void plan_chain(std::vector<Step>& chain)
+{
+    PlanState ps;
+    for (Step& step : chain) {
+        if (step.name == "input") {
+            if (ps.render_pending)
+                throw UsageError(step.arg, "--render must be followed by -o");
+            plan_input(ps, step);
+            continue;
+        }
+        if (ps.render_pending && step.name != "-o")
+            throw UsageError(step.name, "--render must be followed by -o");
+        find_command(step.name)->plan(ps, step);
+    }
+    if (ps.render_pending)
+        throw UsageError("--render", "needs -o after it");
+}
+
+void run_step(FrameState& state, const Step& step)
+{
+    if (step.name == "input")
+        run_input(state, step);
+    else
+        find_command(step.name)->run(state, step);
+}
+
+std::string help_text()
+{
+    std::ostringstream h;
+    h << "idmatte " << version()
+      << ": mattes and images from ranked ID-coverage (Cryptomatte) EXRs.\n\n"
+         "Usage: idmatte [options] INPUT command... -o OUTPUT [command... -o OUTPUT]...\n"
+         "Arguments are read left to right, as oiiotool does: an input, then commands that make\n"
+         "a result, then -o to write it. Modifiers follow a colon: --op:name=value:name2=value.\n\n"
+         "Commands:\n";
+    auto option_line = [&](const Command& c) {
+        std::string head = std::string("  ") + c.name + (c.alias ? std::string(", ") + c.alias : "")
+                           + (c.arg_name ? std::string(" ") + c.arg_name : "");
+        h << head;
+        if (head.size() < 24)
+            h << std::string(24 - head.size(), ' ');
+        else
+            h << "\n" << std::string(24, ' ');
+        h << c.help << "\n";
+        for (const ModifierHelp& m : c.modifiers)
+            h << std::string(26, ' ') << ":" << m.name << "=  " << m.help << "\n";
+    };
+    for (const Command& c : command_table())
+        if (!c.global)
+            option_line(c);
+    h << "\nOptions:\n";
+    for (const Command& c : command_table())
+        if (c.global)
+            option_line(c);
+    h << R"(
+Sequences: INPUT, -o and --render paths may hold one frame token: #### or @@@@ (one digit per
+character, Nuke style; unlike oiiotool, # is ONE digit), %04d, or %d. Without --frames, the
+frames are the files on disk that match the input pattern. Frames run in parallel; each frame is
+read once for every output of the chain.
+
+Outputs: written to a temporary file in the target folder and renamed, so no half-written file
+ever has the final name (also on SIGINT/SIGTERM). An output that is an input is refused. An
+existing output IS overwritten: writing it with -o is the explicit request (as with oiiotool);
+use --skip-existing to leave finished frames alone. EXR outputs are float and keep the data and
+display windows; a matte is one channel "A" with idmatte/matte_list and idmatte/layer in the
+header. PNG, TIFF and JPEG are expanded to the display window; colour images go through an
+OpenColorIO display transform ($OCIO, else the config shipped next to the binary), mattes and
+other data are written as they are.
+
+--info:format=json prints one object: {"file", "subimages": [{"index", "name", "nchannels",
+"tiled", "data_window", "display_window"}], "layers": [{"name", "key", "subimage", "hash",
+"conversion", "depth", "channels", "id_channel_type", "manifest": {"source" (inline, sidecar or
+none), "path", "names", "ids"}, "data_window", "display_window", "warnings"}], "warnings", and
+with :check=1 "problems"}. Windows are {"x", "y", "width", "height"}; absent values are null.
+
+Exit codes: 0 ok; 1 some frames failed (the rest were written), an output could not be written,
+or --info:check=1 found problems; 2 bad usage or an unreadable input. Errors are one line each
+on stderr, naming the file and the problem.
+
+Examples:
+  idmatte render.exr --info
+  idmatte render.exr --info:format=json:check=1
+  idmatte render.exr --layer CryptoObject --matte 'bunny*, "comma, inside", <0.25>' -o matte.exr
+  idmatte render.exr --layer CryptoObject --matte-file names.txt --invert -o holdout.exr
+  idmatte render.exr --layer CryptoObject --matte 'bunny1:*' --premult -o bunny_rgba.exr
+  idmatte render.exr --layer CryptoObject --keyable -o keyable.exr
+  idmatte render.exr --layer CryptoObject --preview:mode=edges:highlight='bunny1:*' -o p.png
+  idmatte render.exr --layer CryptoObject --pick 120,45
+  idmatte render.exr --layer CryptoObject --matte 'a, b' --pick 120,45:mode=remove:format=json
+  idmatte render.exr --layer CryptoObject --decrypt -o all.exr
+  idmatte render.exr --layer CryptoObject --decrypt:split=1 -o 'mattes/{name}.exr'
+  idmatte render.exr --layer CryptoObject --matte a -o a.exr --matte b -o b.exr --keyable -o k.exr
+  idmatte --render scene.json -o render.exr --layer CryptoObject --matte 'bunny*' -o bunny.exr
+  idmatte 'shot.####.exr' --frames 1-240 --layer CryptoObject --matte 'hero*' -o 'matte.####.exr'
+  idmatte 'shot.%04d.exr' --frames 1-240x2 --chunk 3/10 --matte 'hero*' -o 'out/m.%04d.exr'
+)";
+    return h.str();
+}
+
+}  // namespace idmatte::cli

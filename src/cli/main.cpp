@@ -1,0 +1,38 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// idmatte: the command. Parse, plan (all usage errors before any work), run, exit code.
+#include "cli.h"
+
+#include <OpenImageIO/oiioversion.h>
+
+#include <OpenColorIO/OpenColorIO.h>
+
+#include <cstdio>
+
+int main(int argc, char** argv)
+{
+    using namespace idmatte::cli;
+    install_signal_handlers();
+    try {
+        CommandLine cl = parse_command_line(argc, argv);
+        if (cl.options.help) {
+            std::fputs(help_text().c_str(), stdout);
+            return 0;
+        }
+        if (cl.options.version) {
+            std::printf("idmatte %s (OpenImageIO %s, OpenColorIO %s)\n", idmatte::version(),
+                        OIIO_VERSION_STRING, OCIO_NAMESPACE::GetVersion());
+            return 0;
+        }
+        if (cl.chain.empty()) {
+            std::fputs("usage: idmatte INPUT command... -o OUTPUT   (idmatte --help for more)\n",
+                       stderr);
+            return 2;
+        }
+        plan_chain(cl.chain);
+        return run_batch(cl);
+    } catch (const std::exception& e) {
+        // Usage errors, and anything planning found wrong: nothing has been read or written.
+        std::fprintf(stderr, "idmatte: error: %s\n", e.what());
+        return 2;
+    }
+}

@@ -1,0 +1,555 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Writing results: format checks, metadata, the display transform, and atomic writes through
+// temporary names that a signal handler can remove.
+#include "cli.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/strutil.h>
+#include <OpenImageIO/sysutil.h>
+
+#include <OpenColorIO/OpenColorIO.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <mutex>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+namespace OCIO = OCIO_NAMESPACE;
+
+namespace idmatte::cli {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The temp-file registry: the command's one global.
+//
+// A SIGINT or SIGTERM in the middle of a batch must leave no partial file. Finished files are
+// safe (they are renamed into place whole); what must go are the temporary files being written
+// at that moment, by any thread. A signal handler may only read lock-free state and call
+// async-signal-safe functions, so the registry is a fixed array of slots, each with an atomic
+// state and the path stored inline (no allocation), and the handler removes files with
+// unlink/rmdir and lists temporary folders with the raw getdents64 system call.
+
+constexpr int kSlots = 512;
+enum SlotState : int { Free = 0, Claimed = 1, Active = 2 };
+struct TempSlot {
+    std::atomic<int> state { Free };
+    bool is_folder = false;
+    char path[4096];
+};
+TempSlot g_temps[kSlots];
+
+int register_temp(const std::string& path, bool is_folder)
+{
+    if (path.size() >= sizeof(g_temps[0].path))
+        throw OutputError(path, "path too long");
+    for (int i = 0; i < kSlots; ++i) {
+        int expected = Free;
+        if (g_temps[i].state.compare_exchange_strong(expected, Claimed)) {
+            std::memcpy(g_temps[i].path, path.c_str(), path.size() + 1);
+            g_temps[i].is_folder = is_folder;
+            g_temps[i].state.store(Active);
+            return i;
+        }
+    }
+    throw OutputError(path, "too many files written at once");
+}
+
+void unregister_temp(int slot) { g_temps[slot].state.store(Free); }
+
+// Async-signal-safe removal of a folder's files (one level, as our temporary folders are).
+void remove_folder_signal_safe(const char* path)
+{
+    const int fd = ::open(path, O_RDONLY | O_DIRECTORY);
+    if (fd >= 0) {
+        alignas(8) char buf[8192];
+        for (;;) {
+            const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+            if (n <= 0)
+                break;
+            for (long off = 0; off < n;) {
+                // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name
+                unsigned short reclen;
+                std::memcpy(&reclen, buf + off + 16, sizeof reclen);
+                const char* name = buf + off + 19;
+                if (!(name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))))
+                    ::unlinkat(fd, name, 0);
+                off += reclen;
+            }
+        }
+        ::close(fd);
+    }
+    ::rmdir(path);
+}
+
+extern "C" void on_fatal_signal(int sig)
+{
+    for (TempSlot& slot : g_temps) {
+        if (slot.state.load() != Active)
+            continue;
+        if (slot.is_folder)
+            remove_folder_signal_safe(slot.path);
+        else
+            ::unlink(slot.path);
+    }
+    ::signal(sig, SIG_DFL);
+    ::raise(sig);
+}
+
+// A temporary path in the target's folder, registered for removal until commit() or
+// destruction (which removes it: an exception on the way leaves nothing behind).
+class TempPath {
+public:
+    TempPath(const std::string& final_path, bool folder) : m_final(final_path), m_folder(folder)
+    {
+        static std::atomic<int> counter { 0 };
+        const fs::path p(final_path);
+        const std::string tag = ".tmp-" + std::to_string(long(::getpid())) + "-"
+                                + std::to_string(counter++);
+        // Hidden, and keeping the extension so OIIO picks the same format for it.
+        const std::string name = folder ? "." + p.filename().string() + tag
+                                        : "." + p.stem().string() + tag + p.extension().string();
+        m_temp = (p.parent_path() / name).string();
+        m_slot = register_temp(m_temp, folder);
+    }
+    ~TempPath()
+    {
+        if (m_slot >= 0) {
+            std::error_code ec;
+            if (m_folder)
+                fs::remove_all(m_temp, ec);
+            else
+                fs::remove(m_temp, ec);
+            unregister_temp(m_slot);
+        }
+    }
+    TempPath(const TempPath&) = delete;
+    TempPath& operator=(const TempPath&) = delete;
+    const std::string& path() const { return m_temp; }
+    /// Rename the finished file into place.
+    void commit()
+    {
+        std::error_code ec;
+        fs::rename(m_temp, m_final, ec);
+        if (ec)
+            throw OutputError(m_final, "cannot rename the finished file into place: " + ec.message());
+        unregister_temp(m_slot);
+        m_slot = -1;
+    }
+    /// Forget the temporary folder (its files were moved out) and remove it.
+    void release_folder()
+    {
+        std::error_code ec;
+        fs::remove_all(m_temp, ec);
+        unregister_temp(m_slot);
+        m_slot = -1;
+    }
+
+private:
+    std::string m_final, m_temp;
+    bool m_folder;
+    int m_slot = -1;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Formats
+
+std::string extension_of(const std::string& path)
+{
+    return OIIO::Strutil::lower(fs::path(path).extension().string());
+}
+
+// OIIO's format name for a path ("openexr", "png", ...), or "" when it cannot write it.
+std::string format_for(const std::string& path)
+{
+    auto out = OIIO::ImageOutput::create(path);
+    OIIO::geterror();  // clear the error a failed create leaves behind
+    return out ? std::string(out->format_name()) : std::string();
+}
+
+OIIO::TypeDesc output_type(const std::string& format, const std::string& requested)
+{
+    if (requested == "float")
+        return OIIO::TypeDesc::FLOAT;
+    if (requested == "half")
+        return OIIO::TypeDesc::HALF;
+    if (requested == "uint8")
+        return OIIO::TypeDesc::UINT8;
+    if (requested == "uint16")
+        return OIIO::TypeDesc::UINT16;
+    if (format == "openexr")
+        return OIIO::TypeDesc::FLOAT;
+    if (format == "png" || format == "tiff")
+        return OIIO::TypeDesc::UINT16;
+    return OIIO::TypeDesc::UINT8;
+}
+
+// ---------------------------------------------------------------------------------------------
+// OpenColorIO
+
+std::string shipped_config()
+{
+    const fs::path exe_dir = fs::path(OIIO::Sysutil::this_program_path()).parent_path();
+    const fs::path candidates[] = {
+        exe_dir / "ocio" / "config.ocio",
+        exe_dir / ".." / "share" / "idmatte" / "ocio" / "config.ocio",
+        fs::path(IDMATTE_SOURCE_OCIO_CONFIG),
+    };
+    for (const fs::path& c : candidates)
+        if (fs::exists(c))
+            return c.string();
+    return {};
+}
+
+OCIO::ConstConfigRcPtr ocio_config()
+{
+    static std::once_flag once;
+    static OCIO::ConstConfigRcPtr config;
+    static std::string error;
+    std::call_once(once, [] {
+        try {
+            const char* env = std::getenv("OCIO");
+            if (env && *env) {
+                config = OCIO::Config::CreateFromEnv();
+            } else {
+                const std::string path = shipped_config();
+                if (path.empty())
+                    error = "no OCIO config: set $OCIO (the shipped config ocio/config.ocio is "
+                            "not next to the binary)";
+                else
+                    config = OCIO::Config::CreateFromFile(path.c_str());
+            }
+        } catch (const OCIO::Exception& e) {
+            error = std::string("cannot load the OCIO config: ") + e.what();
+        }
+    });
+    if (!config)
+        throw OutputError("OCIO", error);
+    return config;
+}
+
+// Processors are immutable and thread-safe: one per target, shared by every frame.
+OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& colorspace)
+{
+    static std::mutex mutex;
+    static std::map<std::string, OCIO::ConstCPUProcessorRcPtr> cache;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(colorspace);
+    if (it != cache.end())
+        return it->second;
+    OCIO::ConstConfigRcPtr config = ocio_config();
+    try {
+        OCIO::ConstProcessorRcPtr proc;
+        if (colorspace.empty()) {
+            const char* display = config->getDefaultDisplay();
+            const char* view = config->getDefaultView(display);
+            OCIO::DisplayViewTransformRcPtr t = OCIO::DisplayViewTransform::Create();
+            t->setSrc(OCIO::ROLE_SCENE_LINEAR);
+            t->setDisplay(display);
+            t->setView(view);
+            proc = config->getProcessor(t);
+        } else {
+            proc = config->getProcessor(OCIO::ROLE_SCENE_LINEAR, colorspace.c_str());
+        }
+        return cache[colorspace] = proc->getDefaultCPUProcessor();
+    } catch (const OCIO::Exception& e) {
+        throw OutputError("OCIO", std::string("colour space '") + colorspace + "': " + e.what());
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing one image
+
+void add_common_metadata(OIIO::ImageSpec& spec, const Result& r)
+{
+    spec.attribute("Software", std::string("idmatte ") + version());
+    if (r.layer) {
+        spec.attribute("idmatte/layer", r.layer->name());
+        spec.attribute("idmatte/source", r.layer->file_path());
+    }
+}
+
+// The layer's cryptomatte/<key>/* attributes; a sidecar manifest becomes inline, because the
+// sidecar's relative path would not resolve next to the output.
+void add_crypto_metadata(OIIO::ImageSpec& spec, const Layer& layer)
+{
+    const LayerInfo& info = layer.info();
+    const std::string prefix = "cryptomatte/" + info.key + "/";
+    spec.attribute(prefix + "name", info.name);
+    if (!info.hash_name.empty())
+        spec.attribute(prefix + "hash", info.hash_name);
+    if (!info.conversion.empty())
+        spec.attribute(prefix + "conversion", info.conversion);
+    const Manifest& manifest = layer.manifest();
+    if (!manifest.empty())
+        spec.attribute(prefix + "manifest", manifest.to_json());
+}
+
+void write_image(const OIIO::ImageBuf& image, const std::string& path, bool colour,
+                 const WriteSettings& settings, const std::function<void(OIIO::ImageSpec&)>& meta,
+                 int nthreads)
+{
+    const std::string format = format_for(path);
+    if (format.empty())
+        throw OutputError(path, "cannot write this format");
+    const OIIO::ImageBuf* src = &image;
+    OIIO::ImageBuf expanded;
+    if (format != "openexr") {
+        // No data window in these formats: show the display window, black outside the data.
+        expanded = OIIO::ImageBufAlgo::crop(image, image.roi_full(), nthreads);
+        if (expanded.has_error())
+            throw OutputError(path, expanded.geterror());
+        src = &expanded;
+    }
+    const OIIO::TypeDesc type = output_type(format, settings.type);
+    const bool display_referred = type != OIIO::TypeDesc::FLOAT && type != OIIO::TypeDesc::HALF;
+    if (colour && display_referred && settings.colorspace != "none") {
+        if (src != &expanded) {
+            expanded.copy(image);
+            src = &expanded;
+        }
+        auto cpu = display_processor(settings.colorspace);
+        const OIIO::ImageSpec& s = expanded.spec();
+        try {
+            OCIO::PackedImageDesc desc(expanded.localpixels(), s.width, s.height, s.nchannels);
+            cpu->apply(desc);
+        } catch (const OCIO::Exception& e) {
+            throw OutputError(path, std::string("colour transform: ") + e.what());
+        }
+    }
+
+    OIIO::ImageSpec spec = src->spec();
+    spec.set_format(type);
+    if (format == "openexr")
+        spec.attribute("compression", "zip");
+    meta(spec);
+
+    TempPath temp(path, false);
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out)
+        throw OutputError(path, "cannot write this format: " + OIIO::geterror());
+    if (!out->open(temp.path(), spec))
+        throw OutputError(path, "cannot write: " + out->geterror());
+    const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, src->localpixels()) && out->close();
+    if (!ok)
+        throw OutputError(path, "cannot write: " + out->geterror());
+    out.reset();
+    temp.commit();
+}
+
+// "a.exr" + name -> "a.<name>.exr", or the {name} token replaced.
+std::string split_path(const std::string& pattern, const std::string& safe)
+{
+    const size_t token = pattern.find("{name}");
+    if (token != std::string::npos)
+        return pattern.substr(0, token) + safe + pattern.substr(token + 6);
+    const fs::path p(pattern);
+    return (p.parent_path() / (p.stem().string() + "." + safe + p.extension().string())).string();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+void install_signal_handlers()
+{
+    struct sigaction sa {};
+    sa.sa_handler = on_fatal_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    sigaction(SIGHUP, &sa, nullptr);
+}
+
+std::string safe_name(const std::string& name, std::map<std::string, int>& used)
+{
+    std::string s;
+    for (unsigned char c : name)
+        s += (isalnum(c) || c == '_' || c == '-') ? char(c) : '_';
+    if (s.empty())
+        s = "unnamed";
+    if (isdigit((unsigned char)s[0]) || s[0] == '-')
+        s = "_" + s;
+    std::string unique = s;
+    for (int n = used[s]; used.count(unique) && used[unique] > 0;)
+        unique = s + "_" + std::to_string(++n);
+    used[s]++;
+    used[unique]++;
+    return unique;
+}
+
+void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known)
+{
+    const std::string ext = extension_of(path);
+    const std::string format = format_for(path);
+    if (format.empty())
+        throw UsageError(path, "cannot write '" + ext
+                                   + "' files (use .exr, or .png/.tif/.jpg for pictures)");
+    if (kind == ResultKind::Render && format != "openexr")
+        throw UsageError(path, "a render is written as .exr");
+    if (kind == ResultKind::Decrypt && !split && format != "openexr")
+        throw UsageError(path, "--decrypt writes one channel per name: use .exr (or :split=1)");
+    if (folder_known) {
+        const fs::path folder = fs::path(path).parent_path();
+        const std::string shown = folder.empty() ? "." : folder.string();
+        std::error_code ec;
+        if (!fs::is_directory(folder.empty() ? "." : folder, ec))
+            throw UsageError(path, "folder '" + shown + "' does not exist");
+        if (::access(shown.c_str(), W_OK | X_OK) != 0)
+            throw UsageError(path, "folder '" + shown + "' is not writable");
+    }
+}
+
+void check_colorspace(const std::string& name)
+{
+    if (name == "none")
+        return;
+    try {
+        display_processor(name);
+    } catch (const OutputError& e) {
+        throw UsageError("-o:colorspace", e.what());
+    }
+}
+
+std::vector<std::string> write_result(const Result& r, const std::string& path,
+                                      const WriteSettings& settings, int nthreads)
+{
+    auto crypto = [&](OIIO::ImageSpec& spec) {
+        if (settings.keep_metadata && r.layer)
+            add_crypto_metadata(spec, *r.layer);
+    };
+    switch (r.kind) {
+    case ResultKind::Matte:
+    case ResultKind::Rgba:
+        write_image(r.image, path, r.kind == ResultKind::Rgba, settings,
+                    [&](OIIO::ImageSpec& spec) {
+                        add_common_metadata(spec, r);
+                        spec.attribute("idmatte/matte_list", r.list_text);
+                        if (r.inverted)
+                            spec.attribute("idmatte/inverted", 1);
+                        if (r.kind == ResultKind::Rgba)
+                            spec.attribute("idmatte/image", "premult");
+                        crypto(spec);
+                    },
+                    nthreads);
+        return { path };
+    case ResultKind::Color:
+        write_image(r.image, path, true, settings,
+                    [&](OIIO::ImageSpec& spec) {
+                        add_common_metadata(spec, r);
+                        crypto(spec);
+                    },
+                    nthreads);
+        return { path };
+    case ResultKind::Decrypt: break;
+    default: throw OutputError(path, "nothing to write");
+    }
+
+    std::map<std::string, int> used;
+    std::vector<std::string> safe;
+    for (const SparseMatte& m : r.mattes)
+        safe.push_back(safe_name(m.name, used));
+
+    if (r.split) {
+        // One matte file per name, each with the entry that selects exactly that name.
+        std::vector<std::string> written;
+        for (size_t i = 0; i < r.mattes.size(); ++i) {
+            const std::string out = split_path(path, safe[i]);
+            const OIIO::ImageBuf img = expand(r.mattes[i], r.region, r.display);
+            write_image(img, out, false, settings,
+                        [&](OIIO::ImageSpec& spec) {
+                            add_common_metadata(spec, r);
+                            spec.attribute("idmatte/matte_list",
+                                           format_list({ escape_name(r.mattes[i].name) }));
+                            crypto(spec);
+                        },
+                        nthreads);
+            written.push_back(out);
+        }
+        return written;
+    }
+
+    // All mattes as channels of one image: cropped mattes are placed into their channels.
+    const size_t npixels = size_t(r.region.width()) * size_t(r.region.height());
+    const size_t bytes = npixels * r.mattes.size() * sizeof(float);
+    if (bytes > (size_t(8) << 30))
+        throw OutputError(path, std::to_string(r.mattes.size()) + " names x "
+                                    + std::to_string(npixels)
+                                    + " pixels do not fit in one image; use --decrypt:split=1");
+    OIIO::ImageSpec spec(r.region.width(), r.region.height(), int(r.mattes.size()),
+                         OIIO::TypeDesc::FLOAT);
+    spec.x = r.region.xbegin, spec.y = r.region.ybegin;
+    spec.full_x = r.display.xbegin, spec.full_y = r.display.ybegin;
+    spec.full_width = r.display.width(), spec.full_height = r.display.height();
+    spec.channelnames = safe;
+    spec.alpha_channel = -1;
+    OIIO::ImageBuf all(spec, OIIO::InitializePixels::Yes);
+    for (size_t i = 0; i < r.mattes.size(); ++i) {
+        const SparseMatte& m = r.mattes[i];
+        if (m.pixels.empty())
+            continue;
+        OIIO::ROI roi = m.bbox;
+        roi.chbegin = int(i), roi.chend = int(i) + 1;
+        if (!all.set_pixels(roi, OIIO::TypeDesc::FLOAT, m.pixels.data()))
+            throw OutputError(path, "cannot assemble channel " + safe[i] + ": " + all.geterror());
+    }
+    nlohmann::ordered_json channels, manifest;
+    for (size_t i = 0; i < r.mattes.size(); ++i) {
+        channels[safe[i]] = r.mattes[i].name;
+        manifest[r.mattes[i].name] = id_hex(r.mattes[i].id);
+    }
+    const auto dump = [](const nlohmann::ordered_json& j) {
+        return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    };
+    write_image(all, path, false, settings,
+                [&](OIIO::ImageSpec& s) {
+                    add_common_metadata(s, r);
+                    s.attribute("idmatte/channel_names", dump(channels));
+                    s.attribute("idmatte/manifest", dump(manifest));
+                    crypto(s);
+                },
+                nthreads);
+    return { path };
+}
+
+std::vector<std::string> write_render_output(const Scene& scene, const std::string& path,
+                                             int nthreads)
+{
+    // The sampler writes a set of files (split layers, sidecars). They are rendered into a
+    // registered temporary folder next to the target, so a signal removes them all, then
+    // moved into place one by one (each file is complete when it gets its final name).
+    const fs::path target(path);
+    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    TempPath temp((folder / target.filename()).string(), true);
+    std::error_code ec;
+    fs::create_directory(temp.path(), ec);
+    if (ec)
+        throw OutputError(path, "cannot create a temporary folder: " + ec.message());
+    std::vector<std::string> files;
+    try {
+        files = render_to_file(scene, (fs::path(temp.path()) / target.filename()).string(),
+                               nthreads);
+    } catch (const Error& e) {
+        throw OutputError(path, std::string("render failed: ") + e.what());
+    }
+    std::vector<std::string> written;
+    // Sidecars (listed last) first, so an EXR never names a sidecar that is not there yet.
+    for (auto it = files.rbegin(); it != files.rend(); ++it) {
+        const fs::path dest = target.parent_path() / fs::path(*it).filename();
+        fs::rename(*it, dest, ec);
+        if (ec)
+            throw OutputError(dest.string(), "cannot move the render into place: " + ec.message());
+        written.insert(written.begin(), dest.string());
+    }
+    temp.release_folder();
+    return written;
+}
+
+}  // namespace idmatte::cli

@@ -1,0 +1,269 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// The EXR writer of the reference sampler: channels, metadata, sidecars, atomic commit.
+#include <idmatte/error.h>
+#include <idmatte/sampler.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+namespace idmatte {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+    // Lossless OpenEXR compressions. PXR24 rounds float32 to 24 bits, B44 and DWA quantise:
+    // any of them would turn ids into other ids.
+    void check_compression(const std::string& compression, const std::string& path)
+    {
+        std::string name = compression.substr(0, compression.find(':'));
+        std::transform(name.begin(), name.end(), name.begin(),
+                       [](unsigned char c) { return char(std::tolower(c)); });
+        static const char* const lossless[] = { "none", "rle", "zip", "zips", "piz" };
+        static const char* const lossy[] = { "pxr24", "b44", "b44a", "dwaa", "dwab" };
+        for (const char* ok : lossless)
+            if (name == ok)
+                return;
+        for (const char* bad : lossy)
+            if (name == bad)
+                throw Error(path, "compression '" + compression
+                                      + "' is lossy and would corrupt the id channels; use zip, "
+                                        "zips, piz, rle or none");
+        throw Error(path, "unknown compression '" + compression
+                              + "' (expected zip, zips, piz, rle or none)");
+    }
+
+    std::string exr_stem(const std::string& path)
+    {
+        const std::string ext = fs::path(path).extension().string();
+        std::string lower = ext;
+        std::transform(lower.begin(), lower.end(), lower.begin(),
+                       [](unsigned char c) { return char(std::tolower(c)); });
+        if (lower != ".exr")
+            throw Error(path, "the output must be an .exr file (ids need float32 EXR channels)");
+        return path.substr(0, path.size() - ext.size());
+    }
+
+    // One output file: the final path and what it holds.
+    struct Planned {
+        std::string path;
+        std::vector<const RenderLayer*> layers;  // EXR: the layers it carries
+        const RenderLayer* sidecar_of = nullptr;  // sidecar: the layer whose manifest it is
+    };
+
+    std::vector<Planned> plan(const RenderResult* result, const Scene& scene,
+                              const std::string& path)
+    {
+        static const char* const names[3] = { "CryptoObject", "CryptoMaterial", "CryptoAsset" };
+        const std::string stem = exr_stem(path);
+        auto layer = [&](int i) -> const RenderLayer* {
+            return result ? result->find_layer(names[i]) : nullptr;
+        };
+        std::vector<Planned> files;
+        if (scene.split) {
+            for (int i = 0; i < 3; ++i)
+                files.push_back({ stem + "." + names[i] + ".exr", { layer(i) }, nullptr });
+        } else {
+            files.push_back({ path, { layer(0), layer(1), layer(2) }, nullptr });
+        }
+        if (scene.manifest == ManifestMode::Sidecar)
+            for (int i = 0; i < 3; ++i)
+                files.push_back({ stem + "." + names[i] + ".json", {}, layer(i) });
+        return files;
+    }
+
+    // The rank channel names of a layer, in rank order (id, coverage): rank 2k is (R, G) and
+    // rank 2k+1 is (B, A) of channel group k.
+    std::vector<std::string> rank_channel_names(const std::string& layer, int depth)
+    {
+        static const char* const comps[4] = { "R", "G", "B", "A" };
+        std::vector<std::string> out;
+        for (int rank = 0; rank < depth; ++rank) {
+            char group[16];
+            std::snprintf(group, sizeof group, "%02d", rank / 2);
+            for (int c = 0; c < 2; ++c)
+                out.push_back(layer + group + "." + comps[(rank % 2) * 2 + c]);
+        }
+        return out;
+    }
+
+    std::string sidecar_name(const std::string& stem, const std::string& layer)
+    {
+        return fs::path(stem + "." + layer + ".json").filename().string();
+    }
+
+    void write_exr(const std::string& tmp, const std::string& final_path,
+                   const RenderResult& result, const std::vector<const RenderLayer*>& layers,
+                   const Scene& scene, const std::string& stem, const WriteOptions& options)
+    {
+        const OIIO::ImageSpec& bspec = result.beauty.spec();
+        OIIO::ImageSpec spec(bspec.width, bspec.height, 0, OIIO::TypeDesc::FLOAT);
+        spec.x = bspec.x;
+        spec.y = bspec.y;
+        spec.full_x = bspec.full_x;
+        spec.full_y = bspec.full_y;
+        spec.full_width = bspec.full_width;
+        spec.full_height = bspec.full_height;
+        spec.channelnames = { "R", "G", "B", "A" };
+        for (const RenderLayer* layer : layers) {
+            const RankImage& ranks = *layer->ranks;
+            if (ranks.roi().xbegin != bspec.x || ranks.roi().ybegin != bspec.y
+                || ranks.roi().width() != bspec.width || ranks.roi().height() != bspec.height)
+                throw Error(final_path, "layer '" + layer->name
+                                            + "' does not cover the beauty's data window");
+            for (auto& ch : rank_channel_names(layer->name, ranks.depth()))
+                spec.channelnames.push_back(ch);
+        }
+        spec.nchannels = int(spec.channelnames.size());
+        spec.alpha_channel = 3;
+        spec.attribute("compression", options.compression);
+        spec.attribute("Software", "idmatte " IDMATTE_VERSION);
+        // OIIO stamps EXRs with the current time unless DateTime is set; an empty one writes no
+        // stamp, so the same scene gives byte-identical files whenever it is rendered.
+        spec.attribute("DateTime", "");
+        for (const RenderLayer* layer : layers) {
+            const std::string prefix = "cryptomatte/" + layer_key(layer->name) + "/";
+            spec.attribute(prefix + "name", layer->name);
+            spec.attribute(prefix + "hash", hash_kind_name(result.hash));
+            spec.attribute(prefix + "conversion", "uint32_to_float32");
+            if (scene.manifest == ManifestMode::Sidecar)
+                spec.attribute(prefix + "manif_file", sidecar_name(stem, layer->name));
+            else
+                spec.attribute(prefix + "manifest", layer->manifest.to_json());
+        }
+
+        auto out = OIIO::ImageOutput::create("openexr");
+        if (!out)
+            throw Error(final_path, "cannot create an EXR writer: " + OIIO::geterror());
+        if (!out->open(tmp, spec))
+            throw Error(final_path, "cannot write: " + out->geterror());
+
+        // In bands of rows: a 4K frame with deep layers needs a band of memory, not a frame,
+        // and a band spans several zip blocks so OpenEXR can compress them in parallel.
+        const int w = spec.width, nch = spec.nchannels;
+        const int band = 64;
+        std::vector<float> rows(size_t(w) * nch * band);
+        const float* beauty = static_cast<const float*>(result.beauty.localpixels());
+        if (!beauty || result.beauty.spec().format != OIIO::TypeDesc::FLOAT
+            || result.beauty.nchannels() != 4)
+            throw Error(final_path, "the beauty must be a local RGBA float image");
+        for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += band) {
+            const int y1 = std::min(spec.y + spec.height, y0 + band);
+            for (int y = y0; y < y1; ++y) {
+                const size_t yrow = size_t(y - spec.y);
+                float* row = rows.data() + size_t(y - y0) * w * nch;
+                for (int x = 0; x < w; ++x) {
+                    float* px = row + size_t(x) * nch;
+                    const float* b = beauty + (yrow * w + x) * 4;
+                    std::copy(b, b + 4, px);
+                    int c = 4;
+                    for (const RenderLayer* layer : layers) {
+                        const RankSample* r = layer->ranks->pixel(spec.x + x, y);
+                        for (int k = 0; k < layer->ranks->depth(); ++k) {
+                            px[c++] = id_to_float(r[k].id);  // bit copy, never a numeric cast
+                            px[c++] = r[k].coverage;
+                        }
+                    }
+                }
+            }
+            if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, rows.data())) {
+                const std::string message = out->geterror();
+                out->close();
+                throw Error(final_path, "cannot write: " + message);
+            }
+        }
+        if (!out->close())
+            throw Error(final_path, "cannot write: " + out->geterror());
+    }
+
+    void write_sidecar(const std::string& tmp, const std::string& final_path,
+                       const RenderLayer& layer)
+    {
+        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+        f << layer.manifest.to_json();
+        f.close();
+        if (!f)
+            throw Error(final_path, "cannot write the manifest sidecar");
+    }
+
+}  // namespace
+
+std::vector<std::string> render_output_paths(const Scene& scene, const std::string& path)
+{
+    std::vector<std::string> paths;
+    for (const Planned& p : plan(nullptr, scene, path))
+        paths.push_back(p.path);
+    return paths;
+}
+
+std::vector<std::string> write_render(const RenderResult& result, const Scene& scene,
+                                      const std::string& path, const WriteOptions& options)
+{
+    check_compression(options.compression, path);
+    if (scene.hash != result.hash)
+        throw Error(path, "the scene asks for hash " + std::string(hash_kind_name(scene.hash))
+                              + " but the render was made with "
+                              + hash_kind_name(result.hash));
+    const std::string stem = exr_stem(path);
+    const std::vector<Planned> files = plan(&result, scene, path);
+    for (const Planned& p : files)
+        for (const RenderLayer* layer : p.layers)
+            if (!layer || !layer->ranks)
+                throw Error(path, "the render lacks a layer the output needs");
+
+    // Temporary names in the final folders, so the rename is atomic and a failure (a full disk,
+    // a bad folder) leaves only what was there before. The pid keeps concurrent writers apart.
+    const std::string tag = ".tmp" + std::to_string(long(::getpid()));
+    std::vector<std::string> temps;
+    auto remove_temps = [&] {
+        std::error_code ec;
+        for (const auto& t : temps)
+            fs::remove(t, ec);
+    };
+    try {
+        for (const Planned& p : files) {
+            temps.push_back(p.path + tag);
+            if (p.sidecar_of)
+                write_sidecar(temps.back(), p.path, *p.sidecar_of);
+            else
+                write_exr(temps.back(), p.path, result, p.layers, scene, stem, options);
+        }
+        for (size_t i = 0; i < files.size(); ++i) {
+            std::error_code ec;
+            fs::rename(temps[i], files[i].path, ec);
+            if (ec) {
+                const std::string reason = ec.message();
+                // Take back the files of this write already in place: a partial set (an EXR
+                // whose sidecar is missing) would be worse than none.
+                for (size_t j = 0; j < i; ++j)
+                    fs::remove(files[j].path, ec);
+                throw Error(files[i].path,
+                            "cannot rename the finished file into place: " + reason);
+            }
+        }
+    } catch (...) {
+        remove_temps();
+        throw;
+    }
+    std::vector<std::string> written;
+    for (const Planned& p : files)
+        written.push_back(p.path);
+    return written;
+}
+
+std::vector<std::string> render_to_file(const Scene& scene, const std::string& path,
+                                        int nthreads, const WriteOptions& options)
+{
+    // Check what can be checked before spending the render time.
+    check_compression(options.compression, path);
+    exr_stem(path);
+    const RenderResult result = render(scene, {}, nthreads);
+    return write_render(result, scene, path, options);
+}
+
+}  // namespace idmatte

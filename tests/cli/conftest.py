@@ -1,0 +1,128 @@
+# Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+"""End-to-end tests of the `idmatte` command (OIIO testsuite style: run the real binary,
+compare its files with truth computed independently in cli_truth.py).
+
+Environment:
+  IDMATTE_BUILD     the CMake build folder holding bin/idmatte (default /work/main/build)
+  IDMATTE_FIXTURES  the shared fixtures folder (default /work/shared/fixtures)
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+TIMEOUT = 120  # seconds; every subprocess is bounded
+
+
+def _binary():
+    build = Path(os.environ.get("IDMATTE_BUILD", "/work/main/build"))
+    return build / "bin" / "idmatte"
+
+
+def _fixtures():
+    return Path(os.environ.get("IDMATTE_FIXTURES", "/work/shared/fixtures"))
+
+
+@pytest.fixture(scope="session")
+def idmatte_bin():
+    b = _binary()
+    if not b.exists():
+        pytest.fail(f"{b} does not exist: build first (IDMATTE_BUILD={b.parent.parent})")
+    return b
+
+
+@pytest.fixture(scope="session")
+def psyop():
+    d = _fixtures() / "psyop"
+    if not d.is_dir():
+        pytest.skip(f"fixtures not found at {d} (set IDMATTE_FIXTURES)")
+    return d
+
+
+class Runner:
+    def __init__(self, binary):
+        self.binary = binary
+
+    def __call__(self, *args, cwd=None, timeout=TIMEOUT, env=None, check=None, preexec_fn=None):
+        """Run idmatte; returns CompletedProcess with text stdout/stderr."""
+        e = dict(os.environ)
+        e.pop("OCIO", None)
+        if env:
+            e.update(env)
+        p = subprocess.run([str(self.binary)] + [str(a) for a in args], cwd=cwd,
+                           capture_output=True, text=True, timeout=timeout, env=e,
+                           preexec_fn=preexec_fn)
+        if check is not None:
+            assert p.returncode == check, (p.returncode, p.stdout, p.stderr)
+        return p
+
+
+@pytest.fixture(scope="session")
+def run(idmatte_bin):
+    return Runner(idmatte_bin)
+
+
+def write_exr(path, pixels, channels, attrs=None, fmt="float", window=None, full=None):
+    """A synthetic EXR written with OpenImageIO only (never through idmatte)."""
+    pixels = np.ascontiguousarray(pixels, dtype=np.float32)
+    h, w, c = pixels.shape
+    spec = oiio.ImageSpec(w, h, c, fmt)
+    spec.channelnames = tuple(channels)
+    if window:
+        spec.x, spec.y = window
+    if full:
+        spec.full_x, spec.full_y, spec.full_width, spec.full_height = full
+    for k, v in (attrs or {}).items():
+        spec.attribute(k, v)
+    out = oiio.ImageOutput.create(str(path))
+    assert out.open(str(path), spec), out.geterror()
+    assert out.write_image(pixels), out.geterror()
+    out.close()
+    return Path(path)
+
+
+def crypto_pixels(h, w, ranks):
+    """Rank channels for `ranks` = [(id_bits (h, w) uint32, coverage (h, w))]: returns
+    (pixels, channel names) for layer "CryptoObject"."""
+    cols, names = [], []
+    for k, (ids, cov) in enumerate(ranks):
+        nn, (ic, cc) = k // 2, (("R", "G") if k % 2 == 0 else ("B", "A"))
+        cols += [np.asarray(ids, dtype=np.uint32).view(np.float32), np.asarray(cov, dtype=np.float32)]
+        names += [f"CryptoObject{nn:02d}.{ic}", f"CryptoObject{nn:02d}.{cc}"]
+    return np.stack(cols, axis=-1), names
+
+
+@pytest.fixture(scope="session")
+def scene_file(tmp_path_factory):
+    """A small scene with the names lists like to trip over (commas, namespaces)."""
+    d = tmp_path_factory.mktemp("scene")
+    scene = {
+        "version": 1, "width": 96, "height": 64, "samples": 16, "seed": 3,
+        "objects": [
+            {"name": "bunny1:body", "material": "fur", "z": 1.0, "color": [0.8, 0.7, 0.6],
+             "shape": {"type": "disc", "center": [30.5, 30], "radius": 14}},
+            {"name": "ground", "z": 5.0, "color": [0.2, 0.3, 0.2],
+             "shape": {"type": "rect", "min": [0, 40], "max": [96, 64]}},
+            {"name": "comma, inside", "z": 0.5, "opacity": 0.5,
+             "shape": {"type": "rect", "min": [50, 8], "max": [80, 36]}},
+        ],
+    }
+    p = d / "scene.json"
+    p.write_text(json.dumps(scene))
+    return p
+
+
+@pytest.fixture(scope="session")
+def render_file(run, scene_file):
+    out = scene_file.parent / "render.exr"
+    if not out.exists():
+        run("--render", scene_file, "-o", out, check=0)
+    return out

@@ -1,0 +1,299 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Manifests: strict parsing, the tolerant fallback for Blender's invalid JSON, round trips,
+// warnings, collisions, the exponent fix on stored values, and the bunny manifest's load time.
+#include <idmatte/manifest.h>
+
+#include <idmatte/error.h>
+#include <idmatte/hash.h>
+
+#include "test_util.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+using namespace idmatte;
+using idtest::any_contains;
+
+namespace {
+using Entries = std::vector<Manifest::Entry>;
+
+Manifest parse_ok(const std::string& text, std::vector<std::string>* warnings = nullptr)
+{
+    return Manifest::parse(text, "test.exr: layer 'L'", warnings);
+}
+
+std::string read_file(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+}  // namespace
+
+TEST(Manifest, StrictParse)
+{
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok(R"({"bunny":"13851a76", "cube" : "d9682f08",
+        "\u0440\u0430\u0432\u043d\u0438\u043d\u0430":"9623511e", "a\"b\\c":"5ecc6fe8"})",
+                                &warnings);
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    ASSERT_EQ(m.size(), 4u);
+    EXPECT_EQ(m.find_id("bunny"), 0x13851a76u);
+    EXPECT_EQ(m.find_id("cube"), 0xd9682f08u);
+    EXPECT_EQ(m.find_id("равнина"), 0x9623511eu);
+    EXPECT_EQ(m.find_id("a\"b\\c"), 0x5ecc6fe8u);
+    EXPECT_FALSE(m.find_id("bunn").has_value());
+    EXPECT_FALSE(m.find_id("bunny ").has_value());
+    // entries() sorted by name (byte order).
+    const auto& e = m.entries();
+    for (size_t i = 1; i < e.size(); ++i)
+        EXPECT_LT(e[i - 1].name, e[i].name);
+    ASSERT_NE(m.find_name(0x13851a76u), nullptr);
+    EXPECT_EQ(*m.find_name(0x13851a76u), "bunny");
+    EXPECT_EQ(m.find_name(0x12345678u), nullptr);
+    EXPECT_EQ(m.find_name(0u), nullptr);
+}
+
+TEST(Manifest, ConstructorSortsAndKeepsFirstOfDuplicates)
+{
+    const Manifest m(Entries { { "b", 2 }, { "a", 1 }, { "b", 3 }, { "c", 1 } });
+    ASSERT_EQ(m.size(), 3u);
+    EXPECT_EQ(m.entries()[0], (Manifest::Entry { "a", 1 }));
+    EXPECT_EQ(m.entries()[1], (Manifest::Entry { "b", 2 }));
+    EXPECT_EQ(m.entries()[2], (Manifest::Entry { "c", 1 }));
+    // find_name: the first name in name order.
+    ASSERT_NE(m.find_name(1), nullptr);
+    EXPECT_EQ(*m.find_name(1), "a");
+}
+
+TEST(Manifest, RoundTrip)
+{
+    std::mt19937 rng(20240601u);
+    const std::vector<std::string> pieces = { "a", "Z", "0", " ", "\"", "\\", "\t", "\n", "/",
+                                              ",", ":", "*", "?", "[", "]", "{", "}", "<1>",
+                                              "равнина", "mädchen", "😀", "\x01", "\x7f" };
+    Entries entries;
+    for (int i = 0; i < 2000; ++i) {
+        std::string name;
+        const int len = int(rng() % 12);
+        for (int k = 0; k < len; ++k)
+            name += pieces[rng() % pieces.size()];
+        entries.push_back({ name, fix_exponent(uint32_t(rng())) });
+    }
+    const Manifest m(entries);
+    std::vector<std::string> warnings;
+    const std::string json = m.to_json();
+    const Manifest back = parse_ok(json, &warnings);
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    EXPECT_EQ(back, m);
+    EXPECT_EQ(back.size(), m.size());
+    // The JSON is valid and holds name -> "%08x" (checked with nlohmann directly).
+    const auto j = nlohmann::json::parse(json);
+    ASSERT_TRUE(j.is_object());
+    EXPECT_EQ(j.size(), m.size());
+    for (const auto& e : m.entries())
+        ASSERT_EQ(j.at(e.name).get<std::string>(), id_hex(e.id)) << e.name;
+    // Empty manifest round trip.
+    EXPECT_EQ(Manifest().to_json(), "{}");
+    EXPECT_EQ(parse_ok(Manifest().to_json()), Manifest());
+}
+
+TEST(Manifest, BlenderInvalidJsonRecovered)
+{
+    // Blender 3.x writes names verbatim: raw quotes and raw tabs inside the JSON strings.
+    const std::string text = "{\"say \"hi\", bob\":\"0a1b2c3d\",\"tab\there\":\"13851a76\","
+                             "\"plain\":\"d9682f08\",\"end\"quote\"\":\"5ecc6fe8\", "
+                             "\"emoji \"\\ud83d\\ude00\\u0041\":\"591e9a8d\", "
+                             // valid escapes next to raw quotes: \" and \\ are decoded
+                             "\"mixed \\\"esc\\\" and \"raw\"\":\"6b2b718d\","
+                             "\"back\\\\slash \"q\"\":\"2e2136b8\"}";
+    EXPECT_FALSE(nlohmann::json::accept(text));
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok(text, &warnings);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_TRUE(any_contains(warnings, "test.exr: layer 'L'")) << warnings[0];
+    EXPECT_TRUE(any_contains(warnings, "not valid JSON")) << warnings[0];
+    EXPECT_TRUE(any_contains(warnings, "recovered 7")) << warnings[0];
+    const Manifest expected(Entries { { "say \"hi\", bob", 0x0a1b2c3du },
+                                      { "tab\there", 0x13851a76u },
+                                      { "plain", 0xd9682f08u },
+                                      { "end\"quote\"", 0x5ecc6fe8u },
+                                      { "emoji \"\xf0\x9f\x98\x80" "A", 0x591e9a8du },
+                                      { "mixed \"esc\" and \"raw\"", 0x6b2b718du },
+                                      { "back\\slash \"q\"", 0x2e2136b8u } });
+    EXPECT_EQ(m, expected);
+}
+
+TEST(Manifest, BlenderInvalidJsonWithWhitespace)
+{
+    const std::string text = "{\n  \"a \"b\" c\" : \"13851a76\" ,\n  \"x\ty\" :\"d9682f08\"\n}\n";
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok(text, &warnings);
+    EXPECT_TRUE(any_contains(warnings, "not valid JSON"));
+    EXPECT_EQ(m, Manifest(Entries { { "a \"b\" c", 0x13851a76u }, { "x\ty", 0xd9682f08u } }));
+}
+
+TEST(Manifest, TolerantFallbackAppliesExponentFix)
+{
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok("{\"q\"uote\":\"000586a5\"}", &warnings);
+    EXPECT_TRUE(any_contains(warnings, "not valid JSON"));
+    EXPECT_EQ(m.find_id("q\"uote"), 0x008586a5u);
+}
+
+TEST(Manifest, Empty)
+{
+    std::vector<std::string> warnings;
+    EXPECT_TRUE(parse_ok("{}", &warnings).empty());
+    EXPECT_TRUE(warnings.empty());
+    EXPECT_TRUE(parse_ok("  { }  ", &warnings).empty());
+    EXPECT_TRUE(warnings.empty());
+    // An empty text (a writer that wrote nothing) is an empty manifest and a warning.
+    EXPECT_TRUE(parse_ok("", &warnings).empty());
+    EXPECT_TRUE(any_contains(warnings, "empty")) << (warnings.empty() ? "" : warnings[0]);
+    warnings.clear();
+    EXPECT_TRUE(parse_ok(" \n\t ", &warnings).empty());
+    EXPECT_TRUE(any_contains(warnings, "empty"));
+}
+
+TEST(Manifest, NotAnObject)
+{
+    EXPECT_ERROR_WITH(parse_ok(R"(["bunny", "13851a76"])"), "test.exr: layer 'L'", "array");
+    EXPECT_ERROR_WITH(parse_ok("42"), "test.exr: layer 'L'", "not an object");
+    EXPECT_ERROR_WITH(parse_ok("null"), "test.exr: layer 'L'", "not an object");
+    EXPECT_ERROR_WITH(parse_ok("garbage"), "test.exr: layer 'L'", "not valid JSON");
+}
+
+TEST(Manifest, TopLevelStringIsNotAnObject)
+{
+    // A manifest that is a JSON string is not a manifest: it must say so (error or warning),
+    // not silently give an empty manifest.
+    std::vector<std::string> warnings;
+    bool reported = false;
+    try {
+        const Manifest m = parse_ok("\"bunny\"", &warnings);
+        EXPECT_TRUE(m.empty());
+        reported = !warnings.empty();
+    } catch (const Error& e) {
+        reported = idtest::contains(e.what(), "not an object");
+    }
+    EXPECT_TRUE(reported) << "a JSON string manifest passed without a warning";
+}
+
+TEST(Manifest, NonHexIdsSkippedWithWarning)
+{
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok(
+        R"({"a":"xyz","b":"0000000g","c":"13851a76","d":"0x13851a","e":5,"f":null,"g":{"h":"13851a76"},"i":["13851a76"],"j":"13851a7600"})",
+        &warnings);
+    EXPECT_EQ(m, Manifest(Entries { { "c", 0x13851a76u } }));
+    EXPECT_TRUE(any_contains(warnings, "entry 'a'"));
+    EXPECT_TRUE(any_contains(warnings, "'xyz'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'b'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'd'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'e'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'f'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'g'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'i'"));
+    EXPECT_TRUE(any_contains(warnings, "entry 'j'"));
+    EXPECT_FALSE(any_contains(warnings, "entry 'c'"));
+    EXPECT_FALSE(any_contains(warnings, "entry 'h'"));  // nested keys are not entries
+    for (const auto& w : warnings)
+        EXPECT_EQ(w.rfind("test.exr: layer 'L'", 0), 0u) << w;
+}
+
+TEST(Manifest, DuplicateNamesKeepFirstWithWarning)
+{
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok(R"({"a":"13851a76","b":"d9682f08","a":"591e9a8d"})", &warnings);
+    EXPECT_EQ(m, Manifest(Entries { { "a", 0x13851a76u }, { "b", 0xd9682f08u } }));
+    EXPECT_TRUE(any_contains(warnings, "more than once")) << (warnings.empty() ? "" : warnings[0]);
+}
+
+TEST(Manifest, Collisions)
+{
+    const Manifest m = parse_ok(
+        R"({"x":"4fda530c","y":"13851a76","w":"4fda530c","z":"d9682f08","v":"d9682f08","u":"d9682f08"})");
+    const auto groups = m.collisions();
+    ASSERT_EQ(groups.size(), 2u);
+    std::vector<std::vector<std::string>> sorted = groups;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted[0], (std::vector<std::string> { "u", "v", "z" }));
+    EXPECT_EQ(sorted[1], (std::vector<std::string> { "w", "x" }));
+    EXPECT_TRUE(parse_ok(R"({"a":"13851a76","b":"d9682f08"})").collisions().empty());
+}
+
+TEST(Manifest, ExponentFixAppliedToStoredValues)
+{
+    // Blender and appleseed store the raw hash: 000586a5 must become 008586a5, and so on.
+    const Manifest m = parse_ok(
+        R"({"flowerA.flowerA_petal11.:778":"000586a5","inf":"7f800000","nan":"ff800001","zero":"00000000","fine":"3f800000"})");
+    EXPECT_EQ(m.find_id("flowerA.flowerA_petal11.:778"), 0x008586a5u);
+    EXPECT_EQ(m.find_id("flowerA.flowerA_petal11.:778"), hash_name("flowerA.flowerA_petal11.:778"));
+    EXPECT_EQ(m.find_id("inf"), 0x7f000000u);
+    EXPECT_EQ(m.find_id("nan"), 0xff000001u);
+    EXPECT_EQ(m.find_id("zero"), 0x00800000u);
+    EXPECT_EQ(m.find_id("fine"), 0x3f800000u);
+    ASSERT_NE(m.find_name(0x008586a5u), nullptr);
+    EXPECT_EQ(m.find_name(0x000586a5u), nullptr);
+}
+
+TEST(Manifest, UppercaseHexAccepted)
+{
+    const Manifest m = parse_ok(R"({"bunny":"13851A76"})");
+    EXPECT_EQ(m.find_id("bunny"), 0x13851a76u);
+}
+
+TEST(Manifest, BunnyLoadsFast)
+{
+    const std::string path = idtest::psyop("bunny_CryptoObject_manifest.json");
+    const std::string text = read_file(path);
+    ASSERT_EQ(text.size(), 1222797u) << path;
+    std::vector<std::string> warnings;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Manifest m = Manifest::parse(text, path, &warnings);
+    const auto t1 = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+    std::printf("[ timing   ] bunny manifest (32,166 names, 1.2 MB): parsed in %.1f ms\n", ms);
+    RecordProperty("bunny_parse_ms", std::to_string(ms));
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    EXPECT_EQ(m.size(), 32166u);
+    // Every entry is its name's hash (stored ids are already fixed in this file).
+    size_t bad = 0;
+    for (const auto& e : m.entries())
+        bad += e.id != hash_name(e.name);
+    EXPECT_EQ(bad, 0u);
+    const auto groups = m.collisions();
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0],
+              (std::vector<std::string> { "flowerA.flowerA_stem.:2841", "plant.smallLeaf2.:133" }));
+    EXPECT_EQ(m.find_id("bunny"), 0x13851a76u);
+    // Round trip of a big manifest.
+    EXPECT_EQ(Manifest::parse(m.to_json(), "rt"), m);
+}
+
+TEST(Manifest, InvalidUtf8NamesSerializeWithoutThrowing)
+{
+    // The tolerant parser recovers names that are not UTF-8 (an old writer's Latin-1): such a
+    // manifest must still serialize (to_json is what a decrypt output carries), and read back.
+    std::vector<std::string> warnings;
+    const Manifest m = parse_ok("{\"caf\xe9\":\"3f800000\",\"ok\":\"13851a76\"}", &warnings);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m.find_id("caf\xe9"), 0x3f800000u);
+    std::string json;
+    try {
+        json = m.to_json();
+    } catch (const Error& e) {
+        ADD_FAILURE() << "to_json threw idmatte::Error: " << e.what();
+        return;
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "to_json threw a non-idmatte exception: " << e.what();
+        return;
+    }
+    EXPECT_EQ(parse_ok(json), m);
+}
