@@ -11,6 +11,8 @@ DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools l
     libopencolorio-dev pybind11-dev nlohmann-json3-dev libgtest-dev python3-dev python3-numpy \
     python3-pytest python3-openimageio python3-venv
 DEB_TEST_PACKAGES := blender
+# The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus.
+PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability
 
 .PHONY: all deps test-deps configure build test demo clean
 
@@ -43,7 +45,7 @@ build: deps configure
 test: test-deps build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
 	PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
-	    $(PYTHON) -m pytest -q tests/python
+	    $(PYTHON) -m pytest -q -rs $(PYTEST_SUITES)
 
 demo: build
 	@bash examples/demo.sh $(BUILD)

@@ -20,7 +20,3 @@ endfunction()
 
 add_subdirectory(unit)
 
-# The README's C++ example, run on a real fixture; its matte is checked by tests/docs.
-add_test(NAME example_extract_matte
-    COMMAND example_extract_matte ${IDMATTE_FIXTURES}/psyop/special_chars.exr special_chars
-            "\"name, with, comma\"" ${PROJECT_BINARY_DIR}/test_tmp/example_matte.exr)

@@ -97,6 +97,10 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
             }
     }, OIIO::paropt(nthreads));
 
+    // Names sharing an id (hash collisions) each get a copy; the last of them takes the crop.
+    std::vector<uint32_t> users(nslots, 0);
+    for (const Manifest::Entry& e : manifest.entries())
+        ++users[slot_of.at(e.id)];
     std::vector<SparseMatte> out;
     out.reserve(manifest.size());
     for (const Manifest::Entry& e : manifest.entries()) {
@@ -106,7 +110,7 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
         m.id = e.id;
         if (!boxes[s].empty()) {
             m.bbox = OIIO::ROI(boxes[s].x0, boxes[s].x1, boxes[s].y0, boxes[s].y1);
-            m.pixels = crops[s];  // names sharing an id (collisions) each get a copy
+            m.pixels = --users[s] == 0 ? std::move(crops[s]) : crops[s];
         }
         out.push_back(std::move(m));
     }

@@ -235,3 +235,33 @@ def unescape_entry(entry):
         out.append(entry[i])
         i += 1
     return "".join(out)
+
+
+def write_exr(path, pixels, channels, attrs=None, fmt="float", window=None, full=None):
+    """A synthetic EXR written with OpenImageIO only (never through idmatte)."""
+    pixels = np.ascontiguousarray(pixels, dtype=np.float32)
+    h, w, c = pixels.shape
+    spec = oiio.ImageSpec(w, h, c, fmt)
+    spec.channelnames = tuple(channels)
+    if window:
+        spec.x, spec.y = window
+    if full:
+        spec.full_x, spec.full_y, spec.full_width, spec.full_height = full
+    for k, v in (attrs or {}).items():
+        spec.attribute(k, v)
+    out = oiio.ImageOutput.create(str(path))
+    assert out.open(str(path), spec), out.geterror()
+    assert out.write_image(pixels), out.geterror()
+    out.close()
+    return Path(path)
+
+
+def crypto_pixels(h, w, ranks):
+    """Rank channels for `ranks` = [(id_bits (h, w) uint32, coverage (h, w))]: returns
+    (pixels, channel names) for layer "CryptoObject"."""
+    cols, names = [], []
+    for k, (ids, cov) in enumerate(ranks):
+        nn, (ic, cc) = k // 2, (("R", "G") if k % 2 == 0 else ("B", "A"))
+        cols += [np.asarray(ids, dtype=np.uint32).view(np.float32), np.asarray(cov, dtype=np.float32)]
+        names += [f"CryptoObject{nn:02d}.{ic}", f"CryptoObject{nn:02d}.{cc}"]
+    return np.stack(cols, axis=-1), names

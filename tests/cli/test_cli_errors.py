@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from cli_truth import name_id
-from conftest import crypto_pixels, write_exr
+from cli_truth import crypto_pixels, write_exr
 
 ALL_OPTIONS = ["--info", "--layer", "--matte", "--matte-file", "--invert", "--premult",
                "--keyable", "--preview", "--pick", "--decrypt", "--render", "-o", "--frames",

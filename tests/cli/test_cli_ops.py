@@ -11,7 +11,7 @@ import pytest
 from cli_truth import (Layer, bits_to_float, crypto_attributes, expand_to_display, keyable,
                        name_id, parse_list, preview_colors, read_image, srgb_encode,
                        unescape_entry)
-from conftest import crypto_pixels, write_exr
+from cli_truth import crypto_pixels, write_exr
 
 FIXTURE_LAYERS = [
     ("cornellBox_CryptoWildcard.0001.exr", "uCryptoWildcard"),

@@ -13,6 +13,7 @@ import re
 import struct
 
 import numpy as np
+from pathlib import Path
 
 MASK32 = 0xFFFFFFFF
 
@@ -206,3 +207,56 @@ def truth_layers(path):
         s += 1
     inp.close()
     return layers
+
+
+# ----------------------------------------------------------------------------------------------
+# Synthetic files, written with OpenImageIO's Python module from FORMAT.md alone.
+
+
+def write_crypto_exr(path, ids, coverage, *, layer="CryptoObject", manifest=None, sidecar=None,
+                     hash_name="MurmurHash3_32", id_type="float", origin=(0, 0), display=None,
+                     key="0000000", extra_attributes=None):
+    """Write a ranked ID-coverage EXR.
+
+    ids: (h, w, depth) uint32 id bits; coverage: (h, w, depth) float32. Channels
+    `<layer>NN.R/G/B/A` (the last group RG only for odd depth). manifest: {name: "%08x"} stored
+    inline; sidecar: a manif_file value to store instead. id_type "half" writes a corrupt file.
+    """
+    import OpenImageIO as oiio
+
+    ids = np.asarray(ids, dtype=np.uint32)
+    coverage = np.asarray(coverage, dtype=np.float32)
+    h, w, depth = ids.shape
+    names, formats, planes = [], [], []
+    for k in range(depth):
+        group, second = divmod(k, 2)
+        comps = ("B", "A") if second else ("R", "G")
+        names += [f"{layer}{group:02d}.{comps[0]}", f"{layer}{group:02d}.{comps[1]}"]
+        formats += [id_type, "float"]
+        planes += [ids[:, :, k].view(np.float32), coverage[:, :, k]]
+    pixels = np.ascontiguousarray(np.stack(planes, axis=-1), dtype=np.float32)
+    spec = oiio.ImageSpec(w, h, len(names), oiio.FLOAT)
+    spec.channelnames = tuple(names)
+    spec.channelformats = tuple(oiio.TypeDesc(f) for f in formats)
+    spec.x, spec.y = origin
+    if display is None:
+        display = (origin[0], origin[1], origin[0] + w, origin[1] + h)
+    spec.full_x, spec.full_y = display[0], display[1]
+    spec.full_width, spec.full_height = display[2] - display[0], display[3] - display[1]
+    spec.attribute("compression", "zip")
+    prefix = f"cryptomatte/{key}/"
+    spec.attribute(prefix + "name", layer)
+    spec.attribute(prefix + "hash", hash_name)
+    spec.attribute(prefix + "conversion", "uint32_to_float32")
+    if manifest is not None:
+        spec.attribute(prefix + "manifest", json.dumps(manifest))
+    if sidecar is not None:
+        spec.attribute(prefix + "manif_file", sidecar)
+    for k, v in (extra_attributes or {}).items():
+        spec.attribute(k, v)
+    out = oiio.ImageOutput.create(str(path))
+    assert out is not None, oiio.geterror()
+    assert out.open(str(path), spec), out.geterror()
+    assert out.write_image(pixels), out.geterror()
+    out.close()
+    return Path(path)

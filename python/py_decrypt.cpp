@@ -1,0 +1,110 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Decrypt (decrypt.h): every manifest name's matte in one pass, kept cropped to its bounding
+// box. The public Mapping (idmatte.Mattes, python/idmatte/_decrypt.py) wraps _SparseMattes.
+#include "py_common.h"
+
+#include <unordered_map>
+
+using namespace idmatte;
+using namespace idmatte::python;
+
+namespace {
+
+struct SparseMattes {
+    std::vector<SparseMatte> mattes;  // manifest name order
+    std::unordered_map<std::string, size_t> index;
+    OIIO::ROI region;   // the data window decrypted
+    OIIO::ROI display;  // the display window
+
+    const SparseMatte& at(py::ssize_t i) const
+    {
+        if (i < 0 || size_t(i) >= mattes.size())
+            throw py::index_error("matte index " + std::to_string(i) + " out of range");
+        return mattes[size_t(i)];
+    }
+};
+
+}  // namespace
+
+void declare_decrypt(py::module_& m)
+{
+    py::class_<SparseMattes, std::shared_ptr<SparseMattes>>(m, "_SparseMattes",
+        "The cropped mattes of Layer.decrypt() (internal; use the idmatte.Mattes mapping).")
+        .def("__len__", [](const SparseMattes& s) { return s.mattes.size(); })
+        .def_property_readonly(
+            "names",
+            [](const SparseMattes& s) {
+                std::vector<std::string> names;
+                names.reserve(s.mattes.size());
+                for (const SparseMatte& sm : s.mattes)
+                    names.push_back(sm.name);
+                return names;
+            })
+        .def("index",
+             [](const SparseMattes& s, const std::string& name) -> py::ssize_t {
+                 auto it = s.index.find(name);
+                 return it == s.index.end() ? -1 : py::ssize_t(it->second);
+             })
+        .def("id", [](const SparseMattes& s, py::ssize_t i) { return id_hex(s.at(i).id); })
+        .def("bbox",
+             [](const SparseMattes& s, py::ssize_t i) -> py::object {
+                 const SparseMatte& sm = s.at(i);
+                 if (sm.pixels.empty())
+                     return py::none();
+                 return window_tuple(sm.bbox);
+             })
+        .def("crop",
+             [](py::object self, py::ssize_t i) {
+                 const SparseMattes& s = self.cast<const SparseMattes&>();
+                 const SparseMatte& sm = s.at(i);
+                 const py::ssize_t f = sizeof(float);
+                 const py::ssize_t h = sm.pixels.empty() ? 0 : sm.bbox.height();
+                 const py::ssize_t w = sm.pixels.empty() ? 0 : sm.bbox.width();
+                 // A view into the crop; `self` stays alive as the array's base.
+                 py::array a(py::dtype::of<float>(), { h, w }, { w * f, f }, sm.pixels.data(),
+                             self);
+                 make_read_only(a);
+                 return a;
+             })
+        .def("expand",
+             [](const SparseMattes& s, py::ssize_t i) {
+                 const SparseMatte& sm = s.at(i);
+                 OIIO::ImageBuf buf;
+                 {
+                     py::gil_scoped_release release;
+                     buf = idmatte::expand(sm, s.region, s.display);
+                 }
+                 return image_to_numpy(std::move(buf), true);
+             })
+        .def_property_readonly("nbytes",
+                               [](const SparseMattes& s) {
+                                   size_t n = 0;
+                                   for (const SparseMatte& sm : s.mattes)
+                                       n += sm.pixels.size() * sizeof(float);
+                                   return n;
+                               })
+        .def_property_readonly("data_window",
+                               [](const SparseMattes& s) { return window_tuple(s.region); })
+        .def_property_readonly("display_window",
+                               [](const SparseMattes& s) { return window_tuple(s.display); });
+
+    auto layer_cls = py::reinterpret_borrow<py::class_<PyLayer>>(m.attr("Layer"));
+    layer_cls.def(
+        "_decrypt",
+        [](const PyLayer& l, int nthreads) {
+            auto out = std::make_shared<SparseMattes>();
+            {
+                py::gil_scoped_release release;
+                auto ranks = l.layer->ranks(nthreads);
+                out->mattes = idmatte::decrypt(*ranks, l.layer->manifest(), {}, nthreads);
+                out->region = ranks->roi();
+                out->display = ranks->display_window();
+                out->index.reserve(out->mattes.size());
+                for (size_t i = 0; i < out->mattes.size(); ++i)
+                    out->index.emplace(out->mattes[i].name, i);
+            }
+            return out;
+        },
+        py::arg("nthreads") = 0,
+        "Decrypt into cropped mattes (internal; Layer.decrypt() wraps it). GIL released.");
+}

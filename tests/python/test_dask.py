@@ -1,0 +1,120 @@
+# Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+"""idmatte.jobs.extract_sequence on a dask.distributed LocalCluster with 2 worker processes
+gives the same files and the same report as the local thread pool.
+
+Dask is optional for idmatte, so this test brings its own: when /usr/bin/python3 cannot import
+dask.distributed, `pip install --target` puts it in $IDMATTE_BUILD/test_deps/dask (reused by
+later runs). The cluster runs in a child process whose PYTHONPATH holds that folder and the
+package, so nothing leaks into the test process."""
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from idmatte import jobs
+
+PIP_TIMEOUT = 600
+RUN_TIMEOUT = 300
+
+CLUSTER_SCRIPT = r'''
+import dataclasses, json, sys
+
+def main():
+    from dask.distributed import Client, LocalCluster
+    from idmatte import jobs
+    pattern, out_pattern, result_path = sys.argv[1:4]
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        client.wait_for_workers(2, timeout=120)
+        workers = len(client.scheduler_info()["workers"])
+        report = jobs.extract_sequence(pattern, "1-5", "CryptoObject", ["bunny1:*"],
+                                       out_pattern, client=client)
+    with open(result_path, "w") as f:
+        json.dump({"workers": workers,
+                   "report": [dataclasses.asdict(r) for r in report],
+                   "type": type(report).__name__}, f)
+
+if __name__ == "__main__":  # worker processes are spawned and re-import this file
+    main()
+'''
+
+
+def dask_path(build_dir):
+    """A folder to add to PYTHONPATH for dask.distributed, or "" when it is importable already."""
+    probe = subprocess.run([sys.executable, "-c", "import dask.distributed"],
+                           capture_output=True, timeout=120)
+    if probe.returncode == 0:
+        return ""
+    target = Path(build_dir) / "test_deps" / "dask"
+    if not os.access(Path(build_dir), os.W_OK):
+        target = Path("/tmp") / f"idmatte_test_deps_{os.getuid()}" / "dask"
+    if (target / "distributed").is_dir():
+        return str(target)
+    target.mkdir(parents=True, exist_ok=True)
+    try:
+        pip = subprocess.run(
+            [sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+             "--no-input", "--target", str(target), "dask[distributed]"],
+            capture_output=True, text=True, timeout=PIP_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        pytest.skip(f"pip install dask[distributed] took longer than {PIP_TIMEOUT} s")
+    if pip.returncode != 0 or not (target / "distributed").is_dir():
+        pytest.skip(f"cannot install dask[distributed]: {pip.stderr.strip()[-500:]}")
+    return str(target)
+
+
+def package_path():
+    import idmatte
+
+    return str(Path(idmatte.__file__).resolve().parent.parent)
+
+
+def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir):
+    extra = dask_path(build_dir)
+    local_dir, dask_dir = tmp_path / "local", tmp_path / "dask"
+    local_dir.mkdir()
+    dask_dir.mkdir()
+
+    local = jobs.extract_sequence(render_sequence, "1-5", "CryptoObject", ["bunny1:*"],
+                                  str(local_dir / "matte.####.exr"))
+
+    script = tmp_path / "run_cluster.py"
+    script.write_text(CLUSTER_SCRIPT)
+    result_path = tmp_path / "result.json"
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        p for p in (extra, package_path(), env.get("PYTHONPATH", "")) if p)
+    run = subprocess.run(
+        [sys.executable, str(script), render_sequence, str(dask_dir / "matte.####.exr"),
+         str(result_path)],
+        capture_output=True, text=True, timeout=RUN_TIMEOUT, env=env, cwd=str(tmp_path))
+    assert run.returncode == 0, run.stderr[-3000:]
+    result = json.loads(result_path.read_text())
+    assert result["workers"] == 2
+    assert result["type"] == "SequenceReport"
+
+    remote = [jobs.FrameResult(**r) for r in result["report"]]
+    assert [r.frame for r in remote] == [1, 2, 3, 4, 5]
+    assert [r.status for r in remote] == [r.status for r in local]
+    assert [r.message for r in remote] == [r.message for r in local]
+    assert [r.frame for r in remote if r.ok] == [1, 2, 5]
+
+    # The same files, byte for byte, and nothing else (no partial or temporary files).
+    assert sorted(os.listdir(dask_dir)) == sorted(os.listdir(local_dir)) == [
+        "matte.0001.exr", "matte.0002.exr", "matte.0005.exr"]
+    for name in os.listdir(local_dir):
+        assert (dask_dir / name).read_bytes() == (local_dir / name).read_bytes(), name
+
+
+def test_frame_results_pickle():
+    # What a Dask worker sends back must survive pickling.
+    import pickle
+
+    r = jobs.FrameResult(3, "in.exr", "out.exr", "failed", "in.exr: no such file", 0.5)
+    assert pickle.loads(pickle.dumps(r)) == r
+    assert dataclasses.asdict(r)["message"] == "in.exr: no such file"
