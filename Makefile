@@ -6,33 +6,33 @@ PYTHON     ?= /usr/bin/python3
 JOBS       ?= $(shell nproc)
 export IDMATTE_FIXTURES ?= $(abspath ../shared/fixtures)
 
-# Debian packages the build and the tests need (Blender only for the interop test).
+# Debian packages the build needs, and those only the tests need (Blender for the interop
+# test, clang for the fuzz smoke run): tests that lack theirs say so loudly.
 DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools libopenexr-dev \
     libopencolorio-dev pybind11-dev nlohmann-json3-dev libgtest-dev python3-dev python3-numpy \
     python3-pytest python3-openimageio python3-venv
-DEB_TEST_PACKAGES := blender
+DEB_OPTIONAL :=
 # The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus.
 PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability
 
-.PHONY: all deps test-deps configure build test demo clean
+.PHONY: all deps configure build test demo clean
 
 all: build
 
-# Installs only what is missing, with one apt-get update, so a warm machine pays nothing.
+# Installs only what is missing, after one apt-get update, so a warm machine pays nothing.
+missing = $(shell for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done)
 deps:
-	@missing=$$(for p in $(DEB_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
-	if [ -n "$$missing" ]; then \
-	    echo "installing:" $$missing; \
-	    $(SUDO) apt-get update -q && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$missing; \
+	@need="$(call missing,$(DEB_PACKAGES))"; want="$(call missing,$(DEB_OPTIONAL))"; \
+	if [ -n "$$need$$want" ]; then \
+	    echo "installing: $$need $$want"; \
+	    $(SUDO) apt-get update -q || exit 1; \
+	    if [ -n "$$need" ]; then DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$need || exit 1; fi; \
+	    if [ -n "$$want" ]; then DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$want \
+	        || echo "WARNING: could not install $$want: the tests that need them will say so"; fi; \
 	fi
 
-test-deps: deps
-	@missing=$$(for p in $(DEB_TEST_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
-	if [ -n "$$missing" ]; then \
-	    echo "installing:" $$missing; \
-	    ( $(SUDO) apt-get update -q && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$missing ) \
-	    || echo "WARNING: could not install $$missing; the tests that need it will say so"; \
-	fi
+# Target-specific values reach the prerequisites, so `make test` installs these in the same run.
+test: DEB_OPTIONAL += blender clang libclang-rt-14-dev
 
 $(BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)
@@ -42,7 +42,7 @@ configure: $(BUILD)/CMakeCache.txt
 build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-test: test-deps build
+test: deps build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
 	PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
 	    $(PYTHON) -m pytest -q -rs $(PYTEST_SUITES)

@@ -90,7 +90,7 @@ std::string check_sidecar_path(std::string_view rel)
         return "sidecar manifest path " + in_quotes(rel) + " is absolute; refused";
     if (rel.size() < 5 || rel.substr(rel.size() - 5) != ".json")
         return "sidecar manifest path " + in_quotes(rel) + " is not a .json file; refused";
-    for (std::string_view part : OIIO::Strutil::splitsv(std::string(rel), "/")) {
+    for (std::string_view part : OIIO::Strutil::splitsv(rel, "/")) {
         if (part == "..")
             return "sidecar manifest path " + in_quotes(rel) + " contains '..'; refused";
         if (part == ".")

@@ -19,10 +19,10 @@ Selection Selection::resolve(const std::vector<std::string>& entries, const Mani
         uint32_t raw;
         if (parse_raw_id_entry(entry, raw)) {
             ids.push_back(raw);
-        } else if (has_wildcards(entry)) {
+        } else if (const Pattern pattern(entry); pattern.has_wildcards()) {
             const size_t before = ids.size();
             for (const Manifest::Entry& e : manifest.entries())
-                if (match_entry(entry, e.name))
+                if (pattern.matches(e.name))
                     ids.push_back(e.id);
             if (ids.size() == before && unmatched)
                 unmatched->push_back(entry);

@@ -33,14 +33,39 @@ std::string raw_id_entry(uint32_t id);
 /// The entry an id is picked as: its escaped manifest name, or the raw form without one.
 std::string entry_for_id(uint32_t id, const Manifest& manifest);
 
+/// An entry compiled once for matching many names: unescaped `*`, `?` and closed `[...]`
+/// (`[!...]` or `[^...]` negated, `a-z` ranges) are wildcards, `\x` is x literally, an unclosed
+/// `[` is a literal (as in Python's fnmatch). Case-sensitive and UTF-8 aware: `?` and classes
+/// match one character, not one byte. Matching is O(pattern x name) whatever the pattern, so a
+/// hostile entry cannot stall a resolve over a large manifest.
+class Pattern {
+public:
+    explicit Pattern(std::string_view entry);
+    bool has_wildcards() const { return m_wildcards; }
+    bool matches(std::string_view name) const;
+
+private:
+    struct Token {
+        enum Kind : uint8_t { Byte, AnyChar, Star, Class } kind;
+        uint32_t value;  // the byte, or the index of the class
+    };
+    struct CharClass {
+        bool negate = false;
+        std::vector<std::pair<uint32_t, uint32_t>> ranges;  // code points, inclusive
+        bool contains(uint32_t cp) const;
+    };
+    std::vector<Token> m_tokens;
+    std::vector<CharClass> m_classes;
+    bool m_wildcards = false;
+};
+
 /// True if the entry has an unescaped wildcard (`*`, `?` or a closed `[...]`).
 bool has_wildcards(std::string_view entry);
 /// The literal name of an entry without wildcards (escapes removed).
 std::string unescape_entry(std::string_view entry);
 /// If the entry is `<number>`, its id bits.
 bool parse_raw_id_entry(std::string_view entry, uint32_t& id);
-/// fnmatch-style match of a pattern entry against a name (case-sensitive, UTF-8 aware:
-/// `?` matches one character, not one byte).
+/// Pattern(pattern).matches(name), for one-off matches.
 bool match_entry(std::string_view pattern, std::string_view name);
 
 /// A list resolved against one layer: the sorted set of ids it selects.
