@@ -3,6 +3,7 @@ add_library(idmatte
     hash.cpp
     manifest.cpp
     matte_list.cpp
+    pattern.cpp
     selection.cpp
     file.cpp
     rank_image.cpp
