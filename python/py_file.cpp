@@ -174,6 +174,23 @@ idmatte.Error only for a sidecar path that could reach outside the file's folder
             },
             "Problems found in the header and the manifest, one message each.")
         .def(
+            "validate",
+            [](const PyLayer& l, int nthreads) {
+                py::gil_scoped_release release;
+                return idmatte::validate(*l.layer, nthreads);
+            },
+            py::kw_only(), py::arg("nthreads") = 0,
+            R"doc(Check the layer against FORMAT.md: a list of problems, empty when it is sound.
+
+The same check as the CLI's ``--info:check=1`` (validate.h): the header and manifest warnings
+(``warnings``); missing conversion metadata or manifest; both an inline and a sidecar manifest;
+manifest ids that are not the hash of their name; pixels that cannot be read; id samples that
+are not valid ids (float exponent 0 or 255), one id in two ranks of a pixel, NaN or infinite
+coverage, ids with coverage that the manifest does not name. Each kind of pixel problem is one
+message with its count and first example in scanline order. Reads the pixels (kept, as for
+matte()). Never raises for a broken file: what is wrong is the result. GIL released.
+)doc")
+        .def(
             "select",
             [](const PyLayer& l, py::object items) {
                 ListArg arg = list_argument(items, "select");

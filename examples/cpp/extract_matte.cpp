@@ -17,10 +17,10 @@ int main(int argc, char** argv)
         OIIO::ImageBuf matte = idmatte::matte(*layer->ranks(), sel);  // one float channel "A"
         std::printf("%s: %zu id(s) selected in layer %s (%d ranks)\n", argv[1], sel.size(),
                     layer->name().c_str(), layer->depth());
-        if (!matte.write(argv[4])) {
-            std::fprintf(stderr, "%s: %s\n", argv[4], matte.geterror().c_str());
-            return 2;
-        }
+        idmatte::WriteImageOptions out;                                // atomic, no time stamp
+        idmatte::set_matte_metadata(out.attributes, *layer, argv[3]);  // the list, the source
+        out.protect = argv[1];                                         // never the input
+        idmatte::write_image(matte, argv[4], out);
     } catch (const idmatte::Error& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 2;

@@ -203,7 +203,7 @@ struct WriteSettings {
 std::vector<std::string> write_result(const Result& result, const std::string& path,
                                       const WriteSettings& settings, int nthreads);
 
-/// Render a scene to `path` (and its sibling files) through a temporary folder.
+/// Render a scene to `path` (and its sibling files), each through a registered temporary file.
 std::vector<std::string> write_render_output(const Scene& scene, const std::string& path,
                                              int nthreads);
 

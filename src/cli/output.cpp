@@ -1,6 +1,6 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Writing results: format checks, metadata, the display transform, and atomic writes through
-// temporary names that a signal handler can remove.
+// Writing results: format checks, metadata, the display transform, and the registry of the
+// temporary files the core's atomic writes (output.h) create, which a signal handler removes.
 #include "cli.h"
 
 #include <OpenImageIO/filesystem.h>
@@ -14,10 +14,8 @@
 #include <atomic>
 #include <csignal>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <mutex>
-#include <sys/syscall.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -31,22 +29,21 @@ namespace {
 // The temp-file registry: the command's one global.
 //
 // A SIGINT or SIGTERM in the middle of a batch must leave no partial file. Finished files are
-// safe (they are renamed into place whole); what must go are the temporary files being written
-// at that moment, by any thread. A signal handler may only read lock-free state and call
-// async-signal-safe functions, so the registry is a fixed array of slots, each with an atomic
-// state and the path stored inline (no allocation), and the handler removes files with
-// unlink/rmdir and lists temporary folders with the raw getdents64 system call.
+// safe (the core renames them into place whole); what must go are the temporary files being
+// written at that moment, by any thread. The core reports them through TemporaryFileHooks. A
+// signal handler may only read lock-free state and call async-signal-safe functions, so the
+// registry is a fixed array of slots, each with an atomic state and the path stored inline (no
+// allocation), and the handler removes the files with unlink.
 
 constexpr int kSlots = 512;
 enum SlotState : int { Free = 0, Claimed = 1, Active = 2 };
 struct TempSlot {
     std::atomic<int> state { Free };
-    bool is_folder = false;
     char path[4096];
 };
 TempSlot g_temps[kSlots];
 
-int register_temp(const std::string& path, bool is_folder)
+int register_temp(const std::string& path)
 {
     if (path.size() >= sizeof(g_temps[0].path))
         throw OutputError(path, "path too long");
@@ -54,7 +51,6 @@ int register_temp(const std::string& path, bool is_folder)
         int expected = Free;
         if (g_temps[i].state.compare_exchange_strong(expected, Claimed)) {
             std::memcpy(g_temps[i].path, path.c_str(), path.size() + 1);
-            g_temps[i].is_folder = is_folder;
             g_temps[i].state.store(Active);
             return i;
         }
@@ -64,99 +60,17 @@ int register_temp(const std::string& path, bool is_folder)
 
 void unregister_temp(int slot) { g_temps[slot].state.store(Free); }
 
-// Async-signal-safe removal of a folder's files (one level, as our temporary folders are).
-void remove_folder_signal_safe(const char* path)
-{
-    const int fd = ::open(path, O_RDONLY | O_DIRECTORY);
-    if (fd >= 0) {
-        alignas(8) char buf[8192];
-        for (;;) {
-            const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
-            if (n <= 0)
-                break;
-            for (long off = 0; off < n;) {
-                // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name
-                unsigned short reclen;
-                std::memcpy(&reclen, buf + off + 16, sizeof reclen);
-                const char* name = buf + off + 19;
-                if (!(name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))))
-                    ::unlinkat(fd, name, 0);
-                off += reclen;
-            }
-        }
-        ::close(fd);
-    }
-    ::rmdir(path);
-}
-
 extern "C" void on_fatal_signal(int sig)
 {
-    for (TempSlot& slot : g_temps) {
-        if (slot.state.load() != Active)
-            continue;
-        if (slot.is_folder)
-            remove_folder_signal_safe(slot.path);
-        else
+    for (TempSlot& slot : g_temps)
+        if (slot.state.load() == Active)
             ::unlink(slot.path);
-    }
     ::signal(sig, SIG_DFL);
     ::raise(sig);
 }
 
-// A temporary path in the target's folder, registered for removal until commit() or
-// destruction (which removes it: an exception on the way leaves nothing behind).
-class TempPath {
-public:
-    TempPath(const std::string& final_path, bool folder) : m_final(final_path), m_folder(folder)
-    {
-        static std::atomic<int> counter { 0 };
-        const fs::path p(final_path);
-        const std::string tag = ".tmp-" + std::to_string(long(::getpid())) + "-"
-                                + std::to_string(counter++);
-        // Hidden, and keeping the extension so OIIO picks the same format for it.
-        const std::string name = folder ? "." + p.filename().string() + tag
-                                        : "." + p.stem().string() + tag + p.extension().string();
-        m_temp = (p.parent_path() / name).string();
-        m_slot = register_temp(m_temp, folder);
-    }
-    ~TempPath()
-    {
-        if (m_slot >= 0) {
-            std::error_code ec;
-            if (m_folder)
-                fs::remove_all(m_temp, ec);
-            else
-                fs::remove(m_temp, ec);
-            unregister_temp(m_slot);
-        }
-    }
-    TempPath(const TempPath&) = delete;
-    TempPath& operator=(const TempPath&) = delete;
-    const std::string& path() const { return m_temp; }
-    /// Rename the finished file into place.
-    void commit()
-    {
-        std::error_code ec;
-        fs::rename(m_temp, m_final, ec);
-        if (ec)
-            throw OutputError(m_final, "cannot rename the finished file into place: " + ec.message());
-        unregister_temp(m_slot);
-        m_slot = -1;
-    }
-    /// Forget the temporary folder (its files were moved out) and remove it.
-    void release_folder()
-    {
-        std::error_code ec;
-        fs::remove_all(m_temp, ec);
-        unregister_temp(m_slot);
-        m_slot = -1;
-    }
-
-private:
-    std::string m_final, m_temp;
-    bool m_folder;
-    int m_slot = -1;
-};
+// Every temporary file the core writes for us goes through the registry.
+TemporaryFileHooks registry_hooks() { return { register_temp, unregister_temp }; }
 
 // ---------------------------------------------------------------------------------------------
 // Formats
@@ -267,33 +181,25 @@ OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& colorspace)
 // ---------------------------------------------------------------------------------------------
 // Writing one image
 
-void add_common_metadata(OIIO::ImageSpec& spec, const Result& r)
-{
-    spec.attribute("Software", std::string("idmatte ") + version());
-    if (r.layer) {
-        spec.attribute("idmatte/layer", r.layer->name());
-        spec.attribute("idmatte/source", r.layer->file_path());
-    }
-}
-
 // The layer's cryptomatte/<key>/* attributes; a sidecar manifest becomes inline, because the
 // sidecar's relative path would not resolve next to the output.
-void add_crypto_metadata(OIIO::ImageSpec& spec, const Layer& layer)
+void add_crypto_metadata(OIIO::ParamValueList& attributes, const Layer& layer)
 {
     const LayerInfo& info = layer.info();
     const std::string prefix = "cryptomatte/" + info.key + "/";
-    spec.attribute(prefix + "name", info.name);
+    attributes.attribute(prefix + "name", info.name);
     if (!info.hash_name.empty())
-        spec.attribute(prefix + "hash", info.hash_name);
+        attributes.attribute(prefix + "hash", info.hash_name);
     if (!info.conversion.empty())
-        spec.attribute(prefix + "conversion", info.conversion);
+        attributes.attribute(prefix + "conversion", info.conversion);
     const Manifest& manifest = layer.manifest();
     if (!manifest.empty())
-        spec.attribute(prefix + "manifest", manifest.to_json());
+        attributes.attribute(prefix + "manifest", manifest.to_json());
 }
 
+// The display transform and layout a picture format needs, then the core's atomic write.
 void write_image(const OIIO::ImageBuf& image, const std::string& path, bool colour,
-                 const WriteSettings& settings, const std::function<void(OIIO::ImageSpec&)>& meta,
+                 const WriteSettings& settings, const OIIO::ParamValueList& attributes,
                  int nthreads)
 {
     const std::string format = format_for(path);
@@ -324,24 +230,17 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path, bool colo
             throw OutputError(path, std::string("colour transform: ") + e.what());
         }
     }
-
-    OIIO::ImageSpec spec = src->spec();
-    spec.set_format(type);
-    if (format == "openexr")
-        spec.attribute("compression", "zip");
-    meta(spec);
-
-    TempPath temp(path, false);
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out)
-        throw OutputError(path, "cannot write this format: " + OIIO::geterror());
-    if (!out->open(temp.path(), spec))
-        throw OutputError(path, "cannot write: " + out->geterror());
-    const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, src->localpixels()) && out->close();
-    if (!ok)
-        throw OutputError(path, "cannot write: " + out->geterror());
-    out.reset();
-    temp.commit();
+    WriteImageOptions options;
+    options.type = type;
+    options.attributes = attributes;
+    options.temporary_hooks = registry_hooks();
+    try {
+        idmatte::write_image(*src, path, options);
+    } catch (const OutputError&) {
+        throw;
+    } catch (const Error& e) {
+        throw OutputError(e.what());
+    }
 }
 
 // "a.exr" + name -> "a.<name>.exr", or the {name} token replaced.
@@ -421,32 +320,31 @@ void check_colorspace(const std::string& name)
 std::vector<std::string> write_result(const Result& r, const std::string& path,
                                       const WriteSettings& settings, int nthreads)
 {
-    auto crypto = [&](OIIO::ImageSpec& spec) {
+    // The header of every output: the core's convention for mattes (or any output of a
+    // layer), then what only the command writes.
+    const auto header = [&](const std::string* list_text) {
+        OIIO::ParamValueList a;
+        if (list_text && r.layer)
+            set_matte_metadata(a, *r.layer, *list_text);
+        else
+            set_output_metadata(a, r.layer.get());
         if (settings.keep_metadata && r.layer)
-            add_crypto_metadata(spec, *r.layer);
+            add_crypto_metadata(a, *r.layer);
+        return a;
     };
     switch (r.kind) {
     case ResultKind::Matte:
-    case ResultKind::Rgba:
-        write_image(r.image, path, r.kind == ResultKind::Rgba, settings,
-                    [&](OIIO::ImageSpec& spec) {
-                        add_common_metadata(spec, r);
-                        spec.attribute("idmatte/matte_list", r.list_text);
-                        if (r.inverted)
-                            spec.attribute("idmatte/inverted", 1);
-                        if (r.kind == ResultKind::Rgba)
-                            spec.attribute("idmatte/image", "premult");
-                        crypto(spec);
-                    },
-                    nthreads);
+    case ResultKind::Rgba: {
+        OIIO::ParamValueList a = header(&r.list_text);
+        if (r.inverted)
+            a.attribute("idmatte/inverted", 1);
+        if (r.kind == ResultKind::Rgba)
+            a.attribute("idmatte/image", "premult");
+        write_image(r.image, path, r.kind == ResultKind::Rgba, settings, a, nthreads);
         return { path };
+    }
     case ResultKind::Color:
-        write_image(r.image, path, true, settings,
-                    [&](OIIO::ImageSpec& spec) {
-                        add_common_metadata(spec, r);
-                        crypto(spec);
-                    },
-                    nthreads);
+        write_image(r.image, path, true, settings, header(nullptr), nthreads);
         return { path };
     case ResultKind::Decrypt: break;
     default: throw OutputError(path, "nothing to write");
@@ -463,14 +361,8 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
         for (size_t i = 0; i < r.mattes.size(); ++i) {
             const std::string out = split_path(path, safe[i]);
             const OIIO::ImageBuf img = expand(r.mattes[i], r.region, r.display);
-            write_image(img, out, false, settings,
-                        [&](OIIO::ImageSpec& spec) {
-                            add_common_metadata(spec, r);
-                            spec.attribute("idmatte/matte_list",
-                                           format_list({ escape_name(r.mattes[i].name) }));
-                            crypto(spec);
-                        },
-                        nthreads);
+            const std::string entry = format_list({ escape_name(r.mattes[i].name) });
+            write_image(img, out, false, settings, header(&entry), nthreads);
             written.push_back(out);
         }
         return written;
@@ -508,48 +400,27 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
     const auto dump = [](const nlohmann::ordered_json& j) {
         return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     };
-    write_image(all, path, false, settings,
-                [&](OIIO::ImageSpec& s) {
-                    add_common_metadata(s, r);
-                    s.attribute("idmatte/channel_names", dump(channels));
-                    s.attribute("idmatte/manifest", dump(manifest));
-                    crypto(s);
-                },
-                nthreads);
+    OIIO::ParamValueList a = header(nullptr);
+    a.attribute("idmatte/channel_names", dump(channels));
+    a.attribute("idmatte/manifest", dump(manifest));
+    write_image(all, path, false, settings, a, nthreads);
     return { path };
 }
 
 std::vector<std::string> write_render_output(const Scene& scene, const std::string& path,
                                              int nthreads)
 {
-    // The sampler writes a set of files (split layers, sidecars). They are rendered into a
-    // registered temporary folder next to the target, so a signal removes them all, then
-    // moved into place one by one (each file is complete when it gets its final name).
-    const fs::path target(path);
-    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    TempPath temp((folder / target.filename()).string(), true);
-    std::error_code ec;
-    fs::create_directory(temp.path(), ec);
-    if (ec)
-        throw OutputError(path, "cannot create a temporary folder: " + ec.message());
-    std::vector<std::string> files;
+    // The sampler writes a set of files (split layers, sidecars), each through a temporary
+    // file the registry knows, so a signal removes them all.
+    WriteOptions options;
+    options.temporary_hooks = registry_hooks();
     try {
-        files = render_to_file(scene, (fs::path(temp.path()) / target.filename()).string(),
-                               nthreads);
+        return render_to_file(scene, path, nthreads, options);
+    } catch (const OutputError&) {
+        throw;
     } catch (const Error& e) {
         throw OutputError(path, std::string("render failed: ") + e.what());
     }
-    std::vector<std::string> written;
-    // Sidecars (listed last) first, so an EXR never names a sidecar that is not there yet.
-    for (auto it = files.rbegin(); it != files.rend(); ++it) {
-        const fs::path dest = target.parent_path() / fs::path(*it).filename();
-        fs::rename(*it, dest, ec);
-        if (ec)
-            throw OutputError(dest.string(), "cannot move the render into place: " + ec.message());
-        written.insert(written.begin(), dest.string());
-    }
-    temp.release_folder();
-    return written;
 }
 
 }  // namespace idmatte::cli

@@ -10,6 +10,8 @@ add_library(idmatte
     matte.cpp
     keyable.cpp
     pick.cpp
+    validate.cpp
+    output.cpp
     # the reference sampler
     scene.cpp
     filter.cpp

@@ -50,14 +50,9 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
     const size_t nslots = slot_ids.size();
     const int depth = ranks.depth();
 
-    // Pass 1: bounding boxes, one table per row band, merged afterwards.
-    // Few bands: each holds a box per manifest id, and manifests can have 100,000 names.
-    const int bands = std::max(1, std::min(roi.height(), 8));
-    std::vector<std::vector<Box>> band_boxes(static_cast<size_t>(bands), std::vector<Box>(nslots));
-    OIIO::parallel_for(0, bands, [&](int band) {
-        std::vector<Box>& boxes = band_boxes[size_t(band)];
-        const int y0 = roi.ybegin + int(int64_t(roi.height()) * band / bands);
-        const int y1 = roi.ybegin + int(int64_t(roi.height()) * (band + 1) / bands);
+    // Calls f(x, y, slot, coverage) for every sample of rows [y0, y1) with coverage whose id
+    // is a manifest id.
+    const auto for_each_listed = [&](int y0, int y1, auto&& f) {
         for (int y = y0; y < y1; ++y) {
             const RankSample* px = ranks.pixel(roi.xbegin, y);
             for (int x = roi.xbegin; x < roi.xend; ++x, px += depth)
@@ -66,10 +61,19 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
                         continue;
                     auto it = slot_of.find(px[k].id);
                     if (it != slot_of.end())
-                        boxes[it->second].add(x, y);
+                        f(x, y, it->second, px[k].coverage);
                 }
         }
-    }, OIIO::paropt(nthreads));
+    };
+
+    // Pass 1: bounding boxes, one table per row band, merged afterwards.
+    // Few bands: each holds a box per manifest id, and manifests can have 100,000 names.
+    const int bands = std::max(1, std::min(roi.height(), 8));
+    std::vector<std::vector<Box>> band_boxes(static_cast<size_t>(bands), std::vector<Box>(nslots));
+    pvt::for_each_band(roi, bands, nthreads, [&](int band, int y0, int y1) {
+        std::vector<Box>& boxes = band_boxes[size_t(band)];
+        for_each_listed(y0, y1, [&](int x, int y, uint32_t slot, float) { boxes[slot].add(x, y); });
+    });
     std::vector<Box> boxes(nslots);
     for (const auto& b : band_boxes)
         for (size_t s = 0; s < nslots; ++s)
@@ -82,19 +86,11 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
         if (!boxes[s].empty())
             crops[s].assign(size_t(boxes[s].x1 - boxes[s].x0) * size_t(boxes[s].y1 - boxes[s].y0),
                             0.f);
-    OIIO::parallel_for(roi.ybegin, roi.yend, [&](int y) {
-        const RankSample* px = ranks.pixel(roi.xbegin, y);
-        for (int x = roi.xbegin; x < roi.xend; ++x, px += depth)
-            for (int k = 0; k < depth; ++k) {
-                if (px[k].coverage == 0.f)
-                    continue;
-                auto it = slot_of.find(px[k].id);
-                if (it == slot_of.end())
-                    continue;
-                const Box& b = boxes[it->second];
-                crops[it->second][size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)]
-                    += px[k].coverage;
-            }
+    OIIO::parallel_for(roi.ybegin, roi.yend, [&](int row) {
+        for_each_listed(row, row + 1, [&](int x, int y, uint32_t slot, float coverage) {
+            const Box& b = boxes[slot];
+            crops[slot][size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)] += coverage;
+        });
     }, OIIO::paropt(nthreads));
 
     // Names sharing an id (hash collisions) each get a copy; the last of them takes the crop.

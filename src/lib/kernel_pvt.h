@@ -1,12 +1,14 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 #pragma once
-// Shared plumbing of the pixel kernels: ROI resolution, result allocation, the parallel row loop.
+// Shared plumbing of the pixel kernels: ROI resolution, result allocation, the parallel row and
+// band loops.
 
 #include <idmatte/error.h>
 #include <idmatte/rank_image.h>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo_util.h>
+#include <OpenImageIO/parallel.h>
 
 #include <initializer_list>
 #include <string>
@@ -56,6 +58,20 @@ void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, 
                 f(px, out);
         }
     });
+}
+
+// Run `f(band, ybegin, yend)` for `bands` contiguous, near-equal bands of roi's rows on OIIO's
+// pool. For kernels that keep state per band and merge it afterwards in band order: no locks
+// per pixel, and the merged result is that of a serial scan whatever the thread count.
+template<class F> void for_each_band(OIIO::ROI roi, int bands, int nthreads, F f)
+{
+    OIIO::parallel_for(
+        0, bands,
+        [&](int band) {
+            f(band, roi.ybegin + int(int64_t(roi.height()) * band / bands),
+              roi.ybegin + int(int64_t(roi.height()) * (band + 1) / bands));
+        },
+        OIIO::paropt(nthreads));
 }
 
 }  // namespace idmatte::pvt

@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The EXR writer of the reference sampler: channels, metadata, sidecars, atomic commit.
 #include <idmatte/error.h>
+#include <idmatte/output.h>
 #include <idmatte/sampler.h>
 
 #include <OpenImageIO/imageio.h>
@@ -9,7 +10,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
+#include <memory>
 
 namespace idmatte {
 
@@ -122,9 +123,9 @@ namespace {
         spec.nchannels = int(spec.channelnames.size());
         spec.alpha_channel = 3;
         spec.attribute("compression", options.compression);
-        spec.attribute("Software", "idmatte " IDMATTE_VERSION);
-        // OIIO stamps EXRs with the current time unless DateTime is set; an empty one writes no
-        // stamp, so the same scene gives byte-identical files whenever it is rendered.
+        set_output_metadata(spec.extra_attribs, nullptr);
+        // No time stamp (an empty DateTime writes none), as write_image: the same scene gives
+        // byte-identical files whenever it is rendered.
         spec.attribute("DateTime", "");
         for (const RenderLayer* layer : layers) {
             const std::string prefix = "cryptomatte/" + layer_key(layer->name) + "/";
@@ -216,39 +217,28 @@ std::vector<std::string> write_render(const RenderResult& result, const Scene& s
             if (!layer || !layer->ranks)
                 throw Error(path, "the render lacks a layer the output needs");
 
-    // Temporary names in the final folders, so the rename is atomic and a failure (a full disk,
-    // a bad folder) leaves only what was there before. The pid keeps concurrent writers apart.
-    const std::string tag = ".tmp" + std::to_string(long(::getpid()));
-    std::vector<std::string> temps;
-    auto remove_temps = [&] {
-        std::error_code ec;
-        for (const auto& t : temps)
-            fs::remove(t, ec);
-    };
-    try {
-        for (const Planned& p : files) {
-            temps.push_back(p.path + tag);
-            if (p.sidecar_of)
-                write_sidecar(temps.back(), p.path, *p.sidecar_of);
-            else
-                write_exr(temps.back(), p.path, result, p.layers, scene, stem, options);
-        }
-        for (size_t i = 0; i < files.size(); ++i) {
+    // Everything is written before anything is renamed: a failure (a full disk, a bad folder)
+    // leaves only what was there before.
+    std::vector<std::unique_ptr<TemporaryFile>> temps;
+    for (const Planned& p : files) {
+        temps.push_back(std::make_unique<TemporaryFile>(p.path, options.temporary_hooks));
+        if (p.sidecar_of)
+            write_sidecar(temps.back()->path(), p.path, *p.sidecar_of);
+        else
+            write_exr(temps.back()->path(), p.path, result, p.layers, scene, stem, options);
+    }
+    // Sidecars (planned last) are renamed first, so an EXR never names a missing sidecar.
+    for (size_t i = files.size(); i-- > 0;) {
+        try {
+            temps[i]->commit();
+        } catch (const Error&) {
+            // Take back the files of this write already in place: a partial set (an EXR whose
+            // sidecar is missing) would be worse than none.
             std::error_code ec;
-            fs::rename(temps[i], files[i].path, ec);
-            if (ec) {
-                const std::string reason = ec.message();
-                // Take back the files of this write already in place: a partial set (an EXR
-                // whose sidecar is missing) would be worse than none.
-                for (size_t j = 0; j < i; ++j)
-                    fs::remove(files[j].path, ec);
-                throw Error(files[i].path,
-                            "cannot rename the finished file into place: " + reason);
-            }
+            for (size_t j = i + 1; j < files.size(); ++j)
+                fs::remove(files[j].path, ec);
+            throw;
         }
-    } catch (...) {
-        remove_temps();
-        throw;
     }
     std::vector<std::string> written;
     for (const Planned& p : files)

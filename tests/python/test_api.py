@@ -639,6 +639,45 @@ def test_save_matte(psyop_dir, tmp_path):
     np.testing.assert_array_equal(idmatte.from_imagebuf(buf), L.matte("*"))
 
 
+def test_save_matte_is_byte_identical_to_the_cli(build_dir, psyop_dir, tmp_path):
+    # One header convention and no time stamp: the API and the CLI write the very same file.
+    import subprocess
+
+    cli = build_dir / "bin" / "idmatte"
+    if not cli.exists():
+        pytest.skip(f"no CLI at {cli}")
+    src = str(psyop_dir / "special_chars.exr")
+    items = ["*"]
+    idmatte.open(src).layer().save_matte(items, tmp_path / "py.exr")
+    subprocess.run([str(cli), src, "--matte", idmatte.format_list(items), "-o",
+                    str(tmp_path / "cli.exr")], check=True, capture_output=True, timeout=60)
+    assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+
+
+def test_validate(psyop_dir, crypto_exr):
+    for f in ("cornellBox_CryptoWildcard.0001.exr", "special_chars.exr", "multichannel.exr"):
+        fl = idmatte.open(str(psyop_dir / f))
+        for name in fl.layers:
+            assert fl.layer(name).validate() == [], (f, name)
+    a, b = idmatte.hash_name("a"), idmatte.hash_name("b")
+    ids = np.full((2, 3, 2), a, dtype=np.uint32)
+    ids[:, :, 1] = b
+    cov = np.full((2, 3, 2), 0.5, dtype=np.float32)
+    ids[1, 2, 1] = a                  # pixel (2, 1) holds a twice
+    cov[0, 1, 0] = np.nan             # pixel (1, 0)
+    ids[1, 0, 1] = idmatte.hash_name("c")  # not in the manifest
+    L = idmatte.open(str(crypto_exr("bad.exr", ids, cov, manifest={
+        "a": f"{a:08x}", "b": f"{b:08x}"}))).layer()
+    ctx = f"{L.path}: layer 'CryptoObject'"
+    c = f"{idmatte.hash_name('c'):08x}"
+    assert L.validate(nthreads=1) == [
+        f"{ctx}: 1 pixels hold the same id in two ranks (e.g. {a:08x} at (2,1))",
+        f"{ctx}: 1 coverage samples are NaN or infinite (e.g. (1,0))",
+        f"{ctx}: 1 ids in the pixels have no manifest name (e.g. {c} at (0,1))",
+    ]
+    assert L.validate() == L.validate(nthreads=1)
+
+
 def test_save_matte_failures_leave_nothing(psyop_dir, tmp_path):
     src = tmp_path / "in.exr"
     src.write_bytes((psyop_dir / "special_chars.exr").read_bytes())

@@ -4,6 +4,8 @@ idmatte_add_unit_test(test_manifest test_manifest.cpp)
 idmatte_add_unit_test(test_matte_list test_matte_list.cpp)
 idmatte_add_unit_test(test_file test_file.cpp)
 idmatte_add_unit_test(test_matte test_matte.cpp)
+idmatte_add_unit_test(test_validate test_validate.cpp)
+idmatte_add_unit_test(test_output test_output.cpp)
 # The reference sampler: scene parsing, rendering, the EXR writer.
 idmatte_add_unit_test(test_scene test_scene.cpp)
 idmatte_add_unit_test(test_sampler test_sampler.cpp)

@@ -5,6 +5,7 @@
 /// Everything idmatte offers, in stages resolved once:
 ///   File (headers, layers) -> Layer (channels, manifest) -> Selection (a list resolved to
 ///   sorted id bits) -> kernels that compare integers (matte, keyable, preview, pick).
+/// Around them: validate (a layer against FORMAT.md) and output (atomic, reproducible writes).
 /// Errors are idmatte::Error, whose message names the file, layer or entry at fault.
 
 #include <idmatte/decrypt.h>
@@ -14,7 +15,9 @@
 #include <idmatte/manifest.h>
 #include <idmatte/matte.h>
 #include <idmatte/matte_list.h>
+#include <idmatte/output.h>
 #include <idmatte/rank_image.h>
+#include <idmatte/validate.h>
 
 namespace idmatte {
 /// The library version, "major.minor.patch".

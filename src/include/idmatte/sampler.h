@@ -42,6 +42,7 @@
 
 #include <idmatte/hash.h>
 #include <idmatte/manifest.h>
+#include <idmatte/output.h>
 #include <idmatte/rank_image.h>
 #include <idmatte/scene.h>
 
@@ -80,6 +81,8 @@ struct WriteOptions {
     /// "zip:4"). Lossy ones (pxr24, b44, b44a, dwaa, dwab) are refused: ids are bit patterns and
     /// must survive exactly.
     std::string compression = "zip";
+    /// Told about the temporary files (see output.h), e.g. to remove them on a signal.
+    TemporaryFileHooks temporary_hooks;
 };
 
 /// Write a render as Cryptomatte EXR, as `scene` asks (hash from the render; `manifest` and
@@ -91,8 +94,10 @@ struct WriteOptions {
 ///   complete Cryptomatte image on its own. Nothing is written at `path` itself.
 /// - manifest sidecar: `cryptomatte/<key>/manif_file` names `<stem>.<layer>.json`, written next
 ///   to the EXR(s); embedded: `cryptomatte/<key>/manifest` holds the JSON inline.
-/// Every file is written to a temporary name in the same folder and renamed when all are
-/// complete, so a failed write leaves nothing behind. `path` must end in `.exr`.
+/// Every file is written to a TemporaryFile (output.h) and renamed when all are complete,
+/// sidecars first so that an EXR never names a sidecar that is not there yet; a failed write
+/// leaves nothing behind. No DateTime stamp: the same scene gives the same bytes. `path` must
+/// end in `.exr`.
 /// @returns the paths written (EXRs first, then sidecars).
 std::vector<std::string> write_render(const RenderResult& result, const Scene& scene,
                                       const std::string& path, const WriteOptions& options = {});

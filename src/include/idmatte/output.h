@@ -1,0 +1,94 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file output.h
+/// Writing results safely, once for every front end (the CLI, Python, the sampler):
+/// - Atomic: a file is written under a temporary name in its final folder and renamed into
+///   place when complete, so a failure or a kill never leaves a partial file under the final
+///   name. A caller that must clean up after signals observes the temporary names through
+///   TemporaryFileHooks.
+/// - Reproducible: no DateTime stamp unless asked, so the same input gives byte-identical files
+///   (farm caches, Dask against local runs, renders of one scene).
+/// - One header convention for mattes (set_matte_metadata), whoever writes them.
+/// Errors are idmatte::Error naming the final path.
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/paramlist.h>
+
+#include <functional>
+#include <string>
+#include <string_view>
+
+namespace idmatte {
+
+class Layer;
+
+/// Lets a caller know which temporary files exist at any moment, e.g. so that a signal handler
+/// can remove them. Both calls run on the writing thread; either may be empty.
+struct TemporaryFileHooks {
+    /// Called with a temporary path before anything is created there; returns a token.
+    /// May throw (the write is then abandoned before it starts).
+    std::function<int(const std::string& temp_path)> track;
+    /// Called with that token once the temporary file is gone (renamed into place or removed).
+    std::function<void(int token)> forget;
+};
+
+/// A temporary name for one output file and its life: hidden, in the final file's folder (so
+/// the rename is atomic), unique per process and call, keeping the extension (so OIIO picks the
+/// same format for it). Nothing is created by the constructor; the destructor removes whatever
+/// was written there unless commit() renamed it into place.
+class TemporaryFile {
+public:
+    explicit TemporaryFile(std::string final_path, TemporaryFileHooks hooks = {});
+    ~TemporaryFile();
+    TemporaryFile(const TemporaryFile&) = delete;
+    TemporaryFile& operator=(const TemporaryFile&) = delete;
+
+    /// Where to write.
+    const std::string& path() const { return m_temp; }
+    const std::string& final_path() const { return m_final; }
+    /// Rename the finished file into place. Throws Error naming the final path.
+    void commit();
+
+private:
+    void forget();
+    std::string m_final, m_temp;
+    TemporaryFileHooks m_hooks;
+    int m_token = 0;
+    bool m_live = false;  // tracked, neither committed nor removed yet
+};
+
+/// How write_image encodes a file.
+struct WriteImageOptions {
+    /// OpenEXR compression ("zip", "zips", "piz", "none", "zip:4", ...); other formats ignore
+    /// it. Empty: OpenImageIO's default.
+    std::string compression = "zip";
+    /// The pixel type of the file; UNKNOWN writes the image's own.
+    OIIO::TypeDesc type = OIIO::TypeDesc::UNKNOWN;
+    /// Let OpenImageIO stamp the current time (DateTime). Off by default: without a stamp the
+    /// same pixels and attributes always give the same bytes.
+    bool stamp_datetime = false;
+    /// A file that must never be replaced (the input the result was made from), checked as the
+    /// same file under any spelling or link.
+    std::string protect;
+    /// Header attributes added to the image's own (an attribute of the same name is replaced).
+    OIIO::ParamValueList attributes;
+    TemporaryFileHooks temporary_hooks;
+};
+
+/// Write `image` to `path` in the format its extension names, through a TemporaryFile: on any
+/// failure nothing is left behind and an existing file at `path` is untouched. The image's data
+/// and display windows and channel names are written as they are.
+void write_image(const OIIO::ImageBuf& image, const std::string& path,
+                 const WriteImageOptions& options = {});
+
+/// The header of every idmatte output made from a layer: `Software` ("idmatte <version>") and,
+/// when `layer` is given, `idmatte/layer` (its name) and `idmatte/source` (its file's path).
+void set_output_metadata(OIIO::ParamValueList& attributes, const Layer* layer);
+
+/// The header of a matte: set_output_metadata plus `idmatte/matte_list`, the list text it was
+/// made from (format_list of the entries), so the file says how to make it again.
+void set_matte_metadata(OIIO::ParamValueList& attributes, const Layer& layer,
+                        std::string_view list_text);
+
+}  // namespace idmatte

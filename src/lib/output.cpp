@@ -1,0 +1,126 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Atomic, reproducible image output and the header convention of idmatte's outputs.
+#include <idmatte/error.h>
+#include <idmatte/file.h>
+#include <idmatte/idmatte.h>
+#include <idmatte/output.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <unistd.h>
+
+namespace idmatte {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+    std::string temporary_name(const std::string& final_path)
+    {
+        // The pid keeps concurrent processes apart, the counter concurrent writes of one.
+        static std::atomic<unsigned> counter { 0 };
+        const fs::path p(final_path);
+        const std::string tag = ".tmp-" + std::to_string(long(::getpid())) + "-"
+                                + std::to_string(counter++);
+        return (p.parent_path() / ("." + p.stem().string() + tag + p.extension().string()))
+            .string();
+    }
+
+    bool same_file(const std::string& a, const std::string& b)
+    {
+        std::error_code ec;
+        return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
+    }
+
+}  // namespace
+
+TemporaryFile::TemporaryFile(std::string final_path, TemporaryFileHooks hooks)
+    : m_final(std::move(final_path)), m_temp(temporary_name(m_final)), m_hooks(std::move(hooks))
+{
+    if (m_hooks.track)
+        m_token = m_hooks.track(m_temp);
+    m_live = true;
+}
+
+TemporaryFile::~TemporaryFile()
+{
+    if (m_live) {
+        std::error_code ec;
+        fs::remove(m_temp, ec);
+        forget();
+    }
+}
+
+void TemporaryFile::forget()
+{
+    m_live = false;
+    if (m_hooks.forget)
+        m_hooks.forget(m_token);
+}
+
+void TemporaryFile::commit()
+{
+    std::error_code ec;
+    fs::rename(m_temp, m_final, ec);
+    if (ec)
+        throw Error(m_final, "cannot rename the finished file into place: " + ec.message());
+    forget();
+}
+
+void write_image(const OIIO::ImageBuf& image, const std::string& path,
+                 const WriteImageOptions& options)
+{
+    if (!options.protect.empty() && same_file(path, options.protect))
+        throw Error(path, "refusing to overwrite the input file");
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
+    if (!out)
+        throw Error(path, "cannot write this format: " + OIIO::geterror());
+
+    OIIO::ImageSpec spec = image.spec();
+    if (options.type != OIIO::TypeDesc::UNKNOWN)
+        spec.set_format(options.type);
+    if (!options.compression.empty() && std::string(out->format_name()) == "openexr")
+        spec.attribute("compression", options.compression);
+    for (const OIIO::ParamValue& p : options.attributes)
+        spec.extra_attribs.add_or_replace(p, false);
+    // OpenEXR and TIFF writers stamp the current time unless DateTime is set; an empty one
+    // writes none.
+    if (!options.stamp_datetime && !spec.find_attribute("DateTime"))
+        spec.attribute("DateTime", "");
+
+    TemporaryFile temp(path, options.temporary_hooks);  // outlives `out`: closed, then removed
+    bool ok = out->open(temp.path(), spec);
+    if (ok)
+        ok = image.write(out.get());
+    if (ok)
+        ok = out->close();
+    if (!ok) {
+        std::string message = out->geterror();
+        if (message.empty())
+            message = image.geterror();
+        throw Error(path, "cannot write: " + (message.empty() ? "unknown error" : message));
+    }
+    out.reset();
+    temp.commit();
+}
+
+void set_output_metadata(OIIO::ParamValueList& attributes, const Layer* layer)
+{
+    attributes.attribute("Software", std::string("idmatte ") + version());
+    if (layer) {
+        attributes.attribute("idmatte/layer", layer->name());
+        attributes.attribute("idmatte/source", layer->file_path());
+    }
+}
+
+void set_matte_metadata(OIIO::ParamValueList& attributes, const Layer& layer,
+                        std::string_view list_text)
+{
+    set_output_metadata(attributes, &layer);
+    attributes.attribute("idmatte/matte_list", OIIO::string_view(list_text.data(), list_text.size()));
+}
+
+}  // namespace idmatte
