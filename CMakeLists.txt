@@ -16,6 +16,7 @@ option(IDMATTE_BUILD_CLI "Build the idmatte command" ON)
 option(IDMATTE_BUILD_PYTHON "Build the Python bindings" ON)
 option(IDMATTE_BUILD_TESTS "Build the unit tests" ON)
 option(IDMATTE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IDMATTE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 
 if(IDMATTE_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -40,4 +41,8 @@ if(IDMATTE_BUILD_TESTS)
     # The README's C++ examples: depend on the public headers only.
     add_subdirectory(examples/cpp)
     add_subdirectory(tests)
+endif()
+# The fuzz targets: depend on the core only (clang, ASan + UBSan + libFuzzer).
+if(IDMATTE_FUZZ)
+    add_subdirectory(tests/fuzz)
 endif()

@@ -15,6 +15,9 @@ DEB_OPTIONAL :=
 # The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus.
 PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability
 
+include mk/fuzz.mk
+include mk/sanitize.mk
+
 .PHONY: all deps configure build test demo clean
 
 all: build
@@ -46,6 +49,7 @@ test: deps build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
 	PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
 	    $(PYTHON) -m pytest -q -rs $(PYTEST_SUITES)
+	$(MAKE) --no-print-directory fuzz-smoke
 
 demo: build
 	@bash examples/demo.sh $(BUILD)

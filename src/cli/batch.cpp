@@ -42,7 +42,7 @@ public:
     {
         std::lock_guard<std::mutex> lock(m_mutex);
         clear_progress();
-        std::fprintf(stderr, "idmatte: error: %s\n", message.c_str());
+        std::fprintf(stderr, "idmatte: error: %s\n", one_line(message).c_str());
     }
 
     void finish(size_t index, FrameRecord record, const FrameState& st)
@@ -51,7 +51,7 @@ public:
         clear_progress();
         if (m_opt.verbosity > 0)
             for (const std::string& w : st.warnings)
-                std::fprintf(stderr, "idmatte: warning: %s\n", w.c_str());
+                std::fprintf(stderr, "idmatte: warning: %s\n", one_line(w).c_str());
         if (m_opt.verbosity > 1)
             for (const std::string& w : st.written)
                 std::fprintf(stderr, "idmatte: wrote %s\n", w.c_str());
@@ -205,8 +205,14 @@ int run_batch(const CommandLine& cl)
             rec.outcome = Outcome::OutputFailed;
             reporter.error(e.what());
         } catch (const std::exception& e) {
+            // Every error line names the file: core errors that know no file (decrypt's memory
+            // estimate, an allocation failure) get this frame's input as their context.
             rec.outcome = Outcome::InputFailed;
-            reporter.error(e.what());
+            const bool bad_alloc = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
+            std::string message = bad_alloc ? "out of memory" : e.what();
+            if (message.find(st.input) == std::string::npos)
+                message = st.input + ": " + message;
+            reporter.error(message);
         }
         if (rec.outcome != Outcome::Ok && o.strict)
             stop = true;

@@ -32,7 +32,7 @@ int main(int argc, char** argv)
         return run_batch(cl);
     } catch (const std::exception& e) {
         // Usage errors, and anything planning found wrong: nothing has been read or written.
-        std::fprintf(stderr, "idmatte: error: %s\n", e.what());
+        std::fprintf(stderr, "idmatte: error: %s\n", idmatte::one_line(e.what()).c_str());
         return 2;
     }
 }

@@ -81,11 +81,25 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
     band_boxes.clear();
 
     // Pass 2: allocate each crop and fill it. Rows of one id never overlap between bands.
+    // Ids spread over the frame make each crop most of the frame: say what it would cost
+    // instead of letting std::bad_alloc (which names nothing) escape.
     std::vector<std::vector<float>> crops(nslots);
+    size_t total = 0;
     for (size_t s = 0; s < nslots; ++s)
         if (!boxes[s].empty())
-            crops[s].assign(size_t(boxes[s].x1 - boxes[s].x0) * size_t(boxes[s].y1 - boxes[s].y0),
-                            0.f);
+            total += size_t(boxes[s].x1 - boxes[s].x0) * size_t(boxes[s].y1 - boxes[s].y0);
+    try {
+        for (size_t s = 0; s < nslots; ++s)
+            if (!boxes[s].empty())
+                crops[s].assign(size_t(boxes[s].x1 - boxes[s].x0)
+                                    * size_t(boxes[s].y1 - boxes[s].y0),
+                                0.f);
+    } catch (const std::bad_alloc&) {
+        throw Error("decrypt", "the " + std::to_string(nslots) + " mattes need "
+                                   + std::to_string((total * sizeof(float)) >> 20)
+                                   + " MiB (their ids are spread over the frame); decrypt a "
+                                     "smaller region or extract fewer names with a matte list");
+    }
     OIIO::parallel_for(roi.ybegin, roi.yend, [&](int row) {
         for_each_listed(row, row + 1, [&](int x, int y, uint32_t slot, float coverage) {
             const Box& b = boxes[slot];

@@ -4,11 +4,16 @@
 #include <idmatte/error.h>
 #include <idmatte/file.h>
 
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfMultiPartInputFile.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebufalgo_util.h>
 #include <OpenImageIO/strutil.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -76,7 +81,56 @@ bool parse_rank_channel(std::string_view channel, std::string_view layer, int& g
     return component >= 0;
 }
 
-std::string in_quotes(std::string_view s) { return "'" + std::string(s) + "'"; }
+// Names come from files: quoted with control characters escaped, so a message stays one line.
+std::string in_quotes(std::string_view s) { return "'" + one_line(s) + "'"; }
+
+// OpenImageIO 2.4 aborts (an assertion in TypeDesc_from_ImfPixelType) on a channel whose pixel
+// type OpenEXR's multi-part reader lets through but does not define. Read the headers with
+// OpenEXR first and refuse such a file with a message; any other problem is left for OIIO to
+// report as it always has.
+void refuse_undefined_channel_types(const std::string& path)
+{
+    std::string bad;
+    try {
+        Imf::MultiPartInputFile in(path.c_str());
+        for (int part = 0; part < in.parts() && bad.empty(); ++part)
+            for (auto it = in.header(part).channels().begin();
+                 it != in.header(part).channels().end(); ++it) {
+                // Copied as bits: loading an enum outside its values is itself undefined.
+                static_assert(sizeof(Imf::PixelType) == sizeof(int), "PixelType is an int");
+                int t;
+                std::memcpy(&t, &it.channel().type, sizeof t);
+                if (t != Imf::UINT && t != Imf::HALF && t != Imf::FLOAT) {
+                    bad = "part " + std::to_string(part) + ", channel " + in_quotes(it.name())
+                          + " has undefined pixel type " + std::to_string(int(t))
+                          + " (the file is corrupt)";
+                    break;
+                }
+            }
+    } catch (const std::exception&) {
+        return;  // OIIO's open reports it
+    }
+    if (!bad.empty())
+        throw Error(path, bad);
+}
+
+// Files we were sent go to the OpenEXR reader only. OIIO's ImageInput::open() hands a file its
+// extension's reader rejects to every other plugin (DICOM, FFmpeg, RAW, ...): parsers that have
+// no business seeing it, slow, and memory hungry. Null with `error` set on failure.
+std::unique_ptr<OIIO::ImageInput> open_exr(const std::string& path, std::string& error)
+{
+    auto in = OIIO::ImageInput::create("openexr");
+    if (!in) {
+        error = OIIO::geterror();
+        return nullptr;
+    }
+    OIIO::ImageSpec spec;
+    if (!in->open(path, spec)) {
+        error = in->geterror();
+        return nullptr;
+    }
+    return in;
+}
 
 // Sidecar manifests are named by files we may have been sent: only a plain relative path to a
 // .json inside the EXR's folder is followed, never anything that could reach elsewhere.
@@ -201,7 +255,20 @@ void Layer::load_manifest() const
                                + " resolves outside the file's folder (symlink); refused";
             return;
         }
-        std::ifstream in(full, std::ios::binary);
+        // Only a regular file (a FIFO would block forever, a device never ends), read through the
+        // path just checked (no window for a symlink swap), and of a size a manifest can have.
+        constexpr uintmax_t max_sidecar_bytes = uintmax_t(1) << 30;
+        if (!fs::is_regular_file(real, ec)) {
+            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string()
+                                          + " is missing or not a regular file; names are still hashed");
+            return;
+        }
+        if (fs::file_size(real, ec) > max_sidecar_bytes) {
+            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string()
+                                          + " is larger than 1 GiB; ignored, names are still hashed");
+            return;
+        }
+        std::ifstream in(real, std::ios::binary);
         if (!in) {
             m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string()
                                           + " cannot be read; names are still hashed");
@@ -270,10 +337,23 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
 
     // Floats read as float are bit copies, so ids come through intact; only coverage channels
     // stored as half are converted, which is what we want for them.
-    std::vector<float> raw(npixels * size_t(nch));
-    auto in = OIIO::ImageInput::open(m_path);
+    // A header can claim any size: refuse what cannot be allocated instead of dying in the
+    // allocator (std::bad_alloc is not an idmatte::Error and names nothing).
+    std::vector<float> raw;
+    std::vector<RankSample> samples;
+    try {
+        raw.resize(npixels * size_t(nch));
+        samples.resize(npixels * size_t(depth()));
+    } catch (const std::bad_alloc&) {
+        throw Error(ctx, "data window " + std::to_string(roi.width()) + "x"
+                             + std::to_string(roi.height()) + " is too large to decode ("
+                             + std::to_string((npixels * (size_t(nch) * 4 + size_t(depth()) * 8)) >> 20)
+                             + " MiB)");
+    }
+    std::string open_error;
+    auto in = open_exr(m_path, open_error);
     if (!in)
-        throw Error(m_path, "cannot open: " + OIIO::geterror());
+        throw Error(m_path, "cannot open: " + open_error);
     const bool ok = in->read_image(m_info.subimage, 0, chbegin, chend, OIIO::TypeDesc::FLOAT,
                                    raw.data());
     std::string err = in->geterror();
@@ -282,7 +362,6 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
                              + (err.empty() ? std::string("unknown error") : err));
 
     const int depth = this->depth();
-    std::vector<RankSample> samples(npixels * size_t(depth));
     std::vector<std::pair<int, int>> offsets;
     for (const RankChannels& r : m_info.ranks)
         offsets.emplace_back(r.id - chbegin, r.coverage - chbegin);
@@ -322,11 +401,11 @@ FileRef File::open(const std::string& path)
         throw Error(path, "no such file");
     if (OIIO::Filesystem::is_directory(path))
         throw Error(path, "is a directory, not an image");
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        std::string err = OIIO::geterror();
-        throw Error(path, "cannot open: " + (err.empty() ? std::string("unknown format") : err));
-    }
+    refuse_undefined_channel_types(path);
+    std::string err;
+    auto in = open_exr(path, err);
+    if (!in)
+        throw Error(path, "cannot open: " + (err.empty() ? std::string("not an OpenEXR file") : err));
     std::shared_ptr<File> file(new File);
     file->m_path = path;
     for (int s = 0; in->seek_subimage(s, 0); ++s)

@@ -396,7 +396,8 @@ Scene parse_scene(std::string_view json_text, std::string_view context, const Sc
     json doc;
     try {
         doc = json::parse(json_text.begin(), json_text.end());
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error, and out_of_range 406 for a number too large for a double ("1e400").
         // nlohmann's message starts with "[json.exception.parse_error.101] parse error at ...":
         // keep the part a user can act on.
         std::string what = e.what();

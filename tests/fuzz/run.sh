@@ -1,0 +1,106 @@
+#!/bin/bash
+# Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+# Run the libFuzzer targets of a fuzz build, one at a time, niced.
+#   run.sh --build DIR [--seconds N] [--smoke] [TARGET...]
+# For each target (default: every fuzz_* in DIR/bin):
+#   1. replay tests/fuzz/regressions/<target>/* (every past crash must now pass);
+#   2. fuzz for N seconds over DIR/fuzz/corpus/<target> (kept between runs) plus the seeds that
+#      make_seeds.py generates into DIR/fuzz/seeds (from the fixtures, at run time).
+# Crashes land in DIR/fuzz/artifacts/<target>/; the last lines of each log and a summary with
+# libFuzzer's final stats go to DIR/fuzz/summary.txt. Exit 1 if any replay or run failed.
+# --smoke: the short run `make fuzz-smoke` does (same steps, usually --seconds 20).
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+build= seconds=60 smoke=0 targets=()
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --build) build=$2; shift 2 ;;
+        --seconds) seconds=$2; shift 2 ;;
+        --smoke) smoke=1; shift ;;
+        -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+        *) targets+=("$1"); shift ;;
+    esac
+done
+[ -n "$build" ] || { echo "run.sh: --build DIR is required" >&2; exit 2; }
+build=$(cd "$build" && pwd) || exit 2
+PYTHON=${PYTHON:-/usr/bin/python3}
+export IDMATTE_FIXTURES=${IDMATTE_FIXTURES:-$(cd "$here/../../.." && pwd)/shared/fixtures}
+work=$build/fuzz
+mkdir -p "$work"/{corpus,artifacts,logs,tmp}
+if [ ${#targets[@]} -eq 0 ]; then
+    for b in "$build"/bin/fuzz_*; do [ -x "$b" ] && targets+=("$(basename "$b")"); done
+fi
+[ ${#targets[@]} -gt 0 ] || { echo "run.sh: no fuzz targets in $build/bin" >&2; exit 2; }
+
+# Seeds: regenerate when the generator changed.
+stamp=$work/seeds/.stamp
+if [ ! -f "$stamp" ] || [ "$here/make_seeds.py" -nt "$stamp" ] || [ "$here/../reliability/exrgen.py" -nt "$stamp" ]; then
+    rm -rf "$work/seeds"
+    cli=${IDMATTE_CLI:-$here/../../build/bin/idmatte}
+    "$PYTHON" "$here/make_seeds.py" "$work/seeds" --cli "$cli" >"$work/logs/seeds.log" 2>&1 \
+        || { echo "run.sh: seed generation failed, see $work/logs/seeds.log" >&2; cat "$work/logs/seeds.log" >&2; exit 2; }
+    touch "$stamp"
+fi
+
+# Leaks are bugs too; OIIO's process-wide caches are freed at exit, so leak checks are sound.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:strict_string_checks=1:quarantine_size_mb=64:malloc_context_size=20}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export TMPDIR=$work/tmp
+
+status=0
+summary=$work/summary.txt
+printf '%-18s %8s %12s %8s %8s %6s %s\n' target seconds executions exec/s crashes ooms result >"$summary.new"
+for t in "${targets[@]}"; do
+    bin=$build/bin/$t
+    [ -x "$bin" ] || { echo "run.sh: no $bin" >&2; status=1; continue; }
+    corpus=$work/corpus/$t art=$work/artifacts/$t log=$work/logs/$t.log
+    mkdir -p "$corpus" "$art"
+    result=ok
+    # 1. Regressions.
+    reg=$here/regressions/$t
+    if [ -d "$reg" ] && [ -n "$(ls -A "$reg" 2>/dev/null)" ]; then
+        if ! nice -n 10 "$bin" -timeout=30 -rss_limit_mb=2048 "$reg"/* >"$work/logs/$t.replay.log" 2>&1; then
+            echo "FAIL $t: a regression input crashes again; see $work/logs/$t.replay.log" >&2
+            grep -E 'FUZZ CHECK|ERROR:|Running:' "$work/logs/$t.replay.log" | tail -5 >&2
+            result=regression-failed
+            status=1
+        fi
+    fi
+    # 2. Fuzzing.
+    # fuzz_header runs in fork mode, ignoring OOMs: OpenEXR 3.1 allocates header attributes at
+    # their declared size (up to 2 GiB) before reading them, which no check of ours can stop
+    # (see README.md); the OOM count is reported, every other crash still stops the run.
+    maxlen=()
+    case "$t" in fuzz_header) maxlen=(-fork=1 -ignore_ooms=1) ;; *) maxlen=(-max_len=4096) ;; esac
+    dict=()
+    [ -f "$here/$t.dict" ] && dict=(-dict="$here/$t.dict")
+    # Artefacts other than OOMs (an OOM of a non-fork run shows in its exit status).
+    count_artefacts() { ls "$art" | grep -vc '^oom-'; }
+    before=$(count_artefacts)
+    nice -n 10 "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+        -print_final_stats=1 -artifact_prefix="$art/" "${maxlen[@]}" "${dict[@]}" \
+        "$corpus" "$work/seeds/$t" >"$log" 2>&1
+    rc=$?
+    after=$(count_artefacts)
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+    ooms=0
+    if [ -z "$execs" ]; then  # fork mode: "#N: cov: ... exec/s R oom/timeout/crash: O/T/C ..."
+        last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -1)
+        execs=$(echo "$last" | sed -n 's/^#\([0-9]*\):.*/\1/p')
+        rate=$(echo "$last" | sed -n 's/.*exec\/s \([0-9]*\).*/\1/p')
+        ooms=$(echo "$last" | sed -n 's/.*oom\/timeout\/crash: \([0-9]*\)\/.*/\1/p')
+    fi
+    if [ $rc -ne 0 ] || [ "$after" -gt "$before" ]; then
+        [ "$result" = ok ] && result=crash
+        status=1
+        echo "FAIL $t (exit $rc): new artefacts in $art:" >&2
+        ls -t "$art" | head -3 >&2
+        grep -E 'FUZZ CHECK|ERROR:|SUMMARY' "$log" | head -5 >&2
+    fi
+    printf '%-18s %8s %12s %8s %8s %6s %s\n' "$t" "$seconds" "${execs:-?}" "${rate:-?}" \
+        "$((after - before))" "${ooms:-0}" "$result" | tee -a "$summary.new"
+done
+mv "$summary.new" "$summary"
+[ $status -eq 0 ] && echo "fuzz: all targets clean ($summary)" || echo "fuzz: FAILURES ($summary)" >&2
+exit $status
