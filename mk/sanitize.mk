@@ -8,7 +8,7 @@
 SANITIZE_BUILD ?= build-sanitize
 SANITIZE_JOBS  ?= $(shell nproc)
 SANITIZE_CXX   ?= $(shell command -v c++)
-SAN_ASAN_OPTIONS  := abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
+SAN_ASAN_OPTIONS  := allocator_may_return_null=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
 SAN_UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 SAN_LIBS = $(shell $(SANITIZE_CXX) -print-file-name=libasan.so) $(shell $(SANITIZE_CXX) -print-file-name=libubsan.so)
 

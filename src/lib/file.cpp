@@ -20,6 +20,8 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace fs = std::filesystem;
 
 namespace idmatte {
@@ -337,18 +339,25 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
 
     // Floats read as float are bit copies, so ids come through intact; only coverage channels
     // stored as half are converted, which is what we want for them.
-    // A header can claim any size: refuse what cannot be allocated instead of dying in the
-    // allocator (std::bad_alloc is not an idmatte::Error and names nothing).
+    // A header can claim any size. Refuse more than the machine's memory up front (Linux would
+    // grant it and kill the process on first touch), and turn any other failed allocation into
+    // an error that names the layer (std::bad_alloc names nothing).
+    const size_t needed = npixels * (size_t(nch) * sizeof(float) + size_t(depth()) * sizeof(RankSample));
+    const auto too_large = [&] {
+        return Error(ctx, "data window " + std::to_string(roi.width()) + "x"
+                              + std::to_string(roi.height()) + " is too large to decode ("
+                              + std::to_string(needed >> 20) + " MiB)");
+    };
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && page_size > 0 && needed / size_t(page_size) > size_t(pages))
+        throw too_large();
     std::vector<float> raw;
     std::vector<RankSample> samples;
     try {
         raw.resize(npixels * size_t(nch));
         samples.resize(npixels * size_t(depth()));
     } catch (const std::bad_alloc&) {
-        throw Error(ctx, "data window " + std::to_string(roi.width()) + "x"
-                             + std::to_string(roi.height()) + " is too large to decode ("
-                             + std::to_string((npixels * (size_t(nch) * 4 + size_t(depth()) * 8)) >> 20)
-                             + " MiB)");
+        throw too_large();
     }
     std::string open_error;
     auto in = open_exr(m_path, open_error);

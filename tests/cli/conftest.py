@@ -1,6 +1,7 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """End-to-end tests of the `idmatte` command (OIIO testsuite style: run the real binary,
-compare its files with truth computed independently in cli_truth.py).
+compare its files with truth computed independently in cli_truth.py and
+tests/support/idmatte_reference.py).
 
 Environment:
   IDMATTE_BUILD     the CMake build folder holding bin/idmatte (default /work/main/build)
@@ -68,9 +69,6 @@ class Runner:
 @pytest.fixture(scope="session")
 def run(idmatte_bin):
     return Runner(idmatte_bin)
-
-
-from cli_truth import crypto_pixels, write_exr  # noqa: E402,F401  (synthetic files)
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,8 @@ import time
 import numpy as np
 import pytest
 
-from cli_truth import Layer, read_image
+from cli_truth import Layer
+from idmatte_reference import read_image
 
 NFRAMES = 8
 

@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_truth import name_id
-from cli_truth import crypto_pixels, write_exr
+from idmatte_reference import crypto_pixels, hash_name, write_channels
 
 ALL_OPTIONS = ["--info", "--layer", "--matte", "--matte-file", "--invert", "--premult",
                "--keyable", "--preview", "--pick", "--decrypt", "--render", "-o", "--frames",
@@ -33,7 +32,7 @@ def one_error_line(p, *words):
 
 def small_crypto(tmp_path, name="ok.exr", attrs=None, fmt="float", layer_names=("CryptoObject",)):
     h, w = 4, 6
-    ids = np.full((h, w), name_id("a"), np.uint32)
+    ids = np.full((h, w), hash_name("a"), np.uint32)
     cov = np.ones((h, w), np.float32)
     px, names = crypto_pixels(h, w, [(ids, cov), (np.zeros((h, w), np.uint32), 0 * cov)])
     chans, cols = [], []
@@ -44,9 +43,9 @@ def small_crypto(tmp_path, name="ok.exr", attrs=None, fmt="float", layer_names=(
         key = f"{i:07x}"
         a.update({f"cryptomatte/{key}/name": ln, f"cryptomatte/{key}/hash": "MurmurHash3_32",
                   f"cryptomatte/{key}/conversion": "uint32_to_float32",
-                  f"cryptomatte/{key}/manifest": json.dumps({"a": f"{name_id('a'):08x}"})})
+                  f"cryptomatte/{key}/manifest": json.dumps({"a": f"{hash_name('a'):08x}"})})
     a.update(attrs or {})
-    return write_exr(tmp_path / name, np.concatenate(cols, axis=-1), chans, a, fmt=fmt)
+    return write_channels(tmp_path / name, np.concatenate(cols, axis=-1), chans, a, fmt=fmt)
 
 
 def test_help_lists_every_option_and_modifier(run):
@@ -79,7 +78,7 @@ def test_truncated_exr(run, psyop, tmp_path):
 
 
 def test_no_crypto_metadata(run, tmp_path):
-    f = write_exr(tmp_path / "plain.exr", np.zeros((4, 4, 4)), ["R", "G", "B", "A"])
+    f = write_channels(tmp_path / "plain.exr", np.zeros((4, 4, 4)), ["R", "G", "B", "A"])
     p = run(f, "--matte", "a", "-o", tmp_path / "m.exr")
     assert p.returncode == 2
     one_error_line(p, f, "no Cryptomatte layers")

@@ -1,6 +1,6 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """Every single-frame command of `idmatte`, on the Psyop fixtures and on a rendered scene,
-checked against numpy truth over the raw channels (cli_truth.py)."""
+checked against numpy truth over the raw channels (cli_truth.py, idmatte_reference.py)."""
 
 import json
 
@@ -8,10 +8,10 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from cli_truth import (Layer, bits_to_float, crypto_attributes, expand_to_display, keyable,
-                       name_id, parse_list, preview_colors, read_image, srgb_encode,
+from cli_truth import (Layer, expand_to_display, keyable, parse_list, preview_colors, srgb_encode,
                        unescape_entry)
-from cli_truth import crypto_pixels, write_exr
+from idmatte_reference import (bits_to_float, crypto_attributes, crypto_pixels, hash_name,
+                               read_image, write_channels)
 
 FIXTURE_LAYERS = [
     ("cornellBox_CryptoWildcard.0001.exr", "uCryptoWildcard"),
@@ -26,11 +26,11 @@ FIXTURE_LAYERS = [
 
 def test_truth_hash_vectors():
     # The truth's own hash must match FORMAT.md before it can judge anything.
-    assert f"{name_id('hello'):08x}" == "248bfa47"
-    assert f"{name_id('bunny'):08x}" == "13851a76"
-    assert f"{name_id('равнина'):08x}" == "9623511e"
-    assert f"{name_id(''):08x}" == "00800000"
-    assert f"{name_id('flowerA.flowerA_petal11.:778'):08x}" == "008586a5"
+    assert f"{hash_name('hello'):08x}" == "248bfa47"
+    assert f"{hash_name('bunny'):08x}" == "13851a76"
+    assert f"{hash_name('равнина'):08x}" == "9623511e"
+    assert f"{hash_name(''):08x}" == "00800000"
+    assert f"{hash_name('flowerA.flowerA_petal11.:778'):08x}" == "008586a5"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -82,7 +82,7 @@ def test_info_check_passes_on_fixtures(run, psyop):
 
 def test_info_check_lists_every_problem(run, tmp_path):
     h, w = 4, 5
-    good, stray = name_id("a"), name_id("not_listed")
+    good, stray = hash_name("a"), hash_name("not_listed")
     ids0 = np.full((h, w), good, np.uint32)
     ids0[0, 0] = stray
     ids1 = np.full((h, w), good, np.uint32)  # the same id in two ranks
@@ -90,7 +90,7 @@ def test_info_check_lists_every_problem(run, tmp_path):
     px, names = crypto_pixels(h, w, [(ids0, cov), (ids1, cov)])
     attrs = {"cryptomatte/abc1234/name": "CryptoObject",  # no hash, no conversion
              "cryptomatte/abc1234/manifest": json.dumps({"a": f"{good:08x}", "b": "12345678"})}
-    f = write_exr(tmp_path / "bad.exr", px, names, attrs)
+    f = write_channels(tmp_path / "bad.exr", px, names, attrs)
     p = run(f, "--info:format=json:check=1")
     assert p.returncode == 1
     problems = json.loads(p.stdout)["problems"]

@@ -34,7 +34,7 @@ fi
 
 # Seeds: regenerate when the generator changed.
 stamp=$work/seeds/.stamp
-if [ ! -f "$stamp" ] || [ "$here/make_seeds.py" -nt "$stamp" ] || [ "$here/../reliability/exrgen.py" -nt "$stamp" ]; then
+if [ ! -f "$stamp" ] || [ "$here/make_seeds.py" -nt "$stamp" ] || [ "$here/../reliability/exrgen.py" -nt "$stamp" ] || [ "$here/../support/idmatte_reference.py" -nt "$stamp" ]; then
     rm -rf "$work/seeds"
     cli=${IDMATTE_CLI:-$here/../../build/bin/idmatte}
     "$PYTHON" "$here/make_seeds.py" "$work/seeds" --cli "$cli" >"$work/logs/seeds.log" 2>&1 \

@@ -66,7 +66,7 @@ def build_dir():
     return BUILD
 
 
-from truth import write_crypto_exr  # noqa: E402  (the independent encoder)
+from idmatte_reference import write_crypto_exr  # noqa: E402  (the independent encoder)
 
 
 @pytest.fixture

@@ -1,9 +1,9 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """The Python API against ground truth that never goes through idmatte.
 
-Truth: truth.py (FORMAT.md's hash in plain Python, a decoder of the raw channels read with
-OpenImageIO's Python module, mattes as numpy sums), the same truth the fixture tests use, so a
-pass here proves the Python API and the core agree with the files.
+Truth: tests/support/idmatte_reference.py (FORMAT.md's hash in plain Python, a decoder of the
+raw channels read with OpenImageIO's Python module, mattes as numpy sums), the same truth the
+fixture tests use, so a pass here proves the Python API and the core agree with the files.
 """
 
 import math
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import idmatte
-import truth
+import idmatte_reference as truth
 
 PSYOP_FILES = [
     "multichannel.exr",

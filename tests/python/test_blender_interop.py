@@ -3,8 +3,9 @@
 
 Each case renders a scene with `$IDMATTE_BUILD/bin/idmatte --render`, asks Blender (background,
 factory settings, tests/python/blender/cryptomatte_matte.py) for the matte of a list of names,
-and compares it with the matte numpy computes from the raw channels (truth.py: ids hashed in
-plain Python, channels read with OpenImageIO as float32 and viewed as uint32).
+and compares it with the matte numpy computes from the raw channels (tests/support/
+idmatte_reference.py: ids hashed in plain Python, channels read with OpenImageIO as float32 and
+viewed as uint32).
 
 Tolerance: 1e-6 absolute. Both sides sum at most `depth` float32 coverages in [0, 1] for each
 pixel, possibly in another order, so they may differ by a few float32 roundings
@@ -20,7 +21,7 @@ import subprocess
 import numpy as np
 import pytest
 
-import truth
+import idmatte_reference as truth
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BLENDER_SCRIPT = os.path.join(HERE, "blender", "cryptomatte_matte.py")

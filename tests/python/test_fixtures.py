@@ -1,6 +1,7 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """Every layer of every fixture EXR, decoded by idmatte, against the independent decoder of
-truth.py (OpenImageIO's Python module + numpy + FORMAT.md's hashing written in Python).
+tests/support/idmatte_reference.py (OpenImageIO's Python module + numpy + FORMAT.md's hashing
+written in Python).
 
 Run: PYTHONPATH=$IDMATTE_BUILD/python /usr/bin/python3 -m pytest tests/python/test_fixtures.py
 """
@@ -12,9 +13,9 @@ import os
 import numpy as np
 import pytest
 
-import truth
+import idmatte_reference as truth
 
-PSYOP = os.path.join(truth.fixtures_dir(), "psyop")
+PSYOP = os.path.join(os.environ.get("IDMATTE_FIXTURES") or "/work/shared/fixtures", "psyop")
 EXRS = sorted(glob.glob(os.path.join(PSYOP, "*.exr")))
 
 # FORMAT.md: name -> hex of the id bits.

@@ -76,7 +76,7 @@ def installed_venv(tmp_path_factory):
 def test_pip_install_in_fresh_venv(installed_venv, tmp_path, fixtures_dir):
     import json
 
-    import truth
+    import idmatte_reference as truth
 
     python = installed_venv / "bin" / "python"
     smoke = run([str(python), "-c", SMOKE, str(fixtures_dir), str(tmp_path)], timeout=300,

@@ -53,7 +53,7 @@ class Corpus:
     def ok(self, name, file, layer, select, matte_list, subimage=0, extra_args=(), note="",
            timeout=None, output_flag="-o"):
         """`select`: names (hashed) or ints (id bits) the list must select."""
-        bits = sorted({s if isinstance(s, int) else g.id_bits(s) for s in select})
+        bits = sorted({s if isinstance(s, int) else g.hash_name(s) for s in select})
         self.cases.append(dict(name=name, input=file, layer=layer, list=matte_list,
                                expect="ok", subimage=subimage, ids=bits, output_flag=output_flag,
                                args=list(extra_args), note=note, timeout=timeout))
@@ -153,7 +153,7 @@ def build(out):
     c.ok("manifest_duplicates", "manifest_duplicates.exr", "CryptoObject", ["cube"], "alias")
     # Two names with one id (a real MurmurHash3 collision from the bunny manifest).
     pair = ["flowerA.flowerA_stem.:2841", "plant.smallLeaf2.:133"]
-    assert g.id_bits(pair[0]) == g.id_bits(pair[1]) == 0x4FDA530C
+    assert g.hash_name(pair[0]) == g.hash_name(pair[1]) == 0x4FDA530C
     g.write_simple(P("manifest_collision.exr"), names=pair + ["cube"], width=W, height=H)
     c.ok("manifest_collision", "manifest_collision.exr", "CryptoObject", [pair[1]],
          "plant.smallLeaf2.:133")
@@ -225,7 +225,7 @@ def build(out):
     ids = np.zeros((sh, sw, 2), np.uint32)
     cov = np.zeros((sh, sw, 2), np.float32)
     scattered = ["s%04d" % i for i in range(nid)]
-    bits = np.array([g.id_bits(n) for n in scattered], np.uint32)
+    bits = np.array([g.hash_name(n) for n in scattered], np.uint32)
     for x in range(nid // 2):
         ids[0, x] = ids[sh - 1, sw - 1 - x] = bits[2 * x:2 * x + 2]
         cov[0, x] = cov[sh - 1, sw - 1 - x] = (0.5, 0.5)
@@ -268,7 +268,7 @@ def build(out):
     c.ok("one_pixel", "one_pixel.exr", "CryptoObject", NAMES, "*")
     wide = g.Layer("CryptoObject", np.zeros((1, 16384, 2), np.uint32), np.zeros((1, 16384, 2), np.float32),
                    manifest=g.manifest_json(NAMES))
-    wide.ids[0, :, 0] = np.array([g.id_bits(NAMES[i % 5]) for i in range(16384)], np.uint32)
+    wide.ids[0, :, 0] = np.array([g.hash_name(NAMES[i % 5]) for i in range(16384)], np.uint32)
     wide.coverage[0, :, 0] = np.linspace(0, 1, 16384, dtype=np.float32)
     g.write_exr(P("wide_16k.exr"), [dict(layers=[wide], width=16384, height=1)])
     c.ok("wide_16k", "wide_16k.exr", "CryptoObject", ["ground"], "ground")

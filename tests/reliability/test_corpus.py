@@ -29,6 +29,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import exrgen as g  # noqa: E402
 import make_corpus  # noqa: E402
+from idmatte_reference import hash_name, matte_of_ids, read_layer_truth  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 BUILD = os.environ.get("IDMATTE_BUILD", os.path.join(ROOT, "build"))
@@ -115,12 +116,7 @@ def inputs_untouched():
 
 def truth_matte(path, layer, ids, subimage=0):
     """Sum of coverage over ranks whose id is in `ids`, accumulated in rank order as float32."""
-    rid, cov = g.read_layer_truth(path, layer, subimage)
-    sel = np.array(sorted(ids), np.uint32)
-    m = np.zeros(rid.shape[:2], np.float32)
-    for k in range(rid.shape[2]):
-        m += np.where(np.isin(rid[:, :, k], sel), cov[:, :, k], np.float32(0))
-    return m
+    return matte_of_ids(*read_layer_truth(path, layer, subimage), ids)
 
 
 def read_matte(path):
@@ -255,7 +251,7 @@ def test_batch_threads_agree(tmp_path):
         results[threads] = [read_matte(str(out / ("matte.%04d.exr" % i)))[1] for i in range(1, 13)]
     for i, (a, b) in enumerate(zip(results["1"], results["8"])):
         assert np.array_equal(a, b), "frame %d differs between 1 and 8 threads" % (i + 1)
-        expected = truth_matte(frames[i], "CryptoObject", {g.id_bits("bunny"), g.id_bits("cube")})
+        expected = truth_matte(frames[i], "CryptoObject", {hash_name("bunny"), hash_name("cube")})
         assert np.array_equal(a[:, :, 0], expected)
 
 
@@ -280,7 +276,7 @@ def test_two_writers_same_output(tmp_path):
     """Two processes writing one path: the result is one complete output, no temp files."""
     src = str(tmp_path / "big.exr")
     g.write_simple(src, names=make_corpus.NAMES, width=512, height=256, depth=6)
-    truths = {lst: truth_matte(src, "CryptoObject", {g.id_bits(lst)}) for lst in ("bunny", "cube")}
+    truths = {lst: truth_matte(src, "CryptoObject", {hash_name(lst)}) for lst in ("bunny", "cube")}
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     out = str(out_dir / "matte.exr")
@@ -300,7 +296,7 @@ def test_two_writers_same_output(tmp_path):
 def test_many_threads_one_file(tmp_path):
     """Many concurrent readers of one input (threads of this test, each a CLI process)."""
     src = os.path.join(CORPUS, "depth20.exr")
-    expected = truth_matte(src, "CryptoObject", {g.id_bits("bunny")})
+    expected = truth_matte(src, "CryptoObject", {hash_name("bunny")})
     errors = []
 
     def worker(i):
