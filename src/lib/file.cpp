@@ -336,13 +336,12 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
     const int nch = chend - chbegin;
     const OIIO::ROI roi = data_window();
     const size_t npixels = size_t(roi.width()) * size_t(roi.height());
+    const int depth = this->depth();
 
-    // Floats read as float are bit copies, so ids come through intact; only coverage channels
-    // stored as half are converted, which is what we want for them.
     // A header can claim any size. Refuse more than the machine's memory up front (Linux would
     // grant it and kill the process on first touch), and turn any other failed allocation into
     // an error that names the layer (std::bad_alloc names nothing).
-    const size_t needed = npixels * (size_t(nch) * sizeof(float) + size_t(depth()) * sizeof(RankSample));
+    const size_t needed = npixels * (size_t(nch) * sizeof(float) + size_t(depth) * sizeof(RankSample));
     const auto too_large = [&] {
         return Error(ctx, "data window " + std::to_string(roi.width()) + "x"
                               + std::to_string(roi.height()) + " is too large to decode ("
@@ -355,7 +354,7 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
     std::vector<RankSample> samples;
     try {
         raw.resize(npixels * size_t(nch));
-        samples.resize(npixels * size_t(depth()));
+        samples.resize(npixels * size_t(depth));
     } catch (const std::bad_alloc&) {
         throw too_large();
     }
@@ -363,6 +362,8 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
     auto in = open_exr(m_path, open_error);
     if (!in)
         throw Error(m_path, "cannot open: " + open_error);
+    // Floats read as float are bit copies, so ids come through intact; only coverage channels
+    // stored as half are converted, which is what we want for them.
     const bool ok = in->read_image(m_info.subimage, 0, chbegin, chend, OIIO::TypeDesc::FLOAT,
                                    raw.data());
     std::string err = in->geterror();
@@ -370,7 +371,6 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
         throw Error(ctx, "cannot read pixels: "
                              + (err.empty() ? std::string("unknown error") : err));
 
-    const int depth = this->depth();
     std::vector<std::pair<int, int>> offsets;
     for (const RankChannels& r : m_info.ranks)
         offsets.emplace_back(r.id - chbegin, r.coverage - chbegin);

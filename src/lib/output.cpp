@@ -18,22 +18,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-    std::string temporary_name(const std::string& final_path)
-    {
-        // The pid keeps concurrent processes apart, the counter concurrent writes of one.
-        static std::atomic<unsigned> counter { 0 };
-        const fs::path p(final_path);
-        const std::string tag = ".tmp-" + std::to_string(long(::getpid())) + "-"
-                                + std::to_string(counter++);
-        return (p.parent_path() / ("." + p.stem().string() + tag + p.extension().string()))
-            .string();
-    }
+std::string temporary_name(const std::string& final_path)
+{
+    // The pid keeps concurrent processes apart, the counter concurrent writes of one.
+    static std::atomic<unsigned> counter { 0 };
+    const fs::path p(final_path);
+    const std::string tag = ".tmp-" + std::to_string(long(::getpid())) + "-"
+                            + std::to_string(counter++);
+    return (p.parent_path() / ("." + p.stem().string() + tag + p.extension().string()))
+        .string();
+}
 
-    bool same_file(const std::string& a, const std::string& b)
-    {
-        std::error_code ec;
-        return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
-    }
+bool same_file(const std::string& a, const std::string& b)
+{
+    std::error_code ec;
+    return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
+}
 
 }  // namespace
 
