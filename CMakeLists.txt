@@ -28,6 +28,8 @@ include(idmatte_deps)
 
 # The core: may depend on OpenImageIO, OpenEXR, nlohmann-json. Nothing else.
 add_subdirectory(src/lib)
+# The reference sampler: depends on the core.
+add_subdirectory(src/sampler)
 # The command: depends on the core (and OpenColorIO for display transforms).
 if(IDMATTE_BUILD_CLI)
     add_subdirectory(src/cli)

@@ -11,7 +11,7 @@ endif()
 # idmatte_add_unit_test(<name> <sources...>): one gtest binary, each TEST its own ctest entry.
 function(idmatte_add_unit_test name)
     add_executable(${name} ${ARGN})
-    target_link_libraries(${name} PRIVATE idmatte GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_link_libraries(${name} PRIVATE idmatte idmatte_sampler GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
     target_compile_definitions(${name} PRIVATE
         IDMATTE_FIXTURES_DEFAULT="${IDMATTE_FIXTURES}"
         IDMATTE_TEST_TMP="${PROJECT_BINARY_DIR}/test_tmp")

@@ -1,24 +1,28 @@
-# The core library. Depends on OpenImageIO, OpenEXR and nlohmann-json only.
+# The core library. Depends on OpenImageIO, OpenEXR and nlohmann-json only; never on the sampler.
+# Its folders are the stages a request goes through:
+#   file -> layer -> selection -> kernels -> ops
 add_library(idmatte
-    hash.cpp
-    manifest.cpp
-    matte_list.cpp
-    pattern.cpp
-    selection.cpp
-    file.cpp
-    rank_image.cpp
-    matte.cpp
-    keyable.cpp
-    pick.cpp
-    validate.cpp
-    output.cpp
-    # the reference sampler
-    scene.cpp
-    filter.cpp
-    sampler.cpp
-    render_writer.cpp
+    # file: headers, layer discovery, the one way files are opened
+    file/exr_input.cpp
+    file/file.cpp
+    # layer: one layer's manifest and its decoded ranks
+    layer/layer.cpp
+    layer/manifest.cpp
+    layer/rank_image.cpp
+    # selection: names -> ids (hashes, the list grammar, wildcard patterns)
+    selection/hash.cpp
+    selection/matte_list.cpp
+    selection/pattern.cpp
+    selection/selection.cpp
+    # kernels: pixel loops over decoded ranks (integer compares only)
+    kernels/matte.cpp
+    kernels/keyable.cpp
+    kernels/pick.cpp
+    kernels/decrypt.cpp
+    kernels/validate.cpp
+    # ops: what every front end does with results (writing files, metadata)
+    ops/output.cpp
     version.cpp
-    decrypt.cpp
 )
 target_include_directories(idmatte PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>)

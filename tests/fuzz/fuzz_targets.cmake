@@ -8,7 +8,7 @@ endif()
 
 set(_idmatte_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer)
-# The library itself: coverage feedback for libFuzzer plus ASan/UBSan.
+# The core library: coverage feedback for libFuzzer plus ASan/UBSan.
 target_compile_options(idmatte PRIVATE -fsanitize=fuzzer-no-link ${_idmatte_fuzz_sanitizers})
 
 # idmatte_add_fuzzer(<name>): tests/fuzz/<name>.cpp with LLVMFuzzerTestOneInput -> bin/<name>.
@@ -25,13 +25,7 @@ idmatte_add_fuzzer(fuzz_match_entry)
 idmatte_add_fuzzer(fuzz_manifest)
 idmatte_add_fuzzer(fuzz_header)
 
-# The scene parser belongs to the sampler; fuzz it once its source exists. While scene.cpp is
-# not yet part of the library, compile it (and filter.cpp) into the target.
-get_target_property(_idmatte_sources idmatte SOURCES)
-if("scene.cpp" IN_LIST _idmatte_sources)
-    idmatte_add_fuzzer(fuzz_scene)
-elseif(EXISTS ${IDMATTE_FUZZ_ROOT}/src/lib/scene.cpp AND EXISTS ${IDMATTE_FUZZ_ROOT}/src/lib/filter.cpp)
-    idmatte_add_fuzzer(fuzz_scene ${IDMATTE_FUZZ_ROOT}/src/lib/scene.cpp
-                       ${IDMATTE_FUZZ_ROOT}/src/lib/filter.cpp)
-    target_link_libraries(fuzz_scene PRIVATE nlohmann_json::nlohmann_json)
-endif()
+# The scene parser belongs to the sampler library, instrumented the same way.
+target_compile_options(idmatte_sampler PRIVATE -fsanitize=fuzzer-no-link ${_idmatte_fuzz_sanitizers})
+idmatte_add_fuzzer(fuzz_scene)
+target_link_libraries(fuzz_scene PRIVATE idmatte_sampler)

@@ -1,0 +1,26 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+// The one way idmatte opens EXR files it was sent, shared by the header reader (File) and the
+// pixel reader (Layer).
+
+#include <OpenImageIO/imageio.h>
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+namespace idmatte::pvt {
+
+/// Names come from files: quoted with control characters escaped, so a message stays one line.
+std::string in_quotes(std::string_view s);
+
+/// Files we were sent go to the OpenEXR reader only. OIIO's ImageInput::open() hands a file its
+/// extension's reader rejects to every other plugin (DICOM, FFmpeg, RAW, ...): parsers that have
+/// no business seeing it, slow, and memory hungry. Null with `error` set on failure.
+std::unique_ptr<OIIO::ImageInput> open_exr(const std::string& path, std::string& error);
+
+/// Throws Error when a part of the file declares a channel of a pixel type OpenEXR does not
+/// define (OpenImageIO 2.4 aborts on those). Other problems are left for OIIO to report.
+void refuse_undefined_channel_types(const std::string& path);
+
+}  // namespace idmatte::pvt
