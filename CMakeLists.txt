@@ -1,6 +1,6 @@
 # idmatte: ranked ID-coverage (Cryptomatte) EXR toolkit over OpenImageIO, OpenEXR, OpenColorIO.
 cmake_minimum_required(VERSION 3.20)
-project(idmatte VERSION 0.1.0 LANGUAGES CXX)
+project(idmatte VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -12,6 +12,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
+# Shared libraries are what a host application links (`find_package(idmatte CONFIG)`); the
+# Python wheel (pyproject.toml) builds static ones so the extension module stands alone.
+option(BUILD_SHARED_LIBS "Build the idmatte libraries as shared libraries" ON)
 option(IDMATTE_BUILD_CLI "Build the idmatte command" ON)
 option(IDMATTE_BUILD_PYTHON "Build the Python bindings" ON)
 option(IDMATTE_BUILD_TESTS "Build the unit tests" ON)
@@ -25,6 +28,9 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(idmatte_deps)
+include(idmatte_install)
+# Installed binaries and libraries find their neighbours in <prefix>/lib (bin/../lib, lib/../lib).
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # The core: may depend on OpenImageIO, OpenEXR, nlohmann-json. Nothing else.
 add_subdirectory(src/lib)
@@ -48,3 +54,5 @@ endif()
 if(IDMATTE_FUZZ)
     add_subdirectory(tests/fuzz)
 endif()
+# idmatteConfig.cmake for every library installed above (cmake/idmatte_install.cmake).
+idmatte_install_package()

@@ -4,7 +4,8 @@
 BUILD      ?= build
 PYTHON     ?= /usr/bin/python3
 JOBS       ?= $(shell nproc)
-export IDMATTE_FIXTURES ?= $(abspath ../shared/fixtures)
+# The real-world sample files of the tests, in the repository (override to test another copy).
+export IDMATTE_FIXTURES ?= $(abspath tests/data)
 
 # Debian packages the build needs, and those only the tests need (Blender for the interop
 # test, clang for the fuzz smoke run): tests that lack theirs say so loudly.

@@ -3,8 +3,8 @@
 #   make fuzz-smoke            replay tests/fuzz/regressions, then FUZZ_SMOKE_SECONDS per target
 #   make fuzz-build            configure + build build-fuzz/ (clang, ASan + UBSan + libFuzzer)
 # Corpora and crash artefacts live in $(FUZZ_BUILD)/fuzz/; seeds are generated there from the
-# fixtures ($(IDMATTE_FIXTURES)/psyop) and the reliability corpus at run time, never stored in
-# the repository.
+# fixtures (tests/data/psyop, or $(IDMATTE_FIXTURES)/psyop) and the reliability corpus at run
+# time, never stored in the repository.
 FUZZ_BUILD         ?= build-fuzz
 FUZZ_SECONDS       ?= 60
 FUZZ_SMOKE_SECONDS ?= 20
@@ -18,7 +18,7 @@ PYTHON             ?= /usr/bin/python3
 
 $(FUZZ_BUILD)/CMakeCache.txt:
 	CC=$(FUZZ_CC) CXX=$(FUZZ_CXX) cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	    -DIDMATTE_FUZZ=ON -DIDMATTE_BUILD_CLI=OFF -DIDMATTE_BUILD_PYTHON=OFF -DIDMATTE_BUILD_TESTS=OFF
+	    -DIDMATTE_FUZZ=ON -DBUILD_SHARED_LIBS=OFF -DIDMATTE_BUILD_CLI=OFF -DIDMATTE_BUILD_PYTHON=OFF -DIDMATTE_BUILD_TESTS=OFF
 
 fuzz-build: $(FUZZ_BUILD)/CMakeCache.txt
 	cmake --build $(FUZZ_BUILD) -j $(FUZZ_JOBS)

@@ -60,6 +60,10 @@ else()
 endif()
 set(IDMATTE_PYTHON_INSTALL_DIR ${_py_dest} CACHE STRING
     "Where `cmake --install` puts the idmatte Python package (relative to the prefix)")
+# Installed beside shared idmatte libraries, the module finds them from its own folder.
+file(RELATIVE_PATH _py_to_lib ${CMAKE_INSTALL_PREFIX}/${IDMATTE_PYTHON_INSTALL_DIR}
+    ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(idmatte_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_py_to_lib}")
 install(TARGETS idmatte_python
     LIBRARY DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR} COMPONENT python)
 install(FILES ${IDMATTE_PY_FILES}

@@ -3,9 +3,11 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/test_tmp)
+# The real-world sample files are in the repository (tests/data); $IDMATTE_FIXTURES may point
+# the tests at another copy.
 set(IDMATTE_FIXTURES "$ENV{IDMATTE_FIXTURES}")
 if(NOT IDMATTE_FIXTURES)
-    set(IDMATTE_FIXTURES "${PROJECT_SOURCE_DIR}/../shared/fixtures")
+    set(IDMATTE_FIXTURES "${CMAKE_CURRENT_SOURCE_DIR}/data")
 endif()
 
 # idmatte_add_unit_test(<name> <sources...>): one gtest binary, each TEST its own ctest entry.
@@ -20,3 +22,11 @@ endfunction()
 
 add_subdirectory(unit)
 
+
+# A host application built outside the tree against `cmake --install` of this build
+# (examples/host, find_package(idmatte CONFIG) alone).
+add_test(NAME host_example COMMAND ${CMAKE_COMMAND}
+    -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR} -DFIXTURES=${IDMATTE_FIXTURES}
+    -DPYTHON=${Python_EXECUTABLE} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/host_example.cmake)
+set_tests_properties(host_example PROPERTIES TIMEOUT 900)

@@ -24,10 +24,17 @@ add_library(idmatte
     ops/output.cpp
     version.cpp
 )
+# The generated headers (version.h) sit beside the source ones in the build tree and are
+# installed with them.
+configure_file(${PROJECT_SOURCE_DIR}/src/include/idmatte/version.h.in
+    ${PROJECT_BINARY_DIR}/include/idmatte/version.h @ONLY)
 target_include_directories(idmatte PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>)
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 target_link_libraries(idmatte
     PUBLIC OpenImageIO::OpenImageIO OpenEXR::OpenEXR
     PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(idmatte PUBLIC IDMATTE_VERSION="${PROJECT_VERSION}")
 target_compile_options(idmatte PRIVATE -Wall -Wextra)
+idmatte_install_library(idmatte EXPORT_NAME idmatte HEADERS ${PROJECT_SOURCE_DIR}/src/include)
+install(FILES ${PROJECT_BINARY_DIR}/include/idmatte/version.h
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/idmatte COMPONENT devel)

@@ -2,5 +2,5 @@
 #include <idmatte/idmatte.h>
 
 namespace idmatte {
-const char* version() { return IDMATTE_VERSION; }
+const char* version() { return IDMATTE_VERSION_STRING; }
 }  // namespace idmatte

@@ -7,8 +7,9 @@ add_library(idmatte_sampler
     sampler.cpp
     render_writer.cpp
 )
-add_library(idmatte::sampler ALIAS idmatte_sampler)
 target_link_libraries(idmatte_sampler
     PUBLIC idmatte
     PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(idmatte_sampler PRIVATE -Wall -Wextra)
+# Its headers live with the core's in src/include/idmatte (installed there).
+idmatte_install_library(idmatte_sampler EXPORT_NAME sampler)

@@ -5,7 +5,7 @@ tests/support/idmatte_reference.py).
 
 Environment:
   IDMATTE_BUILD     the CMake build folder holding bin/idmatte (default /work/main/build)
-  IDMATTE_FIXTURES  the shared fixtures folder (default /work/shared/fixtures)
+  IDMATTE_FIXTURES  the fixtures folder (default tests/data: tests/support/idmatte_paths.py)
 """
 
 import json
@@ -18,6 +18,8 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
+import idmatte_paths
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 TIMEOUT = 120  # seconds; every subprocess is bounded
@@ -26,10 +28,6 @@ TIMEOUT = 120  # seconds; every subprocess is bounded
 def _binary():
     build = Path(os.environ.get("IDMATTE_BUILD", "/work/main/build"))
     return build / "bin" / "idmatte"
-
-
-def _fixtures():
-    return Path(os.environ.get("IDMATTE_FIXTURES", "/work/shared/fixtures"))
 
 
 @pytest.fixture(scope="session")
@@ -42,10 +40,7 @@ def idmatte_bin():
 
 @pytest.fixture(scope="session")
 def psyop():
-    d = _fixtures() / "psyop"
-    if not d.is_dir():
-        pytest.skip(f"fixtures not found at {d} (set IDMATTE_FIXTURES)")
-    return d
+    return idmatte_paths.psyop()
 
 
 class Runner:

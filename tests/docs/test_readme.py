@@ -16,6 +16,8 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
+import idmatte_paths
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("IDMATTE_BUILD", ROOT / "build"))
 README = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -38,7 +40,7 @@ def run_here(tmp_path, argv, code=None):
 
 
 def test_readme_has_every_kind_of_example():
-    for kind in ("cli", "batch", "python", "cpp"):
+    for kind in ("cli", "batch", "python", "cpp", "host"):
         assert examples(kind), f"README.md has no '{kind}' example"
 
 
@@ -73,6 +75,19 @@ def test_python_example_runs(tmp_path):
     assert "bunny1:body" in out
 
 
+def test_host_cmake_snippet_is_the_host_example():
+    # The README's CMake lines for a host application are the ones examples/host builds with
+    # (ctest host_example builds and runs it against an installed prefix).
+    blocks = re.findall(r"<!-- example: host (\S+) -->\s*```cmake\n(.*?)```\s*```cmake\n(.*?)```",
+                        README, re.S)
+    assert len(blocks) == 1
+    arg, first, second = blocks[0]
+    text = (ROOT / arg).read_text(encoding="utf-8")
+    lines = text.splitlines()
+    for line in first.splitlines() + [second.split("#")[0].strip()]:
+        assert not line or line in lines, f"{arg} has no line {line!r}"
+
+
 def test_cpp_example_is_the_built_file():
     (arg, code), = examples("cpp")
     assert (ROOT / arg).read_text(encoding="utf-8") == code
@@ -82,8 +97,7 @@ def test_cpp_example_extracts_the_named_matte(tmp_path):
     exe = BUILD / "bin" / "example_extract_matte"
     if not exe.exists():
         pytest.fail(f"{exe} is not built (IDMATTE_BUILD_TESTS=ON builds it)")
-    fixture = pathlib.Path(os.environ.get("IDMATTE_FIXTURES", ROOT.parent / "shared" / "fixtures"))
-    src = fixture / "psyop" / "special_chars.exr"
+    src = idmatte_paths.psyop("special_chars.exr")
     out = tmp_path / "m.exr"
     subprocess.run([str(exe), str(src), "special_chars", '"name, with, comma"', str(out)],
                    check=True, timeout=60, capture_output=True)

@@ -60,15 +60,16 @@ def crop_fixture(src, dst, w=12, h=8):
 
 def header_seeds(out, fixtures):
     names = ["bunny", "cube", "set", 'we"ird', "tab\there", "ns:obj", "равнина"]
-    psyop = os.path.join(fixtures, "psyop") if fixtures else None
-    if psyop and os.path.isdir(psyop):
-        for f in sorted(os.listdir(psyop)):
-            if not f.endswith(".exr"):
-                continue
-            src = os.path.join(psyop, f)
-            if os.path.getsize(src) < 20000:
-                shutil.copyfile(src, os.path.join(out, f))  # the two debug images, whole
-            crop_fixture(src, os.path.join(out, "crop_" + f))
+    psyop = os.path.join(fixtures, "psyop")
+    if not os.path.isdir(psyop):
+        sys.exit(f"make_seeds.py: fixtures not found at {psyop}")
+    for f in sorted(os.listdir(psyop)):
+        if not f.endswith(".exr"):
+            continue
+        src = os.path.join(psyop, f)
+        if os.path.getsize(src) < 20000:
+            shutil.copyfile(src, os.path.join(out, f))  # the two debug images, whole
+        crop_fixture(src, os.path.join(out, "crop_" + f))
     W, H = 6, 4
     g.write_simple(os.path.join(out, "inline.exr"), names=names, width=W, height=H)
     g.write_simple(os.path.join(out, "djb2.exr"), names=names, width=W, height=H, hash_kind="DJB2")
@@ -186,7 +187,8 @@ def render_seeds(out, cli):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("out")
-    ap.add_argument("--fixtures", default=os.environ.get("IDMATTE_FIXTURES", ""))
+    ap.add_argument("--fixtures", default=os.environ.get("IDMATTE_FIXTURES") or os.path.join(
+        os.path.dirname(os.path.abspath(__file__)), "..", "data"))
     ap.add_argument("--cli", default=os.environ.get("IDMATTE_CLI", ""),
                     help="a built idmatte command, to add seeds rendered by the sampler")
     a = ap.parse_args()

@@ -24,7 +24,7 @@ done
 [ -n "$build" ] || { echo "run.sh: --build DIR is required" >&2; exit 2; }
 build=$(cd "$build" && pwd) || exit 2
 PYTHON=${PYTHON:-/usr/bin/python3}
-export IDMATTE_FIXTURES=${IDMATTE_FIXTURES:-$(cd "$here/../../.." && pwd)/shared/fixtures}
+export IDMATTE_FIXTURES=${IDMATTE_FIXTURES:-$(cd "$here/../data" && pwd)}
 work=$build/fuzz
 mkdir -p "$work"/{corpus,artifacts,logs,tmp}
 if [ ${#targets[@]} -eq 0 ]; then

@@ -2,12 +2,11 @@
 """Shared pytest setup of the Python suites.
 
 Environment:
-  IDMATTE_FIXTURES  the shared fixtures folder (default /work/shared/fixtures, else
-                    ../shared/fixtures next to the repo)
+  IDMATTE_FIXTURES  the fixtures folder (default tests/data: tests/support/idmatte_paths.py)
   IDMATTE_BUILD     the CMake build folder (default <repo>/build); its python/ folder is put on
                     sys.path when idmatte is not importable already (PYTHONPATH wins)
 
-Fixtures for the API tests: `psyop_dir` (skips when the fixtures are absent), `build_dir`,
+Fixtures for the API tests: `psyop_dir` (fails when the fixtures are absent), `build_dir`,
 `crypto_exr` (writes synthetic ranked ID-coverage EXRs with OpenImageIO's Python module, never
 through idmatte) and `demo_render` (a scene rendered once per session by idmatte.render).
 """
@@ -20,17 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import idmatte_paths
+
 REPO = Path(__file__).resolve().parents[2]
-
-
-def _fixtures_dir():
-    env = os.environ.get("IDMATTE_FIXTURES")
-    if env:
-        return Path(env)
-    for candidate in (Path("/work/shared/fixtures"), REPO.parent / "shared" / "fixtures"):
-        if candidate.is_dir():
-            return candidate
-    return Path("/work/shared/fixtures")
 
 
 def _build_dir():
@@ -38,7 +29,6 @@ def _build_dir():
     return Path(env) if env else REPO / "build"
 
 
-FIXTURES = _fixtures_dir()
 BUILD = _build_dir()
 
 try:
@@ -50,15 +40,12 @@ except ImportError:
 
 @pytest.fixture(scope="session")
 def fixtures_dir():
-    return FIXTURES
+    return idmatte_paths.FIXTURES
 
 
 @pytest.fixture(scope="session")
 def psyop_dir():
-    d = FIXTURES / "psyop"
-    if not d.is_dir():
-        pytest.skip(f"fixtures not found at {d} (set IDMATTE_FIXTURES)")
-    return d
+    return idmatte_paths.psyop()
 
 
 @pytest.fixture(scope="session")

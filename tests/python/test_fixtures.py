@@ -13,9 +13,10 @@ import os
 import numpy as np
 import pytest
 
+import idmatte_paths
 import idmatte_reference as truth
 
-PSYOP = os.path.join(os.environ.get("IDMATTE_FIXTURES") or "/work/shared/fixtures", "psyop")
+PSYOP = str(idmatte_paths.psyop())
 EXRS = sorted(glob.glob(os.path.join(PSYOP, "*.exr")))
 
 # FORMAT.md: name -> hex of the id bits.
@@ -27,7 +28,7 @@ VECTORS = {
 
 
 def _layers():
-    assert EXRS, f"no fixture EXRs in {PSYOP} (set IDMATTE_FIXTURES)"
+    assert EXRS, f"no fixture EXRs in {PSYOP}"
     out = []
     for path in EXRS:
         for layer in truth.truth_layers(path):
@@ -35,7 +36,7 @@ def _layers():
     return out
 
 
-TRUTH_LAYERS = _layers() if EXRS else []
+TRUTH_LAYERS = _layers()
 LAYER_IDS = [f"{os.path.basename(t.path)}:{t.name}" for t in TRUTH_LAYERS]
 
 

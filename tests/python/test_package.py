@@ -7,6 +7,7 @@ The build fetches scikit-build-core from the package index; with no index reacha
 is skipped, any other failure fails it. Bounded: every step has a timeout."""
 
 import os
+import re
 import subprocess
 import textwrap
 from pathlib import Path
@@ -34,12 +35,10 @@ SMOKE = textwrap.dedent(r'''
         "error_is_value_error": issubclass(idmatte.Error, ValueError),
         "jobs": callable(jobs.extract_sequence),
     }
-    path = os.path.join(fixtures, "psyop", "special_chars.exr")
-    if os.path.exists(path):
-        L = idmatte.open(path).layer()
-        m = L.matte("*")
-        info["matte"] = [list(m.shape), str(m.dtype), float(m.sum())]
-        info["names"] = len(L.decrypt())
+    L = idmatte.open(os.path.join(fixtures, "psyop", "special_chars.exr")).layer()
+    m = L.matte("*")
+    info["matte"] = [list(m.shape), str(m.dtype), float(m.sum())]
+    info["names"] = len(L.decrypt())
     out = os.path.join(sys.argv[2], "r.exr")
     idmatte.render({"width": 8, "height": 8, "objects": [
         {"name": "a", "shape": {"type": "rect", "min": [2, 2], "max": [6, 6]}}]}, out)
@@ -73,7 +72,7 @@ def installed_venv(tmp_path_factory):
     return venv
 
 
-def test_pip_install_in_fresh_venv(installed_venv, tmp_path, fixtures_dir):
+def test_pip_install_in_fresh_venv(installed_venv, tmp_path, fixtures_dir, psyop_dir):
     import json
 
     import idmatte_reference as truth
@@ -88,19 +87,20 @@ def test_pip_install_in_fresh_venv(installed_venv, tmp_path, fixtures_dir):
     assert info["stub"] and info["typed"] and info["jobs"] and info["error_is_value_error"]
     assert info["bunny"] == "13851a76"
     assert abs(info["render"] - 16.0) < 0.5
-    if "matte" in info:
-        t = next(iter(truth.truth_layers(str(fixtures_dir / "psyop" / "special_chars.exr"))))
-        want = t.matte_of_ids(set(t.manifest().values()))
-        assert info["matte"][:2] == [list(want.shape), "float32"]
-        assert abs(info["matte"][2] - float(want.sum())) < 1e-3
-        assert info["names"] == len(t.manifest())
+    t = next(iter(truth.truth_layers(str(psyop_dir / "special_chars.exr"))))
+    want = t.matte_of_ids(set(t.manifest().values()))
+    assert info["matte"][:2] == [list(want.shape), "float32"]
+    assert abs(info["matte"][2] - float(want.sum())) < 1e-3
+    assert info["names"] == len(t.manifest())
 
 
 def test_pip_show_and_uninstall(installed_venv):
     python = str(installed_venv / "bin" / "python")
     show = run([python, "-m", "pip", "show", "-f", "idmatte"], timeout=120)
     assert show.returncode == 0, show.stderr
-    assert "Version: 0.1.0" in show.stdout
+    # The wheel's version is CMakeLists.txt's project(VERSION) (pyproject.toml's regex provider).
+    want = re.search(r"project\(idmatte VERSION ([0-9.]+)", (REPO / "CMakeLists.txt").read_text())
+    assert f"Version: {want.group(1)}\n" in show.stdout
     files = show.stdout
     for needed in ("idmatte/__init__.py", "idmatte/__init__.pyi", "idmatte/jobs.py",
                    "idmatte/_idmatte"):

@@ -18,8 +18,10 @@
 #include <idmatte/output.h>
 #include <idmatte/rank_image.h>
 #include <idmatte/validate.h>
+#include <idmatte/version.h>
 
 namespace idmatte {
-/// The library version, "major.minor.patch".
+/// The version of the library the program runs with, "major.minor.patch"; IDMATTE_VERSION_STRING
+/// (version.h) is the version of the headers it was compiled against.
 const char* version();
 }  // namespace idmatte

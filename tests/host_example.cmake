@@ -1,0 +1,84 @@
+# The host-application test (ctest entry host_example): install this build into a fresh prefix,
+# build examples/host against it with find_package(idmatte CONFIG) alone, and run it on the
+# fixtures. Also checks that the installed command and Python module run from the prefix.
+#   cmake -DBUILD=<build dir> -DSOURCE=<repo> -DFIXTURES=<dir> -DPYTHON=<python3>
+#         [-DLAUNCHER=ccache] -P tests/host_example.cmake
+if(NOT PYTHON)
+    find_program(PYTHON python3 REQUIRED)
+endif()
+foreach(_v BUILD SOURCE FIXTURES)
+    if(NOT ${_v})
+        message(FATAL_ERROR "host_example.cmake: -D${_v}= is required")
+    endif()
+endforeach()
+set(PREFIX ${BUILD}/host-prefix)
+set(HOST_BUILD ${BUILD}/host-build)
+
+function(run)
+    execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
+                    TIMEOUT 900)
+    string(JOIN " " cmd ${ARGN})
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "FAILED (${rc}): ${cmd}\n${out}\n${err}")
+    endif()
+    message(STATUS "ok: ${cmd}\n${out}")
+    set(run_out "${out}${err}" PARENT_SCOPE)
+endfunction()
+
+# A fresh prefix and a fresh host build, every time.
+file(REMOVE_RECURSE ${PREFIX} ${HOST_BUILD})
+run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${PREFIX})
+foreach(_f include/idmatte/idmatte.h include/idmatte/version.h include/idmatte/sampler.h
+        lib/cmake/idmatte/idmatteConfig.cmake lib/cmake/idmatte/idmatteConfigVersion.cmake)
+    if(NOT EXISTS ${PREFIX}/${_f})
+        message(FATAL_ERROR "not installed: ${PREFIX}/${_f}")
+    endif()
+endforeach()
+
+# Only the prefix: no package registry, no system idmatte, nothing from the source tree.
+set(_configure ${CMAKE_COMMAND} -S ${SOURCE}/examples/host -B ${HOST_BUILD}
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${PREFIX}
+    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+if(LAUNCHER)
+    list(APPEND _configure -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+run(${_configure})
+if(NOT run_out MATCHES "idmatte [0-9.]+ from ${PREFIX}/lib/cmake/idmatte")
+    message(FATAL_ERROR "examples/host did not find idmatte in ${PREFIX}:\n${run_out}")
+endif()
+run(${CMAKE_COMMAND} --build ${HOST_BUILD} -j 2)
+
+# The program links the installed shared library, not the build tree's.
+set(_exe ${HOST_BUILD}/host_matte)
+find_program(_ldd ldd)
+if(_ldd)
+    run(${_ldd} ${_exe})
+    if(run_out MATCHES "libidmatte[^ ]* => ([^ ]+)")
+        if(NOT CMAKE_MATCH_1 MATCHES "^${PREFIX}/")
+            message(FATAL_ERROR "host_matte loads ${CMAKE_MATCH_1}, not the one in ${PREFIX}")
+        endif()
+    endif()
+endif()
+
+# The same mattes from the file, from an ImageBuf, and into a buffer over a ROI: scanline and
+# tiled files, a sidecar manifest, a wildcard, names with commas and quotes.
+set(P ${FIXTURES}/psyop)
+run(${_exe} ${P}/cornellBox_CryptoWildcard.0001.exr uCryptoWildcard "rect_*, sphere_?_2")
+run(${_exe} ${P}/multichannel.exr crypto_object "*")
+run(${_exe} ${P}/sidecar_manifest.exr crypto_asset "*")
+run(${_exe} ${P}/special_chars.exr special_chars "\"name, with, comma\", *")
+
+# The installed command and Python module run from the prefix, without LD_LIBRARY_PATH.
+if(EXISTS ${PREFIX}/bin/idmatte)
+    run(${PREFIX}/bin/idmatte --version)
+endif()
+file(GLOB _site LIST_DIRECTORIES true ${PREFIX}/lib/python*/site-packages)
+if(_site)
+    file(WRITE ${HOST_BUILD}/import_check.py
+        "import idmatte\n"
+        "assert idmatte.__file__.startswith('${PREFIX}/'), idmatte.__file__\n"
+        "assert idmatte.id_hex('bunny') == '13851a76'\n"
+        "print('idmatte', idmatte.__version__, 'from', idmatte.__file__)\n")
+    run(${CMAKE_COMMAND} -E env PYTHONPATH=${_site} --unset=LD_LIBRARY_PATH
+        ${PYTHON} ${HOST_BUILD}/import_check.py)
+endif()
