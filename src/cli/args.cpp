@@ -4,54 +4,77 @@
 
 #include <OpenImageIO/strutil.h>
 
+#include <cctype>
+
 namespace idmatte::cli {
 
 namespace {
 
-bool is_modifier_of(const Command& cmd, std::string_view name)
+const ModifierHelp* modifier_of(const Command& cmd, std::string_view name)
 {
     for (const ModifierHelp& m : cmd.modifiers)
         if (name == m.name)
-            return true;
-    return false;
+            return &m;
+    return nullptr;
 }
 
-// Split "a=1:b=x:y" into modifiers. A ':' starts a new modifier only when a known modifier
-// name and '=' follow it, so values keep their colons ("highlight=bunny1:*" is one value:
-// namespaced names are common in lists).
+// The length of a modifier name at the start of `text` followed by '=' ("mode=..." -> 4), or 0.
+size_t modifier_name_length(std::string_view text)
+{
+    size_t n = 0;
+    while (n < text.size() && (std::islower(static_cast<unsigned char>(text[n])) || text[n] == '-'))
+        ++n;
+    return n > 0 && n < text.size() && text[n] == '=' ? n : 0;
+}
+
+// Split "a=1:b=x:y" into modifiers. Modifiers combine: a ':' ends a value. Only list values
+// (":highlight=bunny1:*") keep their colons, since namespaced names are common in lists; there
+// a ':' ends the value only where another modifier ("name=") follows.
 void split_modifiers(const Command& cmd, std::string_view text, Modifiers& mods,
                      const std::string& where)
 {
+    std::vector<std::string> known;
+    for (const ModifierHelp& m : cmd.modifiers)
+        known.push_back(m.name);
     while (!text.empty()) {
         const size_t eq = text.find('=');
-        if (eq == std::string_view::npos)
-            throw UsageError(where, "modifier '" + std::string(text) + "' needs a value (name=value)");
+        const size_t colon = text.find(':');
+        if (eq == std::string_view::npos || (colon != std::string_view::npos && colon < eq))
+            throw UsageError(where, "modifier '" + std::string(text.substr(0, colon))
+                                        + "' needs a value (:name=value)");
         const std::string name(text.substr(0, eq));
-        if (!is_modifier_of(cmd, name)) {
-            std::vector<std::string> known;
-            for (const ModifierHelp& m : cmd.modifiers)
-                known.push_back(m.name);
-            throw UsageError(where, "unknown modifier '" + name + "'"
+        const ModifierHelp* mod = modifier_of(cmd, name);
+        if (!mod)
+            throw UsageError(where, "unknown modifier '" + name + "'" + did_you_mean(name, known)
                                         + (known.empty() ? std::string(" (it takes none)")
                                                          : " (known: "
                                                                + OIIO::Strutil::join(known, ", ")
                                                                + ")"));
-        }
+        if (mods.count(name))
+            throw UsageError(where, "modifier '" + name + "' is given twice");
         text.remove_prefix(eq + 1);
         size_t end = 0;
         for (;;) {
             end = text.find(':', end);
-            if (end == std::string_view::npos)
-                break;
-            const std::string_view rest = text.substr(end + 1);
-            const size_t next_eq = rest.find('=');
-            if (next_eq != std::string_view::npos && is_modifier_of(cmd, rest.substr(0, next_eq)))
+            if (end == std::string_view::npos || !mod->list
+                || modifier_name_length(text.substr(end + 1)) > 0)
                 break;
             ++end;
         }
         mods[name] = std::string(text.substr(0, end));
         text = end == std::string_view::npos ? std::string_view() : text.substr(end + 1);
     }
+}
+
+std::vector<std::string> option_names()
+{
+    std::vector<std::string> names;
+    for (const Command& c : command_table()) {
+        names.push_back(c.name);
+        if (c.alias)
+            names.push_back(c.alias);
+    }
+    return names;
 }
 
 }  // namespace
@@ -73,7 +96,8 @@ CommandLine parse_command_line(int argc, const char* const* argv)
         const std::string name = word.substr(0, colon);
         const Command* cmd = find_command(name);
         if (!cmd)
-            throw UsageError(name, "unknown option (see idmatte --help)");
+            throw UsageError(name, "unknown option" + did_you_mean(name, option_names())
+                                       + " (see idmatte --help)");
         Step step;
         step.name = cmd->name;
         step.position = i;

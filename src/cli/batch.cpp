@@ -127,6 +127,42 @@ bool outputs_exist(const std::vector<Step>& chain, int frame)
     return any;
 }
 
+// -n: what each frame would read and write, and what would be left alone; nothing is opened.
+void print_dry_run(const CommandLine& cl, const std::vector<int>& frames, bool batch)
+{
+    const Options& o = cl.options;
+    std::string text = "idmatte: dry run: nothing is read or written\n";
+    for (const int frame : frames) {
+        const std::string indent = batch ? "  " : "";
+        if (batch)
+            text += "frame " + std::to_string(frame) + ":\n";
+        if (o.skip_existing && batch && outputs_exist(cl.chain, frame)) {
+            text += indent + "skip (outputs exist, --skip-existing)\n";
+            continue;
+        }
+        for (const Step& s : cl.chain) {
+            std::error_code ec;
+            if (s.name == "input" || s.name == "--render") {
+                const std::string path = s.path.at(frame);
+                text += indent + (s.name == "input" ? "read   " : "render ") + path
+                        + (fs::exists(path, ec) ? "" : "   (missing)") + "\n";
+            } else if (s.name == "-o") {
+                const std::string path = s.path.at(frame);
+                if (s.text_value == "split") {
+                    text += indent + "write  " + path + "   (one file per manifest name)\n";
+                    continue;
+                }
+                std::string note;
+                if (fs::exists(path, ec))
+                    note = o.no_clobber ? "   (exists: kept, --no-clobber)"
+                                        : "   (exists: overwritten)";
+                text += indent + "write  " + path + note + "\n";
+            }
+        }
+    }
+    std::fputs(text.c_str(), stdout);
+}
+
 std::vector<int> frame_list(const CommandLine& cl, bool& batch)
 {
     const Options& o = cl.options;
@@ -171,6 +207,10 @@ int run_batch(const CommandLine& cl)
     if (o.threads > 0) {
         OIIO::attribute("threads", o.threads);
         OIIO::attribute("exr_threads", o.threads);
+    }
+    if (o.dry_run) {
+        print_dry_run(cl, frames, batch);
+        return 0;
     }
     if (frames.empty()) {
         if (o.verbosity > 0)

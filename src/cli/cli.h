@@ -87,6 +87,7 @@ struct Step {
     std::vector<std::string> entries;  ///< --matte, --matte-file, highlight
     bool has_entries = false;
     int x = 0, y = 0;                  ///< --pick
+    bool bottom_origin = false;        ///< --pick:origin=bottom (Nuke's y)
     int int_value = 0;                 ///< modifiers that are numbers or flags
     std::string text_value;            ///< modifiers that are words
 };
@@ -98,6 +99,8 @@ struct Options {
     std::optional<std::pair<int, int>> chunk;
     bool strict = false;
     bool skip_existing = false;
+    bool dry_run = false;    ///< -n: print what would be read and written, touch nothing
+    bool no_clobber = false; ///< --no-clobber: leave existing outputs alone (warning)
     bool help = false, version = false;
 };
 
@@ -150,7 +153,11 @@ struct FrameState {
 
 /// What planning tracks while it walks the chain (the kind of the current result).
 struct PlanState {
+    const Options* options = nullptr;
     ResultKind kind = ResultKind::None;
+    bool keyable = false;        ///< the current colour image holds ids (--keyable)
+    std::string default_type;    ///< -d TYPE: the type of the outputs that follow
+    std::vector<std::string> warnings;
     bool has_input = false;
     bool render_pending = false;
     bool split = false;  ///< the current decrypt writes one file per name
@@ -161,6 +168,7 @@ struct PlanState {
 struct ModifierHelp {
     const char* name;
     const char* help;
+    bool list = false;  ///< the value is a matte list: its colons are kept (namespaced names)
 };
 
 struct Command {
@@ -179,7 +187,10 @@ struct Command {
 
 const std::vector<Command>& command_table();
 const Command* find_command(const std::string& name);
-void plan_chain(std::vector<Step>& chain);
+/// Check and pre-parse the chain before any work (usage errors throw UsageError). An input
+/// alone gets --info. Returns warnings found while planning (an empty list); with --strict they
+/// are errors instead.
+std::vector<std::string> plan_chain(CommandLine& cl);
 void run_step(FrameState& state, const Step& step);
 std::string help_text();
 
@@ -189,6 +200,8 @@ std::string help_text();
 /// Throws UsageError when `path` cannot be written as `kind` (unknown extension, a format that
 /// cannot hold the result, a missing or read-only folder when the folder is known up front).
 void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known);
+/// OIIO's format name for writing `path` ("openexr", "png", ...), or "" when it cannot.
+std::string output_format(const std::string& path);
 /// Throws when the OCIO config has no such colour space ("none" is always fine).
 void check_colorspace(const std::string& name);
 
@@ -196,10 +209,13 @@ struct WriteSettings {
     bool keep_metadata = false;
     std::string colorspace;  ///< "" = the config's default display view; "none" = raw
     std::string type;        ///< "" = default for the format
+    std::string compression; ///< "" = the core's default (zip); EXR only
+    /// --no-clobber: outputs that exist are left alone and their paths added here.
+    std::vector<std::string>* kept = nullptr;
 };
 
 /// Write the current result to `path` (temporary name in the same folder, then rename).
-/// Returns the paths written.
+/// Returns the paths written (not those settings.kept holds).
 std::vector<std::string> write_result(const Result& result, const std::string& path,
                                       const WriteSettings& settings, int nthreads);
 

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -89,14 +90,21 @@ std::string word_modifier(const Step& step, const char* name, const char* fallba
                          + ", not '" + value + "'");
 }
 
+// A list checked to the entry: malformed raw ids are usage errors found before any work.
 std::vector<std::string> parse_list_arg(const std::string& where, const std::string& text)
 {
     try {
-        return parse_list(text);
+        std::vector<std::string> entries = parse_list(text);
+        uint32_t id = 0;
+        for (const std::string& e : entries)
+            (void)parse_raw_id_entry(e, id);
+        return entries;
     } catch (const Error& e) {
         throw UsageError(where, e.what());
     }
 }
+
+std::string quoted_arg(const std::string& text) { return "'" + text + "'"; }
 
 void need_layer_input(const PlanState& ps, const Step& step)
 {
@@ -111,10 +119,39 @@ void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const cha
                                         + result_kind_name(ps.kind) + ")");
 }
 
+// A doubtful list: a warning, or with --strict an error (the frame fails, nothing is written).
+void warn(FrameState& st, const std::string& message)
+{
+    if (st.options && st.options->strict)
+        throw UsageError(message + " (--strict)");
+    st.warnings.push_back(message);
+}
+
 void warn_unmatched(FrameState& st, const Layer& layer, const std::vector<std::string>& unmatched)
 {
-    for (const std::string& u : unmatched)
-        st.warnings.push_back(layer.context() + ": pattern '" + u + "' matches no name");
+    if (unmatched.empty())
+        return;
+    std::vector<std::string> names;
+    for (const Manifest::Entry& e : layer.manifest().entries())
+        names.push_back(e.name);
+    for (const std::string& u : unmatched) {
+        if (has_wildcards(u))
+            warn(st, layer.context() + ": pattern '" + u + "' matches no name"
+                         + did_you_mean(u, names));
+        else
+            warn(st, layer.context() + ": '" + u + "' is not in the manifest"
+                         + did_you_mean(unescape_entry(u), names) + " (matched by its hash)");
+    }
+}
+
+// Entries that select nothing: a warning naming them (a typo in a pipeline must not pass as
+// an empty matte).
+void warn_empty(FrameState& st, const Layer& layer, const OIIO::ImageBuf& matte)
+{
+    if (st.entries.empty())
+        return;  // planning warned about the empty list already
+    if (OIIO::ImageBufAlgo::nonzero_region(matte).npixels() == 0)  // all zero: an empty ROI
+        warn(st, layer.context() + ": '" + format_list(st.entries) + "' selects no pixel");
 }
 
 // The matte of the current list, as the current result.
@@ -127,6 +164,7 @@ void make_matte(FrameState& st)
     Result r;
     r.kind = ResultKind::Matte;
     r.image = matte(*layer->ranks(), sel);
+    warn_empty(st, *layer, r.image);
     r.layer = layer;
     r.list_text = format_list(st.entries);
     st.result = std::move(r);
@@ -179,6 +217,9 @@ void plan_matte(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     step.entries = parse_list_arg("--matte", step.arg);
+    if (step.entries.empty())
+        ps.warnings.push_back("--matte " + quoted_arg(step.arg)
+                              + ": the list is empty: the matte is black");
     ps.kind = ResultKind::Matte;
 }
 void run_matte(FrameState& st, const Step& step)
@@ -205,6 +246,15 @@ void plan_matte_file(PlanState& ps, Step& step)
     }
     if (in.bad())
         throw UsageError(step.arg, "cannot read the names file");
+    try {
+        uint32_t id = 0;
+        for (const std::string& e : step.entries)
+            (void)parse_raw_id_entry(e, id);
+    } catch (const Error& e) {
+        throw UsageError(step.arg, e.what());
+    }
+    if (step.entries.empty())
+        ps.warnings.push_back(step.arg + ": no entries: the matte is black");
     ps.kind = ResultKind::Matte;
 }
 
@@ -261,6 +311,7 @@ void plan_keyable(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     ps.kind = ResultKind::Color;
+    ps.keyable = true;
 }
 void run_keyable(FrameState& st, const Step&)
 {
@@ -281,6 +332,7 @@ void plan_preview(PlanState& ps, Step& step)
         step.has_entries = true;
     }
     ps.kind = ResultKind::Color;
+    ps.keyable = false;
 }
 void run_preview(FrameState& st, const Step& step)
 {
@@ -311,13 +363,25 @@ void plan_pick(PlanState& ps, Step& step)
     step.text_value = word_modifier(step, "mode", "add", { "add", "remove" });
     if (word_modifier(step, "format", "text", { "text", "json" }) == "json")
         step.int_value = 1;
+    step.bottom_origin = word_modifier(step, "origin", "top", { "top", "bottom" }) == "bottom";
 }
 void run_pick(FrameState& st, const Step& step)
 {
     LayerRef layer = st.layer();
     const PickMode mode = parse_pick_mode(step.text_value);
     const Selection current = layer->select(st.entries);
-    const Pick picked = pick(*layer->ranks(), step.x, step.y, mode, current);
+    const auto ranks = layer->ranks();
+    // Nuke counts y up from the bottom of the format (the display window); OIIO down from its top.
+    const OIIO::ROI& display = ranks->display_window();
+    const int y = step.bottom_origin ? display.yend - 1 - (step.y - display.ybegin) : step.y;
+    if (!display.contains(step.x, y) && !ranks->pixel(step.x, y))
+        throw UsageError(st.input, OIIO::Strutil::fmt::format(
+                                       "--pick {}: outside the image: {}x{} (x {}..{}, y {}..{} "
+                                       "counted from the {})",
+                                       step.arg, display.width(), display.height(), display.xbegin,
+                                       display.xend - 1, display.ybegin, display.yend - 1,
+                                       step.bottom_origin ? "bottom (:origin=bottom)" : "top"));
+    const Pick picked = pick(*ranks, step.x, y, mode, current);
     const std::vector<std::string> before = st.entries;
     st.entries = apply_pick(st.entries, picked, mode, layer->manifest(), layer->hash());
     st.has_list = true;
@@ -392,14 +456,46 @@ void run_render(FrameState& st, const Step& step)
     st.result = std::move(r);
 }
 
+void plan_default_type(PlanState& ps, Step& step)
+{
+    static const std::vector<std::string> types = { "float", "half", "uint8", "uint16" };
+    if (std::count(types.begin(), types.end(), step.arg) == 0)
+        throw UsageError("-d " + step.arg, "expected float, half, uint8 or uint16"
+                                               + did_you_mean(step.arg, types));
+    ps.default_type = step.arg;
+}
+
+// "-o x.exr:type=half": the modifier was typed on the path, where it would become part of the
+// file name; say where it goes.
+void check_path_modifiers(const Step& step)
+{
+    const Command* out = find_command("-o");
+    for (size_t c = step.arg.find(':'); c != std::string::npos; c = step.arg.find(':', c + 1)) {
+        const std::string rest = step.arg.substr(c + 1);
+        const size_t eq = rest.find('=');
+        if (eq == std::string::npos)
+            continue;
+        const std::string name = rest.substr(0, eq);
+        for (const ModifierHelp& m : out->modifiers)
+            if (name == m.name)
+                throw UsageError("-o " + step.arg,
+                                 "modifiers go on the option, not the path: -o:" + rest + " "
+                                     + step.arg.substr(0, c));
+    }
+}
+
 void plan_output(PlanState& ps, Step& step)
 {
     if (ps.kind == ResultKind::None)
         throw UsageError("-o " + step.arg, "nothing to write: put --matte, --keyable, --preview, "
                                            "--decrypt, --premult or --render before -o");
+    check_path_modifiers(step);
     step.path = PathPattern(step.arg);
     flag_modifier(step, "keep-metadata", 0);
-    word_modifier(step, "type", "default", { "default", "float", "half", "uint8", "uint16" });
+    if (!step.mods.count("type") && !ps.default_type.empty())
+        step.mods["type"] = ps.default_type;  // -d TYPE before it
+    const std::string type = word_modifier(step, "type", "default",
+                                           { "default", "float", "half", "uint8", "uint16" });
     for (const std::string& o : ps.outputs)
         if (o == step.arg)
             throw UsageError("-o " + step.arg, "is written twice in one chain");
@@ -417,6 +513,49 @@ void plan_output(PlanState& ps, Step& step)
     const bool folder_known = !PathPattern(folder).has_frame()
                               && folder.find("{name}") == std::string::npos;
     check_output_path(step.arg, ps.kind, ps.split && ps.kind == ResultKind::Decrypt, folder_known);
+    const std::string format = output_format(step.arg);
+    if (format == "openexr" && (type == "uint8" || type == "uint16"))
+        throw UsageError("-o " + step.arg, "EXR holds no " + type
+                                               + ": use float or half (or a .png/.tif output)");
+    if (ps.kind == ResultKind::Color && ps.keyable) {
+        // B holds the rank-0 id's bits as a float: only a float EXR keeps them.
+        if (format != "openexr")
+            throw UsageError("-o " + step.arg, "--keyable keeps the id in channel B, which needs "
+                                               "a float .exr (use --preview for a picture)");
+        if (type == "half")
+            throw UsageError("-o " + step.arg, "--keyable keeps the id in channel B, which half "
+                                               "cannot hold: write float");
+    }
+    if (auto it = step.mods.find("compression"); it != step.mods.end()) {
+        const std::string c = it->second.substr(0, it->second.find(':'));
+        static const std::vector<std::string> lossless = { "none", "rle", "zips", "zip", "piz" };
+        static const std::vector<std::string> lossy = { "pxr24", "b44", "b44a", "dwaa", "dwab" };
+        const bool is_lossless = std::count(lossless.begin(), lossless.end(), c) > 0;
+        const bool is_lossy = std::count(lossy.begin(), lossy.end(), c) > 0;
+        std::vector<std::string> all = lossless;
+        all.insert(all.end(), lossy.begin(), lossy.end());
+        if (!is_lossless && !is_lossy)
+            throw UsageError("-o:compression=" + it->second,
+                             "unknown EXR compression" + did_you_mean(c, all) + " (known: "
+                                 + OIIO::Strutil::join(all, ", ") + ")");
+        if (format != "openexr")
+            throw UsageError("-o:compression=" + it->second, "applies to .exr outputs only");
+        if (ps.kind == ResultKind::Render)
+            throw UsageError("-o:compression=" + it->second, "a render is written as the "
+                                                             "sampler writes it (zip)");
+        // Lossy codecs change values: fine for pictures, never for ids (keyable, renders) or
+        // coverage (mattes, decrypts), which must stay exact.
+        const bool colour = ps.kind == ResultKind::Rgba
+                            || (ps.kind == ResultKind::Color && !ps.keyable);
+        if (is_lossy && !colour)
+            throw UsageError("-o:compression=" + it->second,
+                             std::string("is lossy: only colour images (--preview, --premult) "
+                                         "may use it, not a ")
+                                 + (ps.keyable && ps.kind == ResultKind::Color
+                                        ? "keyable image (ids)"
+                                        : result_kind_name(ps.kind))
+                                 + " (use zip, zips, piz or none)");
+    }
     if (auto it = step.mods.find("colorspace"); it != step.mods.end())
         check_colorspace(it->second);
     if (ps.kind == ResultKind::Render) {
@@ -438,6 +577,10 @@ void run_output(FrameState& st, const Step& step)
         if (!ec && fs::weakly_canonical(in, ec2) == target && !ec2)
             throw OutputError(path, "is an input of this chain; refusing to overwrite it");
     }
+    if (st.options->no_clobber && st.result.kind == ResultKind::Render && fs::exists(path, ec)) {
+        st.warnings.push_back(path + ": exists; not overwritten (--no-clobber)");
+        return;
+    }
     if (st.result.kind == ResultKind::Render) {
         const auto written = write_render_output(*st.result.scene, path, st.options->threads);
         st.written.insert(st.written.end(), written.begin(), written.end());
@@ -452,7 +595,14 @@ void run_output(FrameState& st, const Step& step)
         ws.colorspace = it->second;
     if (auto it = step.mods.find("type"); it != step.mods.end() && it->second != "default")
         ws.type = it->second;
+    if (auto it = step.mods.find("compression"); it != step.mods.end())
+        ws.compression = it->second;
+    std::vector<std::string> kept;
+    if (st.options->no_clobber)
+        ws.kept = &kept;
     const auto written = write_result(st.result, path, ws, st.options->threads);
+    for (const std::string& k : kept)
+        st.warnings.push_back(k + ": exists; not overwritten (--no-clobber)");
     st.written.insert(st.written.end(), written.begin(), written.end());
 }
 
@@ -509,11 +659,13 @@ std::vector<Command> make_table()
              plan_keyable, run_keyable),
         step("--preview", nullptr,
              { { "mode", "colors (default) or edges" },
-               { "highlight", "a list whose pixels are lifted towards white" } },
+               { "highlight", "a list whose pixels are lifted towards white", true } },
              "Colour preview of the ids, as Nuke shows them.", plan_preview, run_preview),
         step("--pick", "X,Y",
              { { "mode", "add (default) or remove" },
-               { "format", "text (default: the new list) or json ({id, name, coverage, rank, list})" } },
+               { "format", "text (default: the new list) or json ({id, name, coverage, rank, list})" },
+               { "origin", "top (default: y counts down from the top, as in OpenImageIO) or "
+                           "bottom (y counts up from the bottom, as in Nuke)" } },
              "Pick the id at pixel X,Y and print the edited list (edits the --matte before it; "
              "modifiers may also follow the coordinates: --pick 120,45:mode=remove).",
              plan_pick, run_pick),
@@ -533,9 +685,18 @@ std::vector<Command> make_table()
                { "colorspace", "OCIO colour space for colour images in PNG/TIFF/JPEG (default: "
                                "the config's default display view, sRGB; none: no transform)" },
                { "type", "float, half, uint8 or uint16 (default: float for EXR, uint16 for "
-                         "PNG/TIFF, uint8 for JPEG)" } },
-             "Write the current result. Several -o in one chain are fine; the input is read once.",
+                         "PNG/TIFF, uint8 for JPEG; EXR has no uint8/uint16; -d TYPE sets it for "
+                         "the outputs that follow)" },
+               { "compression", "EXR compression: none, rle, zips, zip (default), piz, or the "
+                                "lossy pxr24, b44, b44a, dwaa[:level], dwab[:level], which only "
+                                "colour images (--preview, --premult) may use", true } },
+             "Write the current result. Several -o in one chain are fine; the input is read once. "
+             "Modifiers go on the option: -o:type=half PATH.",
              plan_output, run_output),
+        step("-d", "TYPE", {},
+             "Default type of the outputs that follow (as oiiotool -d): float, half, uint8, "
+             "uint16; -o:type= overrides it.",
+             plan_default_type, [](FrameState&, const Step&) {}),
         global("--frames", nullptr, "LIST",
                "Frames of the sequence: 1-240, 1-240x2, 1,5,10-12 (default: the files on disk).",
                [](Options& o, const Step& s) {
@@ -545,8 +706,16 @@ std::vector<Command> make_table()
         global("--chunk", nullptr, "K/N",
                "Run only the K-th of N equal slices of the frame list (farm tasks, K = 1..N).",
                [](Options& o, const Step& s) { o.chunk = parse_chunk(s.arg); }),
-        global("--strict", nullptr, nullptr, "Stop at the first frame that fails.",
+        global("--strict", nullptr, nullptr,
+               "Stop at the first frame that fails; list warnings (a name the manifest lacks, a "
+               "list that selects no pixel, an empty list) become errors.",
                [](Options& o, const Step&) { o.strict = true; }),
+        global("-n", "--dry-run", nullptr,
+               "Dry run: print what would be read and written, frame by frame; touch nothing.",
+               [](Options& o, const Step&) { o.dry_run = true; }),
+        global("--no-clobber", nullptr, nullptr,
+               "Leave existing outputs alone (a warning names each one not overwritten).",
+               [](Options& o, const Step&) { o.no_clobber = true; }),
         global("--skip-existing", nullptr, nullptr,
                "Skip frames whose outputs all exist already (resume a farm job).",
                [](Options& o, const Step&) { o.skip_existing = true; }),
@@ -578,22 +747,78 @@ const Command* find_command(const std::string& name)
     return nullptr;
 }
 
-void plan_chain(std::vector<Step>& chain)
+namespace {
+
+// The step as typed, for messages: "--matte 'a, b'".
+std::string step_text(const Step& step)
 {
+    const Command* cmd = find_command(step.name);
+    return cmd && cmd->arg_name ? step.name + " " + quoted_arg(step.arg) : step.name;
+}
+
+bool makes_result(const std::string& name)
+{
+    return name == "--matte" || name == "--matte-file" || name == "--keyable"
+           || name == "--preview" || name == "--decrypt";
+}
+
+}  // namespace
+
+std::vector<std::string> plan_chain(CommandLine& cl)
+{
+    std::vector<Step>& chain = cl.chain;
+    // An input alone is a question about the file: answer it as --info does.
+    const bool inputs_only = std::all_of(chain.begin(), chain.end(),
+                                         [](const Step& s) { return s.name == "input"; });
+    if (inputs_only) {
+        std::vector<Step> with_info;
+        for (Step& s : chain) {
+            Step info;
+            info.name = "--info";
+            info.position = s.position;
+            with_info.push_back(std::move(s));
+            with_info.push_back(std::move(info));
+        }
+        chain = std::move(with_info);
+    }
+
     PlanState ps;
+    ps.options = &cl.options;
+    // The step whose result no -o has written yet: a result never written is a mistake (the
+    // run would exit 0 having done nothing), found before any work.
+    const Step* unwritten = nullptr;
+    const auto never_written = [&]() {
+        return UsageError(step_text(*unwritten), std::string("the ") + result_kind_name(ps.kind)
+                                                     + " it makes is never written: add -o PATH "
+                                                       "after it");
+    };
     for (Step& step : chain) {
         if (step.name == "input") {
             if (ps.render_pending)
                 throw UsageError(step.arg, "--render must be followed by -o");
+            if (unwritten)
+                throw never_written();
             plan_input(ps, step);
             continue;
         }
         if (ps.render_pending && step.name != "-o")
             throw UsageError(step.name, "--render must be followed by -o");
+        if (makes_result(step.name) && unwritten)
+            throw never_written();
         find_command(step.name)->plan(ps, step);
+        if (makes_result(step.name))
+            unwritten = &step;
+        else if (step.name == "-o" || step.name == "--pick")
+            unwritten = nullptr;  // written, or printed (a pick prints the edited list)
     }
     if (ps.render_pending)
         throw UsageError("--render", "needs -o after it");
+    if (unwritten)
+        throw never_written();
+    // Doubtful lists: warnings, or with --strict errors before any work.
+    if (cl.options.strict && !ps.warnings.empty())
+        throw UsageError(ps.warnings.front() + " (--strict)");
+    return ps.warnings;
 }
 
 void run_step(FrameState& state, const Step& step)
@@ -611,7 +836,9 @@ std::string help_text()
       << ": mattes and images from ranked ID-coverage (Cryptomatte) EXRs.\n\n"
          "Usage: idmatte [options] INPUT command... -o OUTPUT [command... -o OUTPUT]...\n"
          "Arguments are read left to right, as oiiotool does: an input, then commands that make\n"
-         "a result, then -o to write it. Modifiers follow a colon: --op:name=value:name2=value.\n\n"
+         "a result, then -o to write it. Modifiers follow a colon and combine:\n"
+         "--op:name=value:name2=value (for -o too: -o:type=half PATH). An input alone prints\n"
+         "its --info.\n\n"
          "Commands:\n";
     auto option_line = [&](const Command& c) {
         std::string head = std::string("  ") + c.name + (c.alias ? std::string(", ") + c.alias : "")
@@ -633,6 +860,14 @@ std::string help_text()
         if (c.global)
             option_line(c);
     h << R"(
+Coordinates: --pick X,Y uses OpenImageIO's pixel coordinates: x from the left, and
+y counts DOWN from the top of the image. --pick X,Y:origin=bottom counts y up from the bottom,
+as Nuke does. A pixel outside the image is an error naming the image's size.
+
+Lists: a name the manifest lacks (still matched by its hash, as in Nuke), a list that selects no
+pixel, and an empty list are warnings; --strict makes them errors. A malformed raw id (<zzz>,
+<>) is an error. A result that no -o writes is an error.
+
 Sequences: INPUT, -o and --render paths may hold one frame token: #### or @@@@ (one digit per
 character, Nuke style; unlike oiiotool, # is ONE digit), %04d, or %d. Without --frames, the
 frames are the files on disk that match the input pattern. Frames run in parallel; each frame is
@@ -653,9 +888,9 @@ other data are written as they are.
 none), "path", "names", "ids"}, "data_window", "display_window", "warnings"}], "warnings", and
 with :check=1 "problems"}. Windows are {"x", "y", "width", "height"}; absent values are null.
 
-Exit codes: 0 ok; 1 some frames failed (the rest were written), an output could not be written,
-or --info:check=1 found problems; 2 bad usage or an unreadable input. Errors are one line each
-on stderr, naming the file and the problem.
+Exit codes: 0 ok (warnings may be printed); 1 some frames failed (the rest were written), an
+output could not be written, or --info:check=1 found problems; 2 bad usage or an unreadable
+input. Errors are one line each on stderr, naming the file and the problem.
 
 Examples:
   idmatte render.exr --info
@@ -664,8 +899,11 @@ Examples:
   idmatte render.exr --layer CryptoObject --matte-file names.txt --invert -o holdout.exr
   idmatte render.exr --layer CryptoObject --matte 'bunny1:*' --premult -o bunny_rgba.exr
   idmatte render.exr --layer CryptoObject --keyable -o keyable.exr
+  idmatte render.exr --layer CryptoObject --preview -o:compression=dwaa:45 preview.exr
+  idmatte -n 'shot.####.exr' --frames 1-3 --matte 'hero*' -o 'matte.####.exr'
   idmatte render.exr --layer CryptoObject --preview:mode=edges:highlight='bunny1:*' -o p.png
   idmatte render.exr --layer CryptoObject --pick 120,45
+  idmatte render.exr --layer CryptoObject --pick 120,1034:origin=bottom
   idmatte render.exr --layer CryptoObject --matte 'a, b' --pick 120,45:mode=remove:format=json
   idmatte render.exr --layer CryptoObject --decrypt -o all.exr
   idmatte render.exr --layer CryptoObject --decrypt:split=1 -o 'mattes/{name}.exr'

@@ -28,7 +28,9 @@ int main(int argc, char** argv)
                        stderr);
             return 2;
         }
-        plan_chain(cl.chain);
+        for (const std::string& w : plan_chain(cl))
+            if (cl.options.verbosity > 0)
+                std::fprintf(stderr, "idmatte: warning: %s\n", idmatte::one_line(w).c_str());
         return run_batch(cl);
     } catch (const std::exception& e) {
         // Usage errors, and anything planning found wrong: nothing has been read or written.

@@ -198,10 +198,15 @@ void add_crypto_metadata(OIIO::ParamValueList& attributes, const Layer& layer)
 }
 
 // The display transform and layout a picture format needs, then the core's atomic write.
-void write_image(const OIIO::ImageBuf& image, const std::string& path, bool colour,
+bool write_image(const OIIO::ImageBuf& image, const std::string& path, bool colour,
                  const WriteSettings& settings, const OIIO::ParamValueList& attributes,
                  int nthreads)
 {
+    std::error_code ec;
+    if (settings.kept && fs::exists(path, ec)) {
+        settings.kept->push_back(path);
+        return false;
+    }
     const std::string format = format_for(path);
     if (format.empty())
         throw OutputError(path, "cannot write this format");
@@ -232,6 +237,8 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path, bool colo
     }
     WriteImageOptions options;
     options.type = type;
+    if (!settings.compression.empty())
+        options.compression = settings.compression;
     options.attributes = attributes;
     options.temporary_hooks = registry_hooks();
     try {
@@ -241,6 +248,7 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path, bool colo
     } catch (const Error& e) {
         throw OutputError(e.what());
     }
+    return true;
 }
 
 // "a.exr" + name -> "a.<name>.exr", or the {name} token replaced.
@@ -306,6 +314,8 @@ void check_output_path(const std::string& path, ResultKind kind, bool split, boo
     }
 }
 
+std::string output_format(const std::string& path) { return format_for(path); }
+
 void check_colorspace(const std::string& name)
 {
     if (name == "none")
@@ -340,11 +350,13 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
             a.attribute("idmatte/inverted", 1);
         if (r.kind == ResultKind::Rgba)
             a.attribute("idmatte/image", "premult");
-        write_image(r.image, path, r.kind == ResultKind::Rgba, settings, a, nthreads);
+        if (!write_image(r.image, path, r.kind == ResultKind::Rgba, settings, a, nthreads))
+            return {};
         return { path };
     }
     case ResultKind::Color:
-        write_image(r.image, path, true, settings, header(nullptr), nthreads);
+        if (!write_image(r.image, path, true, settings, header(nullptr), nthreads))
+            return {};
         return { path };
     case ResultKind::Decrypt: break;
     default: throw OutputError(path, "nothing to write");
@@ -362,8 +374,8 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
             const std::string out = split_path(path, safe[i]);
             const OIIO::ImageBuf img = expand(r.mattes[i], r.region, r.display);
             const std::string entry = format_list({ escape_name(r.mattes[i].name) });
-            write_image(img, out, false, settings, header(&entry), nthreads);
-            written.push_back(out);
+            if (write_image(img, out, false, settings, header(&entry), nthreads))
+                written.push_back(out);
         }
         return written;
     }
@@ -403,7 +415,8 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
     OIIO::ParamValueList a = header(nullptr);
     a.attribute("idmatte/channel_names", dump(channels));
     a.attribute("idmatte/manifest", dump(manifest));
-    write_image(all, path, false, settings, a, nthreads);
+    if (!write_image(all, path, false, settings, a, nthreads))
+        return {};
     return { path };
 }
 

@@ -14,6 +14,7 @@ add_library(idmatte
     selection/matte_list.cpp
     selection/pattern.cpp
     selection/selection.cpp
+    selection/suggest.cpp
     # kernels: pixel loops over decoded ranks (integer compares only)
     kernels/matte.cpp
     kernels/keyable.cpp

@@ -7,6 +7,7 @@ fixture tests use, so a pass here proves the Python API and the core agree with 
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -337,6 +338,20 @@ def test_pick_outside_and_errors(psyop_dir):
         L.pick("1", 2)
     with pytest.raises(TypeError):
         L.pick(200, 10, "add", 5)
+
+
+def test_malformed_raw_ids_and_missing_names(psyop_dir):
+    L = idmatte.open(str(psyop_dir / "cornellBox_CryptoWildcard.0001.exr")).layer()
+    for bad in ("<zzz>", "<>", "<0.25", "<nan>"):
+        with pytest.raises(idmatte.Error, match=re.escape(f"'{bad}'")):
+            L.matte([bad])
+        with pytest.raises(idmatte.Error, match=re.escape(f"'{bad}'")):
+            L.select(f"a, {bad}")
+    # A name the manifest lacks is still hashed, and reported as unmatched (a likely typo).
+    assert L.select(["not_a_name"]).unmatched == ["not_a_name"]
+    # Outside the image (not just off the data window) a pick is an error naming the size.
+    with pytest.raises(idmatte.Error, match="outside the image: 960x540"):
+        L.pick(5000, 10)
 
 
 def test_pick_remove_keeps_wildcards_and_raw_entries(demo_render):

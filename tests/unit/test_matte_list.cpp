@@ -5,6 +5,7 @@
 
 #include <idmatte/error.h>
 #include <idmatte/hash.h>
+#include <idmatte/suggest.h>
 
 #include "test_util.h"
 
@@ -327,10 +328,29 @@ TEST(MatteList, RawIdEntries)
     uint32_t again = 0;
     ASSERT_TRUE(parse_raw_id_entry(raw_id_entry(id), again));
     EXPECT_EQ(again, id);
-    for (const char* bad : { "<>", "<abc>", "<1.0", "1.0>", "<1.0x>", "<inf>", "<nan>", "0", "" }) {
+    for (const char* name : { "1.0>", "0", "", "\\<0.25>" }) {
         id = 77;
-        EXPECT_FALSE(parse_raw_id_entry(bad, id)) << bad;
+        EXPECT_FALSE(parse_raw_id_entry(name, id)) << name;  // names, not raw ids
     }
+    // A '<' starts a raw id: anything else after it is an error naming the entry, never a
+    // name hashed into an empty matte.
+    for (const char* bad : { "<>", "<abc>", "<zzz>", "<1.0", "<", "<1.0x>", "<inf>", "<nan>",
+                             "<1e50>", "< 1>" }) {
+        id = 77;
+        try {
+            (void)parse_raw_id_entry(bad, id);
+            ADD_FAILURE() << bad << " was accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos)
+                << e.what();
+        }
+        EXPECT_EQ(id, 77u);
+        EXPECT_THROW(Selection::resolve({ "a", bad }, Manifest()), Error) << bad;
+    }
+    // A name that starts with '<' is escaped, and selects its hash.
+    EXPECT_EQ(escape_name("<weird>"), "\\<weird>");
+    EXPECT_EQ(Selection::resolve({ escape_name("<weird>") }, Manifest()).ids(),
+              std::vector<uint32_t> { hash_name("<weird>") });
     EXPECT_FALSE(has_wildcards("<0.25>"));
 }
 
@@ -383,8 +403,12 @@ TEST(Selection, ResolveManifestWinsMissingHashed)
     EXPECT_TRUE(unmatched.empty());
 
     // A name the manifest lacks is hashed (with the layer's hash).
-    EXPECT_EQ(Selection::resolve({ "notlisted" }, m).ids(),
+    EXPECT_EQ(Selection::resolve({ "notlisted" }, m, HashKind::Murmur3, &unmatched).ids(),
               std::vector<uint32_t> { hash_name("notlisted") });
+    EXPECT_EQ(unmatched, Strings { "notlisted" });  // hashed, but reported: likely a typo
+    unmatched.clear();
+    (void)Selection::resolve({ "notlisted" }, Manifest(), HashKind::Murmur3, &unmatched);
+    EXPECT_TRUE(unmatched.empty());  // no manifest: nothing to check against
     EXPECT_EQ(Selection::resolve({ "notlisted" }, m, HashKind::DJB2).ids(),
               std::vector<uint32_t> { hash_name("notlisted", HashKind::DJB2) });
     EXPECT_EQ(Selection::resolve({ "notlisted" }, Manifest()).ids(),
@@ -421,4 +445,27 @@ TEST(Selection, EntryForId)
               std::vector<uint32_t> { 0x3f800000u });
     EXPECT_EQ(Selection::resolve({ entry_for_id(0x40400000u, m) }, m).ids(),
               std::vector<uint32_t> { 0x40400000u });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Suggestions
+
+TEST(Suggest, ClosestNameForTypos)
+{
+    const Strings options = { "--layer", "--matte", "--matte-file", "--info" };
+    EXPECT_EQ(closest_name("--lyer", options), "--layer");        // deletion
+    EXPECT_EQ(closest_name("--mtate", options), "--matte");       // swap
+    EXPECT_EQ(closest_name("--LAYER", options), "--layer");       // case
+    EXPECT_EQ(closest_name("--layer", options), "");              // not a typo
+    EXPECT_EQ(closest_name("--frobnicate", options), "");         // nothing close
+    EXPECT_EQ(closest_name("x", Strings {}), "");
+    EXPECT_EQ(did_you_mean("grund", { "ground", "body" }), " (did you mean 'ground'?)");
+    EXPECT_EQ(did_you_mean("zzzzzz", { "ground", "body" }), "");
+    // Many candidates, most far away: still the close one.
+    Strings many;
+    for (int i = 0; i < 5000; ++i)
+        many.push_back("object_" + std::to_string(i * 7919));
+    many.push_back("sphere");
+    EXPECT_EQ(closest_name("sphere_typo", many), "");  // 5 edits on 11: too far to guess
+    EXPECT_EQ(closest_name("spehre", many), "sphere");
 }

@@ -60,7 +60,9 @@ struct Pick {
 };
 
 /// Add: the highest-ranked id at (x, y) that is not 0, has coverage > 0 and is not in
-/// `current`. Remove: the highest-ranked id there that is in `current`.
+/// `current`. Remove: the highest-ranked id there that is in `current`. (x, y) are OIIO pixel
+/// coordinates (y counts down from the top). Off the data window inside the display window
+/// nothing is found; outside both, throws Error naming the image's size.
 Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& current = {});
 
 /// Edit list entries by a pick: Add appends the id's entry; Remove drops every entry that

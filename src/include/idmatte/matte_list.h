@@ -26,7 +26,8 @@ std::vector<std::string> parse_list(std::string_view text);
 /// Entries -> list text, quoting and escaping only where needed; parse_list inverts it.
 std::string format_list(const std::vector<std::string>& entries);
 
-/// The entry that matches exactly `name`: a backslash before each of `\ * ? [ ]`.
+/// The entry that matches exactly `name`: a backslash before each of `\ * ? [ ]`, and before
+/// a leading `<` (which would read as a raw id).
 std::string escape_name(std::string_view name);
 /// The entry for a raw id: `<%.12g>` of its float.
 std::string raw_id_entry(uint32_t id);
@@ -63,7 +64,9 @@ private:
 bool has_wildcards(std::string_view entry);
 /// The literal name of an entry without wildcards (escapes removed).
 std::string unescape_entry(std::string_view entry);
-/// If the entry is `<number>`, its id bits.
+/// If the entry is `<number>`, its id bits. An entry that starts with an unescaped `<` but is not
+/// `<number>` of a finite float (`<zzz>`, `<>`, `<0.25`) throws Error naming the entry: it is a
+/// mistyped raw id, and hashing it as a name would silently select nothing.
 bool parse_raw_id_entry(std::string_view entry, uint32_t& id);
 /// Pattern(pattern).matches(name), for one-off matches.
 bool match_entry(std::string_view pattern, std::string_view name);
@@ -76,8 +79,10 @@ public:
     explicit Selection(std::vector<uint32_t> ids);
 
     /// Resolve entries: raw ids as given; wildcard patterns against manifest names; plain names
-    /// by the manifest's id when it has the name, else by hashing with `hash`. Patterns that match
-    /// no name are reported in `unmatched` (they select nothing).
+    /// by the manifest's id when it has the name, else by hashing with `hash`. `unmatched` gets the
+    /// entries that name nothing in the manifest: patterns that match no name (they select
+    /// nothing) and, when the manifest is not empty, plain names it lacks (still hashed).
+    /// Throws Error for a malformed raw id (parse_raw_id_entry).
     static Selection resolve(const std::vector<std::string>& entries, const Manifest& manifest,
                              HashKind hash = HashKind::Murmur3,
                              std::vector<std::string>* unmatched = nullptr);

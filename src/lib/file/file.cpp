@@ -4,6 +4,7 @@
 
 #include <idmatte/error.h>
 #include <idmatte/file.h>
+#include <idmatte/suggest.h>
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/strutil.h>
@@ -227,8 +228,16 @@ LayerRef File::layer(std::string_view name) const
     if (found.size() == 1)
         return found.front();
     const std::string all = OIIO::Strutil::join(layer_names(), ", ");
-    if (found.empty())
-        throw Error(m_path, "no layer " + in_quotes(name) + " (layers: " + all + ")");
+    if (found.empty()) {
+        // A typo is likelier than a missing layer: offer the closest name (or the short
+        // suffix form, which is what users type).
+        std::vector<std::string> candidates = layer_names();
+        for (const std::string& n : layer_names())
+            if (const size_t dot = n.rfind('.'); dot != std::string::npos)
+                candidates.push_back(n.substr(dot + 1));
+        throw Error(m_path, "no layer " + in_quotes(name) + did_you_mean(name, candidates)
+                                + " (layers: " + all + ")");
+    }
     std::vector<std::string> names;
     for (const LayerRef& l : found)
         names.push_back(l->name());

@@ -3,6 +3,8 @@
 #include <idmatte/error.h>
 #include <idmatte/matte.h>
 
+#include <OpenImageIO/strutil.h>
+
 #include <algorithm>
 
 namespace idmatte {
@@ -20,8 +22,18 @@ Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& 
 {
     Pick result;
     const RankSample* px = ranks.pixel(x, y);
-    if (!px)
-        return result;  // outside the data window there are no ids to pick
+    if (!px) {
+        // Inside the display window but off the data there is simply no id; outside both the
+        // coordinates cannot be meant for this image (often the other y convention, or
+        // another resolution's numbers).
+        const OIIO::ROI& d = ranks.display_window();
+        if (!d.contains(x, y))
+            throw Error("pick " + std::to_string(x) + "," + std::to_string(y),
+                        OIIO::Strutil::fmt::format(
+                            "outside the image: {}x{} (x {}..{}, y {}..{}, y counts from the top)",
+                            d.width(), d.height(), d.xbegin, d.xend - 1, d.ybegin, d.yend - 1));
+        return result;
+    }
     for (int k = 0; k < ranks.depth(); ++k) {
         const RankSample& s = px[k];
         const bool wanted = mode == PickMode::Add

@@ -6,6 +6,7 @@
 #include <idmatte/error.h>
 #include <idmatte/matte_list.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -89,6 +90,9 @@ std::string escape_name(std::string_view name)
 {
     std::string out;
     out.reserve(name.size());
+    // A leading '<' would read back as a raw id.
+    if (!name.empty() && name.front() == '<')
+        out += '\\';
     for (char c : name) {
         if (c == '\\' || c == '*' || c == '?' || c == '[' || c == ']')
             out += '\\';
@@ -125,14 +129,28 @@ std::string unescape_entry(std::string_view entry)
 
 bool parse_raw_id_entry(std::string_view entry, uint32_t& id)
 {
-    if (entry.size() < 3 || entry.front() != '<' || entry.back() != '>')
+    // An unescaped '<' starts a raw id; anything else after it is a mistake to report, not a
+    // name to hash (it would select nothing and pass silently).
+    if (entry.empty() || entry.front() != '<')
         return false;
+    const auto malformed = [&](const char* why) {
+        return Error("matte list entry '" + std::string(entry) + "'",
+                     std::string(why) + ": a raw id is <number>, e.g. <0.25> (escape the '<' of "
+                                        "a name that starts with one)");
+    };
+    if (entry.size() < 2 || entry.back() != '>')
+        throw malformed("unclosed raw id");
     const std::string number(entry.substr(1, entry.size() - 2));
+    if (number.empty())
+        throw malformed("empty raw id");
     char* end = nullptr;
     const double value = std::strtod(number.c_str(), &end);
-    if (end == number.c_str() || *end != '\0' || !std::isfinite(value))
-        return false;
-    id = float_to_id(static_cast<float>(value));
+    const float as_float = static_cast<float>(value);
+    if (end == number.c_str() || *end != '\0' || std::isspace(static_cast<unsigned char>(number[0])))
+        throw malformed("not a number");
+    if (!std::isfinite(value) || !std::isfinite(as_float))
+        throw malformed("not a finite float");
+    id = float_to_id(as_float);
     return true;
 }
 

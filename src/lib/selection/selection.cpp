@@ -32,6 +32,11 @@ Selection Selection::resolve(const std::vector<std::string>& entries, const Mani
             const std::string name = unescape_entry(entry);
             const auto listed = manifest.find_id(name);
             ids.push_back(listed ? *listed : hash_name(name, hash));
+            // A name a manifest lacks is most likely a typo, although its hash may still be
+            // in the pixels (Nuke matches it the same way); without a manifest there is no
+            // list to check against.
+            if (!listed && !manifest.empty() && unmatched)
+                unmatched->push_back(entry);
         }
     }
     return Selection(std::move(ids));
