@@ -31,6 +31,7 @@ include(idmatte_deps)
 include(idmatte_install)
 # Installed binaries and libraries find their neighbours in <prefix>/lib (bin/../lib, lib/../lib).
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(idmatte_fast_exr)
 
 # The core: may depend on OpenImageIO, OpenEXR, nlohmann-json. Nothing else.
 add_subdirectory(src/lib)
@@ -50,6 +51,8 @@ if(IDMATTE_BUILD_TESTS)
     add_subdirectory(examples/cpp)
     add_subdirectory(tests)
 endif()
+# The benchmark's floor programs (bench/run_bench.py, run by `make bench`).
+add_subdirectory(bench)
 # The fuzz targets: depend on the core only (clang, ASan + UBSan + libFuzzer).
 if(IDMATTE_FUZZ)
     add_subdirectory(tests/fuzz)

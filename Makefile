@@ -11,7 +11,8 @@ export IDMATTE_FIXTURES ?= $(abspath tests/data)
 # test, clang for the fuzz smoke run): tests that lack theirs say so loudly.
 DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools libopenexr-dev \
     libopencolorio-dev pybind11-dev nlohmann-json3-dev libgtest-dev python3-dev python3-numpy \
-    python3-pytest python3-openimageio python3-venv
+    python3-pytest python3-openimageio python3-venv \
+    libdeflate-dev
 DEB_OPTIONAL :=
 # The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus.
 PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability
@@ -19,7 +20,7 @@ PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability
 include mk/fuzz.mk
 include mk/sanitize.mk
 
-.PHONY: all deps configure build test demo clean
+.PHONY: all deps configure build test demo bench clean
 
 all: build
 
@@ -54,6 +55,14 @@ test: deps build
 
 demo: build
 	@bash examples/demo.sh $(BUILD)
+
+# The performance table of issue 11 (not part of `make test`): bench/run_bench.py generates its
+# inputs, installs cryptomatte-api into a venv of its own and prints the ratios against the goals.
+BENCH_DIR ?= /tmp/idmatte_bench
+bench: build
+	PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
+	    $(PYTHON) bench/run_bench.py --build $(abspath $(BUILD)) --workdir $(BENCH_DIR) \
+	    --json $(BENCH_DIR)/bench.json $(BENCH_ARGS)
 
 clean:
 	rm -rf $(BUILD) demo

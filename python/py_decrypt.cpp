@@ -3,6 +3,7 @@
 // box. The public Mapping (idmatte.Mattes, python/idmatte/_decrypt.py) wraps _SparseMattes.
 #include "py_common.h"
 
+#include <algorithm>
 #include <unordered_map>
 
 using namespace idmatte;
@@ -69,12 +70,25 @@ void declare_decrypt(py::module_& m)
         .def("expand",
              [](const SparseMattes& s, py::ssize_t i) {
                  const SparseMatte& sm = s.at(i);
-                 OIIO::ImageBuf buf;
-                 {
+                 const py::ssize_t h = s.region.height(), w = s.region.width();
+                 // numpy.zeros takes calloc'd memory: a full-size array costs page faults only
+                 // where it is written or read, not a memset plus a per-pixel copy. Only the
+                 // crop's rows are copied in, with the GIL released.
+                 py::array_t<float> a = py::module_::import("numpy").attr("zeros")(
+                     py::make_tuple(h, w), py::dtype::of<float>());
+                 float* out = a.mutable_data();
+                 if (!sm.pixels.empty()) {
                      py::gil_scoped_release release;
-                     buf = idmatte::expand(sm, s.region, s.display);
+                     const OIIO::ROI r = OIIO::roi_intersection(sm.bbox, s.region);
+                     const size_t bw = size_t(sm.bbox.width());
+                     for (int y = r.ybegin; y < r.yend; ++y)
+                         std::copy_n(sm.pixels.data() + size_t(y - sm.bbox.ybegin) * bw
+                                         + size_t(r.xbegin - sm.bbox.xbegin),
+                                     size_t(r.width()),
+                                     out + size_t(y - s.region.ybegin) * size_t(w)
+                                         + size_t(r.xbegin - s.region.xbegin));
                  }
-                 return image_to_numpy(std::move(buf), true);
+                 return a;
              })
         .def_property_readonly("nbytes",
                                [](const SparseMattes& s) {

@@ -5,6 +5,7 @@
 #include <idmatte/sampler.h>
 
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/parallel.h>
 
 #include <algorithm>
 #include <cctype>
@@ -144,10 +145,12 @@ namespace {
         if (!out->open(tmp, spec))
             throw Error(final_path, "cannot write: " + out->geterror());
 
-        // In bands of rows: a 4K frame with deep layers needs a band of memory, not a frame,
-        // and a band spans several zip blocks so OpenEXR can compress them in parallel.
+        // In bands of rows: a 4K frame with deep layers needs a band of memory, not a frame.
+        // A band spans many zip blocks (16 rows each), so OpenEXR's pool (OIIO's exr_threads)
+        // compresses them in parallel, and the band is packed in parallel too: the write is
+        // most of the sampler's time, so a serial write would cap its scaling.
         const int w = spec.width, nch = spec.nchannels;
-        const int band = 64;
+        const int band = 128;
         std::vector<float> rows(size_t(w) * nch * band);
         const float* beauty = static_cast<const float*>(result.beauty.localpixels());
         if (!beauty || result.beauty.spec().format != OIIO::TypeDesc::FLOAT
@@ -155,7 +158,7 @@ namespace {
             throw Error(final_path, "the beauty must be a local RGBA float image");
         for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += band) {
             const int y1 = std::min(spec.y + spec.height, y0 + band);
-            for (int y = y0; y < y1; ++y) {
+            OIIO::parallel_for(y0, y1, [&](int y) {
                 const size_t yrow = size_t(y - spec.y);
                 float* row = rows.data() + size_t(y - y0) * w * nch;
                 for (int x = 0; x < w; ++x) {
@@ -171,7 +174,7 @@ namespace {
                         }
                     }
                 }
-            }
+            });
             if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, rows.data())) {
                 const std::string message = out->geterror();
                 out->close();

@@ -4,6 +4,9 @@ idmatte_add_unit_test(test_manifest test_manifest.cpp)
 idmatte_add_unit_test(test_matte_list test_matte_list.cpp)
 idmatte_add_unit_test(test_file test_file.cpp)
 idmatte_add_unit_test(test_matte test_matte.cpp)
+idmatte_add_unit_test(test_id_set test_id_set.cpp)
+# The rank decoder and OpenImageIO in one process (two OpenEXR copies when IDMATTE_FAST_EXR).
+idmatte_add_unit_test(test_fast_exr test_fast_exr.cpp)
 idmatte_add_unit_test(test_validate test_validate.cpp)
 idmatte_add_unit_test(test_output test_output.cpp)
 # The reference sampler: scene parsing, rendering, the EXR writer.

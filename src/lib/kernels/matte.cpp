@@ -1,9 +1,8 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 #include <idmatte/matte.h>
 
+#include "id_set_pvt.h"
 #include "kernel_pvt.h"
-
-#include <algorithm>
 
 namespace idmatte {
 
@@ -13,24 +12,23 @@ OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::R
     OIIO::ImageBuf dst = pvt::make_result(ranks, roi, { "A" });
     const int depth = ranks.depth();
     const std::vector<uint32_t>& ids = selection.ids();
+    // Per rank an integer compare and a select instead of a branch on the data: coverage is
+    // added as is or as 0 (adding +0 to a sum that starts at +0 changes no bit), so the loop
+    // streams the ranks at memory speed whatever the ids look like.
     if (ids.size() == 1) {
-        // One id: at most one rank matches, so the first match is the answer.
         const uint32_t id = ids.front();
         pvt::for_each_pixel(ranks, dst, roi, nthreads, [=](const RankSample* px, float* out) {
             float sum = 0.f;
             for (int k = 0; k < depth; ++k)
-                if (px[k].id == id)
-                    sum += px[k].coverage;
+                sum += px[k].id == id ? px[k].coverage : 0.f;
             out[0] = sum;
         });
     } else {
-        const uint32_t* begin = ids.data();
-        const uint32_t* end = ids.data() + ids.size();
-        pvt::for_each_pixel(ranks, dst, roi, nthreads, [=](const RankSample* px, float* out) {
+        const pvt::IdSet set(ids);
+        pvt::for_each_pixel(ranks, dst, roi, nthreads, [&set, depth](const RankSample* px, float* out) {
             float sum = 0.f;
             for (int k = 0; k < depth; ++k)
-                if (std::binary_search(begin, end, px[k].id))
-                    sum += px[k].coverage;
+                sum += set.contains(px[k].id) ? px[k].coverage : 0.f;
             out[0] = sum;
         });
     }

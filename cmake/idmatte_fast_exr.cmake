@@ -1,0 +1,129 @@
+# The fast rank decoder's OpenEXR (issue 11): OpenEXR 3.3 with libdeflate, built from the
+# `openexr` source distribution on PyPI, as static libraries private to idmatte.
+#
+# Why: Debian's OpenEXR 3.1 inflates ZIP blocks with zlib; 3.3 uses libdeflate, which decodes
+# the rank channels about twice as fast (bench/README.md has the measured floors). OpenImageIO
+# keeps using Debian's shared OpenEXR 3.1 for everything else.
+#
+# Two copies of OpenEXR in one process must not see each other:
+# - the C++ API of each lives in its own versioned namespaces (Imf_3_1 / Imf_3_3, Iex_3_x,
+#   IlmThread_3_x), so the C++ symbols differ;
+# - OpenEXRCore's C functions (exr_*) have the same names in both: the static copy is compiled
+#   with hidden visibility (OPENEXR_USE_DEFAULT_VISIBILITY turns OpenEXR's export attributes
+#   off, the visibility presets hide the rest) and every link drops its symbols from the
+#   dynamic symbol table (--exclude-libs), so the Python module and the CLI bind their calls
+#   to the static copy at link time and OpenImageIO's calls stay with libOpenEXRCore-3_1.so.
+# Imath (Debian's 3.1, a shared library) is the one both copies share: its ABI is the same.
+#
+# IDMATTE_FAST_EXR=OFF builds the rank decoder against Debian's OpenEXR instead (no download).
+#
+# Defines two INTERFACE targets:
+#   idmatte::fast_openexr_headers  the include path: ONLY for the rank decoder's translation unit
+#                                  (src/lib/layer/rank_decode.cpp, which includes no header that
+#                                  pulls in Debian's OpenEXR), never for the rest of idmatte;
+#   idmatte::fast_openexr          the static libraries and the link options, for whatever links
+#                                  the decoder's object code (idmatte, and so its users).
+
+option(IDMATTE_FAST_EXR "Decode ranks with a private static OpenEXR 3.3 + libdeflate (downloaded from PyPI)" ON)
+
+set(IDMATTE_FAST_EXR_VERSION 3.3.17)
+set(IDMATTE_FAST_EXR_URL
+    "https://files.pythonhosted.org/packages/35/a3/2502d24f91b94ca2b6f29d2d6829d041874c901fde90e65d1a3b4da87cec/openexr-3.3.17.tar.gz")
+set(IDMATTE_FAST_EXR_SHA256 54e8f11497324f0b3533c545235965d1a30586cecb32414d24ee8790cad7d6ef)
+# A copy of the source distribution already on disk (an offline machine) is used instead.
+set(IDMATTE_FAST_EXR_TARBALL "" CACHE FILEPATH "Local openexr-${IDMATTE_FAST_EXR_VERSION}.tar.gz (default: download from PyPI)")
+
+if(NOT IDMATTE_FAST_EXR)
+    add_library(idmatte_fast_openexr_headers INTERFACE)
+    target_link_libraries(idmatte_fast_openexr_headers INTERFACE OpenEXR::OpenEXR)
+    target_compile_definitions(idmatte_fast_openexr_headers INTERFACE IDMATTE_FAST_EXR=0)
+    add_library(idmatte_fast_openexr INTERFACE)
+    target_link_libraries(idmatte_fast_openexr INTERFACE OpenEXR::OpenEXR)
+    add_library(idmatte::fast_openexr_headers ALIAS idmatte_fast_openexr_headers)
+    add_library(idmatte::fast_openexr ALIAS idmatte_fast_openexr)
+    return()
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_package(Imath CONFIG REQUIRED)
+include(ExternalProject)
+
+set(_exr_prefix ${PROJECT_BINARY_DIR}/_deps/openexr-${IDMATTE_FAST_EXR_VERSION})
+set(_exr_suffix 3_3)
+set(_exr_libs OpenEXR OpenEXRCore IlmThread Iex)
+set(_exr_byproducts)
+foreach(_l ${_exr_libs})
+    list(APPEND _exr_byproducts ${_exr_prefix}/lib/lib${_l}-${_exr_suffix}.a)
+endforeach()
+if(IDMATTE_FAST_EXR_TARBALL)
+    set(_exr_url ${IDMATTE_FAST_EXR_TARBALL})
+else()
+    set(_exr_url ${IDMATTE_FAST_EXR_URL})
+endif()
+# The sanitizer build links it too: it is compiled plainly (it is not idmatte's code), but with
+# the same compiler.
+set(_exr_launcher)
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+    set(_exr_launcher -DCMAKE_C_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                      -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
+endif()
+
+ExternalProject_Add(openexr_fast
+    URL ${_exr_url}
+    URL_HASH SHA256=${IDMATTE_FAST_EXR_SHA256}
+    DOWNLOAD_NO_PROGRESS ON
+    DOWNLOAD_EXTRACT_TIMESTAMP ON
+    # Only the libraries the decoder links: OpenEXRUtil (image containers, file checks) is not
+    # needed, and tools, tests and examples are off below.
+    PATCH_COMMAND sed -i "/add_subdirectory( *OpenEXRUtil *)/d" <SOURCE_DIR>/src/lib/CMakeLists.txt
+    PREFIX ${PROJECT_BINARY_DIR}/_deps/openexr-build
+    INSTALL_DIR ${_exr_prefix}
+    CMAKE_ARGS
+        -DCMAKE_BUILD_TYPE=Release
+        -DCMAKE_INSTALL_PREFIX=<INSTALL_DIR>
+        -DCMAKE_INSTALL_LIBDIR=lib
+        -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+        ${_exr_launcher}
+        -DBUILD_SHARED_LIBS=OFF
+        -DBUILD_TESTING=OFF
+        -DOPENEXR_BUILD_TOOLS=OFF
+        -DOPENEXR_INSTALL_TOOLS=OFF
+        -DOPENEXR_BUILD_EXAMPLES=OFF
+        -DOPENEXR_BUILD_PYTHON=OFF
+        -DOPENEXR_INSTALL_PKG_CONFIG=OFF
+        -DOPENEXR_FORCE_INTERNAL_DEFLATE=OFF
+        -DOPENEXR_FORCE_INTERNAL_IMATH=OFF
+        -DOPENEXR_USE_DEFAULT_VISIBILITY=ON
+        -DCMAKE_C_VISIBILITY_PRESET=hidden
+        -DCMAKE_CXX_VISIBILITY_PRESET=hidden
+        -DCMAKE_VISIBILITY_INLINES_HIDDEN=ON
+        -DCMAKE_POSITION_INDEPENDENT_CODE=ON
+    BUILD_BYPRODUCTS ${_exr_byproducts}
+)
+
+file(MAKE_DIRECTORY ${_exr_prefix}/include/OpenEXR)
+add_library(idmatte_fast_openexr_headers INTERFACE)
+add_dependencies(idmatte_fast_openexr_headers openexr_fast)
+# -I (not -isystem): searched before the -isystem /usr/include/OpenEXR that OpenImageIO's target
+# brings, so the translation unit sees 3.3's headers only, as <OpenEXR/ImfX.h> or <ImfX.h>.
+target_include_directories(idmatte_fast_openexr_headers INTERFACE
+    ${_exr_prefix}/include ${_exr_prefix}/include/OpenEXR)
+# Imath's headers only: linking Imath here would put it before the static libraries that need it.
+target_include_directories(idmatte_fast_openexr_headers INTERFACE
+    $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(idmatte_fast_openexr_headers INTERFACE IDMATTE_FAST_EXR=1)
+
+add_library(idmatte_fast_openexr INTERFACE)
+add_dependencies(idmatte_fast_openexr openexr_fast)
+set(_exclude)
+foreach(_lib ${_exr_byproducts})
+    target_link_libraries(idmatte_fast_openexr INTERFACE ${_lib})
+    get_filename_component(_name ${_lib} NAME)
+    list(APPEND _exclude ${_name})
+endforeach()
+string(REPLACE ";" ":" _exclude "${_exclude}")
+target_link_libraries(idmatte_fast_openexr INTERFACE Imath::Imath PkgConfig::LIBDEFLATE Threads::Threads)
+target_link_options(idmatte_fast_openexr INTERFACE "LINKER:--exclude-libs,${_exclude}")
+add_library(idmatte::fast_openexr_headers ALIAS idmatte_fast_openexr_headers)
+add_library(idmatte::fast_openexr ALIAS idmatte_fast_openexr)
