@@ -9,7 +9,8 @@ Every result is touched (summed), so lazy work is paid inside the timing.
   idmatte_ten       idmatte: open, the matte of ten names in one union
   idmatte_crop_all  idmatte: open, decrypt(), every matte's crop
   idmatte_dense_all idmatte: open, decrypt(), every matte as a full array (each freed after use)
-  idmatte_reextract idmatte: ranks decoded, then the best of 20 mattes of one name (work only)
+  idmatte_reextract idmatte: ranks decoded, then the best of 20 mattes of one name (work only;
+                    also the CPU time per matte, all threads)
   capi_one          cryptomatte-api: load, one mask
   capi_ten          cryptomatte-api: load, ten masks summed
   capi_dense_all    cryptomatte-api: load, every mask as a full array (each freed after use)
@@ -55,12 +56,14 @@ def main():
         L.ranks()
         sel = L.select([one])
         best = float("inf")
+        c0 = time.process_time()
         for _ in range(20):
             t1 = time.perf_counter()
             m = L.matte(sel)
             best = min(best, time.perf_counter() - t1)
+        cpu = (time.process_time() - c0) / 20  # every thread's CPU time, per matte
         check = float(m.sum())
-        print(json.dumps({"seconds": best, "check": check}))
+        print(json.dumps({"seconds": best, "cpu_per_matte": cpu, "check": check}))
         return
     elif task == "capi_one":
         check = float(capi_layer(path, layer).mask(one).sum())

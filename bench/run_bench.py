@@ -5,7 +5,7 @@
 Generates its own inputs (bench/inputs.py: 1080p and UHD, 211 and 1,536 ids, ZIP and PIZ,
 scanline and tiled), makes a venv with cryptomatte-api from PyPI (the reader a pipeline would
 pick instead), and measures, as the best of --repeat fresh processes, the time (load plus work,
-in-process; wall time for the CLI) and the peak RSS (the child's VmHWM, from wait4) of:
+in-process; wall time for the CLI) and the peak RSS (the child's own, from /usr/bin/time) of:
 
   floor 3.1 / floor fast   bench/floor.cpp: decode only the layer's channels, 2 threads, with
                            Debian's OpenEXR and with the OpenEXR idmatte's rank decoder uses
@@ -49,24 +49,26 @@ def parse_case(case):
 
 
 def run_child(cmd, repeat, env=None, inner=True):
-    """Best of `repeat` fresh processes: dict(seconds, peak_bytes, cpu_seconds)."""
+    """Best of `repeat` fresh processes: dict(seconds, peak_bytes, cpu_seconds, wall_seconds).
+
+    The process runs under /usr/bin/time, so its peak RSS is its own (a child forked straight
+    from this Python process would count this process's pages it had before exec)."""
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        p = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, env=env)
-        # wait4 reaps the child and gives its own peak RSS and CPU time.
-        out = p.stdout.read()
-        err = p.stderr.read()
-        _, status, ru = os.wait4(p.pid, 0)
+        p = subprocess.run(["/usr/bin/time", "-f", "@@ %M %U %S"] + [str(c) for c in cmd],
+                           capture_output=True, text=True, env=env)
         wall = time.perf_counter() - t0
-        p.returncode = os.waitstatus_to_exitcode(status)
         if p.returncode != 0:
             raise RuntimeError(f"{' '.join(map(str, cmd))} failed ({p.returncode}): "
-                               f"{err.decode(errors='replace').strip()[-2000:]}")
-        seconds = json.loads(out.decode().strip().splitlines()[-1])["seconds"] if inner else wall
-        r = dict(seconds=seconds, peak_bytes=ru.ru_maxrss * 1024,
-                 cpu_seconds=ru.ru_utime + ru.ru_stime, wall_seconds=wall)
+                               f"{p.stderr.strip()[-2000:]}")
+        stats = [l for l in p.stderr.splitlines() if l.startswith("@@ ")][-1].split()
+        inner_result = json.loads(p.stdout.strip().splitlines()[-1]) if inner else {}
+        seconds = inner_result["seconds"] if inner else wall
+        r = dict(seconds=seconds, peak_bytes=int(stats[1]) * 1024,
+                 cpu_seconds=float(stats[2]) + float(stats[3]), wall_seconds=wall)
+        if "cpu_per_matte" in inner_result:
+            r["cpu_per_matte"] = inner_result["cpu_per_matte"]
         if best is None or r["seconds"] < best["seconds"]:
             best = r
     return best
@@ -114,7 +116,7 @@ def fmt(r):
 
 
 def goal_line(label, value, goal, ok):
-    return f"  {label:58s} {value:>10s}   goal {goal:10s} {'ok' if ok else 'MISSED'}"
+    return f"  {label:52s} {value:>22s}   goal {goal:9s} {'ok' if ok else 'MISSED'}"
 
 
 def bench_case(case, args, capi_py, env, work):
@@ -159,35 +161,38 @@ def bench_case(case, args, capi_py, env, work):
 
 
 def goals(case, r):
-    """[(label, value text, goal text, ok)] of one case."""
+    """[(label, value text, goal text, ok)] of one case. Time ratios are judged on the
+    in-process (or wall) time; the CPU-time ratio follows in brackets, since on a busy machine it
+    is the steadier figure."""
     c = parse_case(case)
     g = []
-    s = lambda k: r[k]["seconds"]  # noqa: E731
-    g.append(("one matte: idmatte / cryptomatte-api", f"{s('idmatte_one') / s('capi_one'):.2f}x",
-              "<= 1.00x", s("idmatte_one") <= s("capi_one")))
-    g.append(("one matte: idmatte / fast OpenEXR floor",
-              f"{s('idmatte_one') / s('floor_fast'):.2f}x", "<= 1.30x",
-              s("idmatte_one") <= 1.3 * s("floor_fast")))
+
+    def ratio(a, b, limit, label, at_least=False):
+        t = r[a]["seconds"] / r[b]["seconds"]
+        cpu = r[a]["cpu_seconds"] / max(r[b]["cpu_seconds"], 1e-9)
+        ok = t >= limit if at_least else t <= limit
+        g.append((label, f"{t:.2f}x ({cpu:.2f}x cpu)",
+                  f"{'>=' if at_least else '<='} {limit:.2f}x", ok))
+
+    ratio("idmatte_one", "capi_one", 1.0, "one matte: idmatte / cryptomatte-api")
+    ratio("idmatte_one", "floor_fast", 1.3, "one matte: idmatte / fast OpenEXR floor")
     pi, pc = r["idmatte_one"]["peak_bytes"], r["capi_one"]["peak_bytes"]
     g.append(("one matte: peak memory idmatte / cryptomatte-api", f"{pi / pc:.2f}x", "<= 1.00x",
               pi <= pc))
-    g.append(("ten ids / one", f"{s('idmatte_ten') / s('idmatte_one'):.2f}x", "<= 1.10x",
-              s("idmatte_ten") <= 1.1 * s("idmatte_one")))
-    g.append(("CLI: three mattes in one chain / one", f"{s('cli_three') / s('cli_one'):.2f}x",
-              "<= 1.20x", s("cli_three") <= 1.2 * s("cli_one")))
-    g.append(("every matte cropped / one matte", f"{s('idmatte_crop_all') / s('idmatte_one'):.2f}x",
-              "<= 1.20x", s("idmatte_crop_all") <= 1.2 * s("idmatte_one")))
+    ratio("idmatte_ten", "idmatte_one", 1.1, "ten ids / one")
+    ratio("cli_three", "cli_one", 1.2, "CLI: three mattes in one chain / one")
+    ratio("idmatte_crop_all", "idmatte_one", 1.2, "every matte cropped / one matte")
     if "capi_dense_all" in r:
-        g.append(("every matte dense: idmatte / cryptomatte-api",
-                  f"{s('idmatte_dense_all') / s('capi_dense_all'):.2f}x", "<= 1.00x",
-                  s("idmatte_dense_all") <= s("capi_dense_all")))
+        ratio("idmatte_dense_all", "capi_dense_all", 1.0,
+              "every matte dense: idmatte / cryptomatte-api")
         if c["n"] >= 1536:
-            g.append(("cryptomatte-api dense / idmatte every matte cropped",
-                      f"{s('capi_dense_all') / s('idmatte_crop_all'):.1f}x", ">= 15x",
-                      s("capi_dense_all") >= 15 * s("idmatte_crop_all")))
+            ratio("capi_dense_all", "idmatte_crop_all", 15.0,
+                  "cryptomatte-api dense / idmatte every matte cropped", at_least=True)
     limit = 0.004 if c["size"] == "1080p" else 0.016
-    g.append(("re-extract one matte from decoded ranks", f"{s('idmatte_reextract') * 1e3:.1f} ms",
-              f"<= {limit * 1e3:.0f} ms", s("idmatte_reextract") <= limit))
+    rx = r["idmatte_reextract"]
+    g.append(("re-extract one matte from decoded ranks",
+              f"{rx['seconds'] * 1e3:.1f} ms ({rx.get('cpu_per_matte', 0) * 1e3:.1f} cpu)",
+              f"<= {limit * 1e3:.0f} ms", r["idmatte_reextract"]["seconds"] <= limit))
     return g
 
 
@@ -216,12 +221,13 @@ def compression_table(args, env, work):
                         args.repeat, env)
         floor = run_child([bindir / "floor_fast", f, LAYER, 2], args.repeat)
         rows[comp] = dict(bytes=f.stat().st_size, idmatte_one_s=one["seconds"],
-                          floor_fast_s=floor["seconds"])
+                          idmatte_one_cpu_s=one["cpu_seconds"], floor_fast_s=floor["seconds"],
+                          floor_fast_cpu_s=floor["cpu_seconds"])
         print(f"  {comp:5s} {f.stat().st_size / 1e6:7.1f} MB   idmatte one matte "
-              f"{one['seconds'] * 1e3:7.1f} ms   fast floor {floor['seconds'] * 1e3:7.1f} ms",
-              flush=True)
-    fastest = min(rows, key=lambda k: rows[k]["idmatte_one_s"])
-    print(f"  fastest to read: {fastest}")
+              f"{one['seconds'] * 1e3:7.1f} ms ({one['cpu_seconds']:.2f} s cpu)   fast floor "
+              f"{floor['seconds'] * 1e3:7.1f} ms ({floor['cpu_seconds']:.2f} s cpu)", flush=True)
+    fastest = min(rows, key=lambda k: rows[k]["idmatte_one_cpu_s"])
+    print(f"  fastest to read (cpu): {fastest}")
     return rows
 
 
