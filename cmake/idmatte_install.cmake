@@ -38,19 +38,21 @@ function(idmatte_install_library target)
 endfunction()
 
 function(idmatte_install_package)
+    # A host links the shared libraries. Static ones would have to carry their private
+    # dependencies into the host's link (the fast decoder's build-tree OpenEXR among them), so a
+    # static build (the Python wheel, the fuzz build) installs no CMake package.
+    if(NOT BUILD_SHARED_LIBS)
+        message(STATUS "idmatte: static libraries, no idmatteConfig.cmake is installed")
+        return()
+    endif()
     set(_dir ${PROJECT_BINARY_DIR}/cmake)
-    # The config looks for nlohmann-json only when an installed target needs it: static
-    # libraries carry their private dependencies into the link, and a library may have it in its
-    # public interface (the nodes' parameters are JSON values).
+    # The config looks for nlohmann-json only when an installed target has it in its public
+    # interface (the nodes' parameters are JSON values).
     set(IDMATTE_CONFIG_NEEDS_JSON OFF)
     get_property(_targets GLOBAL PROPERTY IDMATTE_INSTALLED_TARGETS)
     foreach(_t ${_targets})
-        get_target_property(_type ${_t} TYPE)
         get_target_property(_links ${_t} INTERFACE_LINK_LIBRARIES)
-        get_target_property(_private ${_t} LINK_LIBRARIES)
-        if(_type STREQUAL "STATIC_LIBRARY" AND _private MATCHES "nlohmann_json")
-            set(IDMATTE_CONFIG_NEEDS_JSON ON)
-        elseif(_links MATCHES "nlohmann_json")
+        if(_links MATCHES "nlohmann_json")
             set(IDMATTE_CONFIG_NEEDS_JSON ON)
         endif()
     endforeach()
