@@ -369,9 +369,14 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
 
     if (r.split) {
         // One matte file per name, each with the entry that selects exactly that name.
+        // File names keep UTF-8 names; only channel names need Nuke's ASCII.
+        std::vector<std::string> names;
+        for (const SparseMatte& m : r.mattes)
+            names.push_back(m.name);
+        const std::vector<std::string> files = file_names(names);
         std::vector<std::string> written;
         for (size_t i = 0; i < r.mattes.size(); ++i) {
-            const std::string out = split_path(path, safe[i]);
+            const std::string out = split_path(path, files[i]);
             const OIIO::ImageBuf img = expand(r.mattes[i], r.region, r.display);
             const std::string entry = format_list({ escape_name(r.mattes[i].name) });
             if (write_image(img, out, false, settings, header(&entry), nthreads))

@@ -23,6 +23,7 @@ add_library(idmatte
     kernels/validate.cpp
     # ops: what every front end does with results (writing files, metadata)
     ops/output.cpp
+    ops/file_names.cpp
     version.cpp
 )
 # The generated headers (version.h) sit beside the source ones in the build tree and are

@@ -147,9 +147,21 @@ def test_decrypt_split_one_file_per_name(run, psyop, tmp_path):
         assert name in truth.manifest and name not in seen
         seen.add(name)
         assert path.name in p.stderr
-        assert all(c.isascii() and (c.isalnum() or c in "_-") for c in path.stem)
+        # File names keep UTF-8 names (равнина stays равнина): only what a file name cannot
+        # hold is replaced (these names do not collide after that).
+        assert path.stem == file_stem(name), (path.stem, name)
         np.testing.assert_array_equal(m, truth.matte([truth.manifest[name]]))
     assert len(seen) == len(truth.manifest)
+    assert "равнина.exr" in [p.name for p in files]
+
+
+def file_stem(name):
+    """The file name a split decrypt gives `name`: UTF-8 kept, / \\ control characters and a
+    leading dot replaced by _ (no collisions assumed)."""
+    s = "".join("_" if c in "/\\" or ord(c) < 0x20 or ord(c) == 0x7F else c for c in name)
+    if s.startswith("."):
+        s = "_" + s[1:]
+    return s or "unnamed"
 
 
 def test_matte_special_characters_by_list(run, psyop, tmp_path):

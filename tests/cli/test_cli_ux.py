@@ -294,3 +294,28 @@ def test_help_states_the_conventions(run):
     assert "Exit codes: 0 ok" in h and "; 1 " in h and "; 2 bad usage" in h
     for o in ("-n, --dry-run", "--no-clobber", "-d TYPE", ":compression="):
         assert o in h, o
+
+
+# ---------------------------------------------------------------------------------------------
+# Decrypt file names
+
+def test_split_decrypt_keeps_utf8_file_names(run, psyop, tmp_path):
+    f = psyop / "special_chars.exr"
+    truth = Layer(f, "special_chars")
+    out = tmp_path / "mattes"
+    out.mkdir()
+    p = run(f, "--decrypt:split=1", "-o", out / "{name}.exr", check=0)
+    assert p.stderr == ""
+    names = sorted(x.name for x in out.iterdir())
+    # Only the slash is replaced; Cyrillic, quotes, commas and spaces stay.
+    assert names == sorted(["равнина.exr", "name_containing_slash.exr",
+                            'name containing a "quote"  .exr', "name, with, comma.exr"])
+    m, spec = read_matte(out / "равнина.exr")
+    assert spec.getattribute("idmatte/matte_list") == "равнина"
+    np.testing.assert_array_equal(m, truth.matte([truth.manifest["равнина"]]))
+    # One EXR: channel names stay ASCII for Nuke, the real names in the header.
+    one = tmp_path / "all.exr"
+    run(f, "--decrypt", "-o", one, check=0)
+    spec = oiio.ImageInput.open(str(one)).spec()
+    assert all(c.isascii() for n in spec.channelnames for c in n)
+    assert "равнина" in json.loads(spec.getattribute("idmatte/channel_names")).values()

@@ -206,3 +206,26 @@ TEST(OutputMetadata, MatteHeader)
     set_output_metadata(plain, nullptr);
     EXPECT_EQ(plain.size(), 1u);
 }
+
+// ---------------------------------------------------------------------------------------------
+// File names for one file per manifest name
+
+TEST(FileNames, KeepUtf8ReplaceOnlyWhatAFileNameCannotHold)
+{
+    using Strings = std::vector<std::string>;
+    EXPECT_EQ(file_names(Strings { "равнина", "bunny1:body", "comma, inside", "Grüße 日本" }),
+              (Strings { "равнина", "bunny1:body", "comma, inside", "Grüße 日本" }));
+    EXPECT_EQ(file_names(Strings { "a/b", "a\\b", "tab\there", "nl\n", ".hidden", "..", "" }),
+              (Strings { "a_b", "a_b_2", "tab_here", "nl_", "_hidden", "_.", "unnamed" }));
+    // Bytes that are not UTF-8 (a stray continuation, a truncated sequence, an overlong '/').
+    EXPECT_EQ(file_names(Strings { "x\x80y", "z\xd0", "\xc0\xaf" }),
+              (Strings { "x_y", "z_", "__" }));
+    // Repeats are made unique; long names are cut at a character boundary.
+    EXPECT_EQ(file_names(Strings { "a", "a", "a" }), (Strings { "a", "a_2", "a_3" }));
+    std::string long_name;
+    for (int i = 0; i < 150; ++i)
+        long_name += "ж";  // 2 bytes each
+    const std::string cut = file_names(Strings { long_name }).front();
+    EXPECT_EQ(cut.size(), 200u);
+    EXPECT_EQ(cut, long_name.substr(0, 200));
+}

@@ -11,6 +11,7 @@
 #include <idmatte/decrypt.h>
 #include <idmatte/error.h>
 #include <idmatte/file.h>
+#include <idmatte/file_names.h>
 #include <idmatte/hash.h>
 #include <idmatte/manifest.h>
 #include <idmatte/matte.h>

@@ -1,0 +1,73 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Manifest names as file names: UTF-8 kept, only what a file name cannot hold replaced.
+#include <idmatte/file_names.h>
+
+#include <cstdint>
+#include <set>
+
+namespace idmatte {
+
+namespace {
+
+constexpr size_t kMaxBytes = 200;
+
+// The length of the UTF-8 sequence starting at s[i] (1..4), or 0 when it is not valid UTF-8
+// (a stray continuation byte, a truncated or overlong sequence, a surrogate, > U+10FFFF).
+size_t utf8_length(const std::string& s, size_t i)
+{
+    const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+    const unsigned char c = b(i);
+    size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    if (n == 0 || i + n > s.size())
+        return 0;
+    uint32_t cp = n == 1 ? c : n == 2 ? (c & 0x1f) : n == 3 ? (c & 0x0f) : (c & 0x07);
+    for (size_t k = 1; k < n; ++k) {
+        if ((b(i + k) & 0xc0) != 0x80)
+            return 0;
+        cp = (cp << 6) | (b(i + k) & 0x3f);
+    }
+    static const uint32_t min_for_length[5] = { 0, 0, 0x80, 0x800, 0x10000 };
+    if (cp < min_for_length[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff))
+        return 0;
+    return n;
+}
+
+std::string file_name(const std::string& name)
+{
+    std::string out;
+    for (size_t i = 0; i < name.size();) {
+        const size_t n = utf8_length(name, i);
+        const unsigned char c = static_cast<unsigned char>(name[i]);
+        const bool bad = n == 0 || c < 0x20 || c == 0x7f || c == '/' || c == '\\'
+                         || (i == 0 && c == '.');
+        const size_t step = n == 0 ? 1 : n;
+        const size_t add = bad ? 1 : step;
+        if (out.size() + add > kMaxBytes)
+            break;
+        if (bad)
+            out += '_';
+        else
+            out.append(name, i, step);
+        i += step;
+    }
+    return out.empty() ? "unnamed" : out;
+}
+
+}  // namespace
+
+std::vector<std::string> file_names(const std::vector<std::string>& names)
+{
+    std::vector<std::string> out;
+    std::set<std::string> taken;
+    for (const std::string& name : names) {
+        const std::string base = file_name(name);
+        std::string unique = base;
+        for (int n = 2; taken.count(unique); ++n)
+            unique = base + "_" + std::to_string(n);
+        taken.insert(unique);
+        out.push_back(std::move(unique));
+    }
+    return out;
+}
+
+}  // namespace idmatte
