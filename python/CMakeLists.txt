@@ -15,6 +15,7 @@ set(IDMATTE_PY_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/idmatte)
 pybind11_add_module(idmatte_python MODULE
     py_module.cpp
     py_common.cpp
+    py_cache.cpp
     py_hash.cpp
     py_list.cpp
     py_file.cpp

@@ -90,6 +90,7 @@ void make_read_only(py::array& array);
 }  // namespace idmatte::python
 
 // One per area, called by the module definition (py_module.cpp).
+void declare_cache(pybind11::module_& m);
 void declare_hash(pybind11::module_& m);
 void declare_list(pybind11::module_& m);
 void declare_file(pybind11::module_& m);

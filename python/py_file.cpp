@@ -2,7 +2,12 @@
 // File, Layer and Selection (file.h, matte.h): the stages of the API and their kernels.
 #include "py_common.h"
 
+#include <idmatte/cache.h>
+
 #include <OpenImageIO/strutil.h>
+
+#include <array>
+#include <optional>
 
 using namespace idmatte;
 using namespace idmatte::python;
@@ -332,20 +337,24 @@ takes) are lifted halfway to white by their matte. GIL released.
 )doc")
         .def(
             "ranks",
-            [](const PyLayer& l, int nthreads) {
+            [](const PyLayer& l, std::optional<std::array<int, 4>> window, int nthreads) {
                 std::shared_ptr<const RankImage> ranks;
                 {
                     py::gil_scoped_release release;
-                    ranks = l.layer->ranks(nthreads);
+                    ranks = window ? l.layer->ranks(OIIO::ROI((*window)[0], (*window)[2],
+                                                              (*window)[1], (*window)[3]),
+                                                    nthreads)
+                                   : l.layer->ranks(nthreads);
                 }
                 return rank_views(std::move(ranks));
             },
-            py::kw_only(), py::arg("nthreads") = 0,
+            py::kw_only(), py::arg("window") = py::none(), py::arg("nthreads") = 0,
             R"doc(The decoded rank pixels: (ids, coverage), each shape (height, width, depth).
 
 ids are the id bits as uint32, coverage float32, in rank order; both are read-only views into
 the layer's decoded pixels (no copy). ``ids.view(numpy.float32)`` gives the float ids.
-GIL released while reading.
+``window`` (xbegin, ybegin, xend, yend), clipped to the data window, decodes only the
+scanlines or tiles it touches and returns just that region. GIL released while reading.
 )doc")
         .def("__repr__", [](const PyLayer& l) {
             const OIIO::ROI r = l.layer->data_window();
@@ -405,7 +414,7 @@ Raises idmatte.Error listing the layers there are when none or several match.
             FileRef file;
             {
                 py::gil_scoped_release release;
-                file = File::open(p);
+                file = Cache::shared()->open(p);
             }
             return PyFile { file };
         },
@@ -414,7 +423,9 @@ Raises idmatte.Error listing the layers there are when none or several match.
 
 Lazy: only headers are read here; manifests and pixels are read when first needed. Every part
 of a multi-part file is searched, scanline and tiled files alike. The GIL is released while
-reading. Raises idmatte.Error when the file cannot be read or declares no layer.
+reading. Opening a file again while it is unchanged on disk gives the same headers, manifests
+and decoded pixels (the shared cache, see cache_stats()); a file re-rendered since is read
+again. Raises idmatte.Error when the file cannot be read or declares no layer.
 
 >>> f = idmatte.open("render.exr")
 >>> f.layers

@@ -26,5 +26,6 @@ PYBIND11_MODULE(_idmatte, m)
     declare_decrypt(m);
     declare_io(m);
     declare_render(m);
+    declare_cache(m);
     m.attr("__name__") = "idmatte._idmatte";
 }

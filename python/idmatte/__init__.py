@@ -48,6 +48,8 @@ from ._idmatte import (
     Layer,
     Selection,
     __version__,
+    cache_stats,
+    clear_cache,
     escape_name,
     format_list,
     has_wildcards,
@@ -58,6 +60,7 @@ from ._idmatte import (
     open,
     parse_list,
     raw_id_entry,
+    set_cache_limit,
     unescape_entry,
 )
 from ._interop import from_imagebuf, to_imagebuf, write_exr
@@ -69,6 +72,8 @@ __all__ = [
     "Mattes",
     "Selection",
     "__version__",
+    "cache_stats",
+    "clear_cache",
     "escape_name",
     "format_list",
     "from_imagebuf",
@@ -82,6 +87,7 @@ __all__ = [
     "parse_list",
     "raw_id_entry",
     "render",
+    "set_cache_limit",
     "to_imagebuf",
     "unescape_entry",
     "write_exr",

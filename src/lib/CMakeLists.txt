@@ -3,11 +3,15 @@
 #   file -> layer -> selection -> kernels -> ops
 add_library(idmatte
     # file: headers, layer discovery, the one way files are opened
+    file/discovery.cpp
     file/exr_input.cpp
     file/file.cpp
-    # layer: one layer's manifest and its decoded ranks
+    file/identity.cpp
+    # layer: one layer's manifest and its decoded ranks, the shared cache
+    layer/cache.cpp
     layer/layer.cpp
     layer/manifest.cpp
+    layer/rank_decode.cpp
     layer/rank_image.cpp
     # selection: names -> ids (hashes, the list grammar, wildcard patterns)
     selection/hash.cpp

@@ -54,8 +54,8 @@ namespace {
     // One output file: the final path and what it holds.
     struct Planned {
         std::string path;
-        std::vector<const RenderLayer*> layers;  // EXR: the layers it carries
-        const RenderLayer* sidecar_of = nullptr;  // sidecar: the layer whose manifest it is
+        std::vector<const Layer*> layers;  // EXR: the layers it carries
+        const Layer* sidecar_of = nullptr;  // sidecar: the layer whose manifest it is
     };
 
     std::vector<Planned> plan(const RenderResult* result, const Scene& scene,
@@ -63,8 +63,8 @@ namespace {
     {
         static const char* const names[3] = { "CryptoObject", "CryptoMaterial", "CryptoAsset" };
         const std::string stem = exr_stem(path);
-        auto layer = [&](int i) -> const RenderLayer* {
-            return result ? result->find_layer(names[i]) : nullptr;
+        auto layer = [&](int i) -> const Layer* {
+            return result ? result->find_layer(names[i]).get() : nullptr;
         };
         std::vector<Planned> files;
         if (scene.split) {
@@ -79,28 +79,13 @@ namespace {
         return files;
     }
 
-    // The rank channel names of a layer, in rank order (id, coverage): rank 2k is (R, G) and
-    // rank 2k+1 is (B, A) of channel group k.
-    std::vector<std::string> rank_channel_names(const std::string& layer, int depth)
-    {
-        static const char* const comps[4] = { "R", "G", "B", "A" };
-        std::vector<std::string> out;
-        for (int rank = 0; rank < depth; ++rank) {
-            char group[16];
-            std::snprintf(group, sizeof group, "%02d", rank / 2);
-            for (int c = 0; c < 2; ++c)
-                out.push_back(layer + group + "." + comps[(rank % 2) * 2 + c]);
-        }
-        return out;
-    }
-
     std::string sidecar_name(const std::string& stem, const std::string& layer)
     {
         return fs::path(stem + "." + layer + ".json").filename().string();
     }
 
     void write_exr(const std::string& tmp, const std::string& final_path,
-                   const RenderResult& result, const std::vector<const RenderLayer*>& layers,
+                   const RenderResult& result, const std::vector<const Layer*>& layers,
                    const Scene& scene, const std::string& stem, const WriteOptions& options)
     {
         const OIIO::ImageSpec& bspec = result.beauty.spec();
@@ -112,13 +97,15 @@ namespace {
         spec.full_width = bspec.full_width;
         spec.full_height = bspec.full_height;
         spec.channelnames = { "R", "G", "B", "A" };
-        for (const RenderLayer* layer : layers) {
-            const RankImage& ranks = *layer->ranks;
+        std::vector<std::shared_ptr<const RankImage>> ranks_of;
+        for (const Layer* layer : layers) {
+            ranks_of.push_back(layer->ranks());
+            const RankImage& ranks = *ranks_of.back();
             if (ranks.roi().xbegin != bspec.x || ranks.roi().ybegin != bspec.y
                 || ranks.roi().width() != bspec.width || ranks.roi().height() != bspec.height)
-                throw Error(final_path, "layer '" + layer->name
+                throw Error(final_path, "layer '" + layer->name()
                                             + "' does not cover the beauty's data window");
-            for (auto& ch : rank_channel_names(layer->name, ranks.depth()))
+            for (auto& ch : rank_channel_names(layer->name(), ranks.depth()))
                 spec.channelnames.push_back(ch);
         }
         spec.nchannels = int(spec.channelnames.size());
@@ -128,15 +115,15 @@ namespace {
         // No time stamp (an empty DateTime writes none), as write_image: the same scene gives
         // byte-identical files whenever it is rendered.
         spec.attribute("DateTime", "");
-        for (const RenderLayer* layer : layers) {
-            const std::string prefix = "cryptomatte/" + layer_key(layer->name) + "/";
-            spec.attribute(prefix + "name", layer->name);
+        for (const Layer* layer : layers) {
+            const std::string prefix = "cryptomatte/" + layer_key(layer->name()) + "/";
+            spec.attribute(prefix + "name", layer->name());
             spec.attribute(prefix + "hash", hash_kind_name(result.hash));
             spec.attribute(prefix + "conversion", "uint32_to_float32");
             if (scene.manifest == ManifestMode::Sidecar)
-                spec.attribute(prefix + "manif_file", sidecar_name(stem, layer->name));
+                spec.attribute(prefix + "manif_file", sidecar_name(stem, layer->name()));
             else
-                spec.attribute(prefix + "manifest", layer->manifest.to_json());
+                spec.attribute(prefix + "manifest", layer->manifest().to_json());
         }
 
         auto out = OIIO::ImageOutput::create("openexr");
@@ -166,9 +153,9 @@ namespace {
                     const float* b = beauty + (yrow * w + x) * 4;
                     std::copy(b, b + 4, px);
                     int c = 4;
-                    for (const RenderLayer* layer : layers) {
-                        const RankSample* r = layer->ranks->pixel(spec.x + x, y);
-                        for (int k = 0; k < layer->ranks->depth(); ++k) {
+                    for (const auto& ranks : ranks_of) {
+                        const RankSample* r = ranks->pixel(spec.x + x, y);
+                        for (int k = 0; k < ranks->depth(); ++k) {
                             px[c++] = id_to_float(r[k].id);  // bit copy, never a numeric cast
                             px[c++] = r[k].coverage;
                         }
@@ -186,10 +173,10 @@ namespace {
     }
 
     void write_sidecar(const std::string& tmp, const std::string& final_path,
-                       const RenderLayer& layer)
+                       const Layer& layer)
     {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f << layer.manifest.to_json();
+        f << layer.manifest().to_json();
         f.close();
         if (!f)
             throw Error(final_path, "cannot write the manifest sidecar");
@@ -216,8 +203,8 @@ std::vector<std::string> write_render(const RenderResult& result, const Scene& s
     const std::string stem = exr_stem(path);
     const std::vector<Planned> files = plan(&result, scene, path);
     for (const Planned& p : files)
-        for (const RenderLayer* layer : p.layers)
-            if (!layer || !layer->ranks)
+        for (const Layer* layer : p.layers)
+            if (!layer)
                 throw Error(path, "the render lacks a layer the output needs");
 
     // Everything is written before anything is renamed: a failure (a full disk, a bad folder)

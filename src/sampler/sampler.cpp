@@ -12,11 +12,11 @@
 
 namespace idmatte {
 
-const RenderLayer* RenderResult::find_layer(std::string_view name) const
+LayerRef RenderResult::find_layer(std::string_view name) const
 {
-    for (const auto& layer : layers)
-        if (layer.name == name)
-            return &layer;
+    for (const LayerRef& layer : layers)
+        if (layer->name() == name)
+            return layer;
     return nullptr;
 }
 
@@ -575,12 +575,21 @@ RenderResult render(const Scene& scene, OIIO::ROI roi, int nthreads)
     result.beauty.reset(spec);
     result.beauty.set_pixels(area, OIIO::TypeDesc::FLOAT, beauty.data());
     for (int layer = 0; layer < 3; ++layer) {
-        RenderLayer out;
-        out.name = k_layer_names[layer];
-        out.manifest = layer_manifest(scene, layer);
-        out.ranks = std::make_shared<const RankImage>(area, full, scene.depth,
-                                                      std::move(ranks[layer]));
-        result.layers.push_back(std::move(out));
+        // The interleaved ranks are the rank channels of an image already (<name>NN.R G B A,
+        // id then coverage per rank): wrap them, declare the layer, and read it as any layer.
+        const std::string name = k_layer_names[layer];
+        OIIO::ImageSpec rspec = spec;  // the beauty's windows
+        rspec.nchannels = 2 * scene.depth;
+        rspec.channelnames = rank_channel_names(name, scene.depth);
+        rspec.alpha_channel = -1;
+        const std::string prefix = "cryptomatte/" + layer_key(name) + "/";
+        rspec.attribute(prefix + "name", name);
+        rspec.attribute(prefix + "hash", hash_kind_name(scene.hash));
+        rspec.attribute(prefix + "conversion", "uint32_to_float32");
+        rspec.attribute(prefix + "manifest", layer_manifest(scene, layer).to_json());
+        const OIIO::ImageBuf wrapped(rspec, ranks[layer].data());
+        result.layers.push_back(Layer::from_imagebuf(wrapped, name));
+        std::vector<RankSample>().swap(ranks[layer]);  // copied into the layer
     }
     return result;
 }

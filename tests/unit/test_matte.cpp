@@ -10,7 +10,10 @@
 
 #include "test_util.h"
 
+#include <Imath/half.h>
+
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <random>
 
@@ -514,4 +517,142 @@ TEST(Pick, PickThenMatteSelectsThePixel)
             ASSERT_EQ(now.size(), cur.size() + 1);
         }
     EXPECT_FALSE(list.empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Into the caller's buffer (ImageBufAlgo style)
+
+namespace {
+
+// A float destination larger than the ranks' data window, every channel of every pixel set to
+// a sentinel whose position is recoverable: value = 1000 + c + 10 * x + 1e4 * y.
+OIIO::ImageBuf sentinel_dst(OIIO::ROI window, int nch, OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT)
+{
+    OIIO::ImageSpec spec(window.width(), window.height(), nch, type);
+    spec.x = window.xbegin, spec.y = window.ybegin;
+    OIIO::ImageBuf dst(spec);
+    std::vector<float> px(static_cast<size_t>(nch), 0.f);
+    for (int y = window.ybegin; y < window.yend; ++y)
+        for (int x = window.xbegin; x < window.xend; ++x) {
+            for (int c = 0; c < nch; ++c)
+                px[size_t(c)] = float(1000 + c + 10 * x + 10000 * y);
+            dst.setpixel(x, y, 0, px.data(), nch);
+        }
+    return dst;
+}
+
+float sentinel(int x, int y, int c) { return float(1000 + c + 10 * x + 10000 * y); }
+
+bool inside(const OIIO::ROI& r, int x, int y)
+{
+    return x >= r.xbegin && x < r.xend && y >= r.ybegin && y < r.yend;
+}
+
+// dst after a kernel over `roi`: inside roi, channels [0, nch) equal `expected` (a returning
+// form's result, 0 outside its window); everything else still holds its sentinel.
+void expect_written_only(const OIIO::ImageBuf& dst, const OIIO::ImageBuf& expected,
+                         const OIIO::ROI& roi, int nch, float tolerance = 0.f)
+{
+    for (int y = dst.ybegin(); y < dst.yend(); ++y)
+        for (int x = dst.xbegin(); x < dst.xend(); ++x)
+            for (int c = 0; c < dst.nchannels(); ++c) {
+                const float got = dst.getchannel(x, y, 0, c);
+                if (inside(roi, x, y) && c < nch) {
+                    const float want = inside(expected.roi(), x, y)
+                                           ? expected.getchannel(x, y, 0, c)
+                                           : 0.f;
+                    ASSERT_NEAR(got, want, tolerance) << x << "," << y << " c" << c;
+                } else {
+                    ASSERT_EQ(got, sentinel(x, y, c)) << "touched outside the ROI: " << x
+                                                      << "," << y << " c" << c;
+                }
+            }
+}
+
+}  // namespace
+
+TEST(IntoBuffer, MatteWritesOnlyTheRoi)
+{
+    const OIIO::ROI data(10, 40, 5, 30);
+    const RankImage r = random_ranks(data, OIIO::ROI(0, 64, 0, 48), 6, 808u, kPool);
+    const Selection sel({ A, C });
+    const OIIO::ImageBuf whole = matte(r, sel);
+    // A ROI inside the data window, one across its edge (pixels outside it hold no ids: 0),
+    // and one reaching outside the destination (clipped to it).
+    for (const OIIO::ROI roi : { OIIO::ROI(12, 20, 7, 19), OIIO::ROI(0, 15, 20, 40),
+                                 OIIO::ROI(35, 100, -10, 8) }) {
+        OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(0, 50, 0, 35), 2);
+        ASSERT_TRUE(matte(dst, r, sel, roi)) << dst.geterror();
+        expect_written_only(dst, whole, OIIO::roi_intersection(roi, dst.roi()), 1);
+    }
+    // The same into a half destination: converted, still only the ROI.
+    OIIO::ImageBuf half = sentinel_dst(OIIO::ROI(0, 50, 0, 35), 1, OIIO::TypeDesc::HALF);
+    const OIIO::ImageBuf half_copy(half);
+    const OIIO::ROI roi(14, 22, 9, 12);
+    ASSERT_TRUE(matte(half, r, sel, roi)) << half.geterror();
+    for (int y = 0; y < 35; ++y)
+        for (int x = 0; x < 50; ++x)
+            ASSERT_EQ(half.getchannel(x, y, 0, 0),
+                      inside(roi, x, y) ? float(Imath::half(whole.getchannel(x, y, 0, 0)))
+                                        : half_copy.getchannel(x, y, 0, 0));
+}
+
+TEST(IntoBuffer, UninitialisedDestinationIsAllocated)
+{
+    const OIIO::ROI data(3, 21, 2, 17);
+    const RankImage r = random_ranks(data, OIIO::ROI(0, 30, 0, 20), 4, 9u, kPool);
+    const Selection sel({ B });
+    OIIO::ImageBuf dst;
+    ASSERT_TRUE(matte(dst, r, sel)) << dst.geterror();
+    EXPECT_TRUE(bit_identical(dst, matte(r, sel)));
+    EXPECT_EQ(dst.spec().full_width, 30);
+    OIIO::ImageBuf part;
+    ASSERT_TRUE(keyable(part, r, OIIO::ROI(5, 9, 4, 6))) << part.geterror();
+    EXPECT_EQ(part.roi(), OIIO::ROI(5, 9, 4, 6, 0, 1, 0, 3));
+    EXPECT_TRUE(bit_identical(part, keyable(r, OIIO::ROI(5, 9, 4, 6))));
+}
+
+TEST(IntoBuffer, KeyableAndPreviewWriteOnlyTheRoi)
+{
+    const OIIO::ROI data(0, 32, 0, 24);
+    const RankImage r = random_ranks(data, data, 6, 4242u, kPool);
+    const OIIO::ROI roi(5, 27, 3, 11);
+    {
+        OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(-4, 36, -2, 26), 4);
+        ASSERT_TRUE(keyable(dst, r, roi)) << dst.geterror();
+        expect_written_only(dst, keyable(r), roi, 3);
+    }
+    for (PreviewMode mode : { PreviewMode::Colors, PreviewMode::Edges }) {
+        OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(-4, 36, -2, 26), 5);
+        const Selection hl({ A });
+        ASSERT_TRUE(preview(dst, r, mode, hl, roi)) << dst.geterror();
+        expect_written_only(dst, preview(r, mode, hl), roi, 3);
+    }
+    // A default ROI on an initialised dst is dst's region: outside the data window it is 0.
+    OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(-4, 36, -2, 26), 3);
+    ASSERT_TRUE(keyable(dst, r)) << dst.geterror();
+    expect_written_only(dst, keyable(r), dst.roi(), 3);
+}
+
+TEST(IntoBuffer, BadInputIsAnErrorOnDstNamingTheLayer)
+{
+    const OIIO::ROI data(0, 8, 0, 8);
+    const RankImage r(data, data, 1, std::vector<RankSample>(64), "shot.exr: layer 'CryptoObject'");
+    OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(0, 8, 0, 8), 1);
+    // Too few channels for keyable's R G B.
+    EXPECT_FALSE(keyable(dst, r));
+    std::string err = dst.geterror();
+    EXPECT_TRUE(idtest::contains(err, "shot.exr: layer 'CryptoObject'")) << err;
+    EXPECT_TRUE(idtest::contains(err, "channel")) << err;
+    // A ROI that misses the destination.
+    EXPECT_FALSE(matte(dst, r, Selection({ A }), OIIO::ROI(20, 30, 20, 30)));
+    err = dst.geterror();
+    EXPECT_EQ(err.rfind("shot.exr: layer 'CryptoObject': ", 0), 0u) << err;
+    EXPECT_TRUE(idtest::contains(err, "does not overlap")) << err;
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x)
+            ASSERT_EQ(dst.getchannel(x, y, 0, 0), sentinel(x, y, 0));
+    // The returning form names the layer too, never a bare "roi:".
+    EXPECT_ERROR_WITH(matte(r, Selection({ A }), OIIO::ROI(20, 30, 20, 30)),
+                      "shot.exr: layer 'CryptoObject': the region");
 }

@@ -84,7 +84,7 @@ SceneObject polygon(const std::string& name, std::vector<std::array<double, 2>> 
 
 const RankImage& object_ranks(const RenderResult& r)
 {
-    return *r.find_layer("CryptoObject")->ranks;
+    return *r.find_layer("CryptoObject")->ranks();
 }
 
 // The coverage of `id` at (x, y): the matte of one id (0 when absent).
@@ -467,11 +467,11 @@ TEST(Sampler, CoveragesSumToOneWhenNothingIsDropped)
         s.objects.push_back(polygon("c", { { 10, 2 }, { 22, 18 }, { 4, 16 } }));
         s.objects[2].z = 2;
         const RenderResult r = render(s);
-        for (const RenderLayer& layer : r.layers)
+        for (const LayerRef& layer : r.layers)
             for (int y = 0; y < 20; ++y)
                 for (int x = 0; x < 24; ++x)
-                    ASSERT_NEAR(rank_sum(*layer.ranks, x, y), 1.0, 1e-5)
-                        << filter_type_name(f) << " " << layer.name << " " << x << "," << y;
+                    ASSERT_NEAR(rank_sum(*layer->ranks(), x, y), 1.0, 1e-5)
+                        << filter_type_name(f) << " " << layer->name() << " " << x << "," << y;
     }
 }
 
@@ -558,29 +558,29 @@ TEST(Sampler, LayersFollowNamespacesAndMaterials)
     s.objects.back().material = "fur";
     const RenderResult r = render(s);
     ASSERT_EQ(r.layers.size(), 3u);
-    EXPECT_EQ(r.layers[0].name, "CryptoObject");
-    EXPECT_EQ(r.layers[1].name, "CryptoMaterial");
-    EXPECT_EQ(r.layers[2].name, "CryptoAsset");
+    EXPECT_EQ(r.layers[0]->name(), "CryptoObject");
+    EXPECT_EQ(r.layers[1]->name(), "CryptoMaterial");
+    EXPECT_EQ(r.layers[2]->name(), "CryptoAsset");
     // Both bodies are "body", both materials "fur"; the assets differ.
-    EXPECT_EQ(r.layers[0].manifest, Manifest({ { "body", hash_name("body") } }));
-    EXPECT_EQ(r.layers[1].manifest, Manifest({ { "fur", hash_name("fur") } }));
-    EXPECT_EQ(r.layers[2].manifest,
+    EXPECT_EQ(r.layers[0]->manifest(), Manifest({ { "body", hash_name("body") } }));
+    EXPECT_EQ(r.layers[1]->manifest(), Manifest({ { "fur", hash_name("fur") } }));
+    EXPECT_EQ(r.layers[2]->manifest(),
               Manifest({ { "bunny1", hash_name("bunny1") }, { "bunny2", hash_name("bunny2") } }));
     EXPECT_EQ(coverage(r, 0, 0, "body"), 1.0);
     EXPECT_EQ(coverage(r, 3, 0, "body"), 1.0);
-    EXPECT_EQ(coverage(*r.layers[2].ranks, 0, 0, hash_name("bunny1")), 1.0);
-    EXPECT_EQ(coverage(*r.layers[2].ranks, 3, 0, hash_name("bunny2")), 1.0);
+    EXPECT_EQ(coverage(*r.layers[2]->ranks(), 0, 0, hash_name("bunny1")), 1.0);
+    EXPECT_EQ(coverage(*r.layers[2]->ranks(), 3, 0, hash_name("bunny2")), 1.0);
 
     s.strip_namespaces = false;
     s.hash = HashKind::DJB2;
     const RenderResult full = render(s);
-    EXPECT_EQ(full.layers[0].manifest,
+    EXPECT_EQ(full.layers[0]->manifest(),
               Manifest({ { "bunny1:body", hash_name("bunny1:body", HashKind::DJB2) },
                          { "bunny2:body", hash_name("bunny2:body", HashKind::DJB2) } }));
-    EXPECT_EQ(full.layers[1].manifest,
+    EXPECT_EQ(full.layers[1]->manifest(),
               Manifest({ { "fur", hash_name("fur", HashKind::DJB2) },
                          { "shaders:fur", hash_name("shaders:fur", HashKind::DJB2) } }));
-    EXPECT_EQ(coverage(*full.layers[0].ranks, 0, 0, hash_name("bunny1:body", HashKind::DJB2)),
+    EXPECT_EQ(coverage(*full.layers[0]->ranks(), 0, 0, hash_name("bunny1:body", HashKind::DJB2)),
               1.0);
 }
 
@@ -588,10 +588,10 @@ TEST(Sampler, NoObjectsIsAllNull)
 {
     Scene s = make_scene(3, 2, 4, FilterType::Gaussian, 2.0);
     const RenderResult r = render(s);
-    for (const RenderLayer& layer : r.layers) {
-        EXPECT_TRUE(layer.manifest.empty());
-        EXPECT_EQ(layer.ranks->pixel(1, 1)[0].id, 0u);
-        EXPECT_EQ(layer.ranks->pixel(1, 1)[0].coverage, 1.f);
+    for (const LayerRef& layer : r.layers) {
+        EXPECT_TRUE(layer->manifest().empty());
+        EXPECT_EQ(layer->ranks()->pixel(1, 1)[0].id, 0u);
+        EXPECT_EQ(layer->ranks()->pixel(1, 1)[0].coverage, 1.f);
     }
 }
 
@@ -622,9 +622,9 @@ TEST(Sampler, BitIdenticalForAnyThreadCountAndRoi)
     const RenderResult two = render(s, {}, 2);
     const RenderResult many = render(s, {}, 7);
     for (size_t l = 0; l < 3; ++l) {
-        const auto& a = one.layers[l].ranks->samples();
-        const auto& b = two.layers[l].ranks->samples();
-        const auto& c = many.layers[l].ranks->samples();
+        const auto& a = one.layers[l]->ranks()->samples();
+        const auto& b = two.layers[l]->ranks()->samples();
+        const auto& c = many.layers[l]->ranks()->samples();
         ASSERT_EQ(a.size(), b.size());
         ASSERT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(RankSample)));
         ASSERT_EQ(0, std::memcmp(a.data(), c.data(), a.size() * sizeof(RankSample)));
@@ -680,24 +680,24 @@ TEST(Sampler, SeedChangesTheNoiseOnly)
 namespace {
 
 // Decoded by the core must equal the in-memory truth, float32-exact, and carry the manifest.
-void expect_decodes_to(const std::string& path, const RenderLayer& truth, HashKind hash)
+void expect_decodes_to(const std::string& path, const Layer& truth, HashKind hash)
 {
-    SCOPED_TRACE(path + " " + truth.name);
+    SCOPED_TRACE(path + " " + truth.name());
     const FileRef file = File::open(path);
-    const LayerRef layer = file->layer(truth.name);
+    const LayerRef layer = file->layer(truth.name());
     ASSERT_TRUE(layer);
     EXPECT_EQ(layer->hash(), hash);
-    EXPECT_EQ(layer->depth(), truth.ranks->depth());
-    EXPECT_EQ(layer->manifest(), truth.manifest);
+    EXPECT_EQ(layer->depth(), truth.ranks()->depth());
+    EXPECT_EQ(layer->manifest(), truth.manifest());
     EXPECT_TRUE(layer->warnings().empty()) << layer->warnings().front();
     const auto decoded = layer->ranks();
-    ASSERT_EQ(decoded->roi().xbegin, truth.ranks->roi().xbegin);
-    ASSERT_EQ(decoded->roi().ybegin, truth.ranks->roi().ybegin);
-    ASSERT_EQ(decoded->roi().width(), truth.ranks->roi().width());
-    ASSERT_EQ(decoded->roi().height(), truth.ranks->roi().height());
-    EXPECT_EQ(decoded->display_window().width(), truth.ranks->display_window().width());
+    ASSERT_EQ(decoded->roi().xbegin, truth.ranks()->roi().xbegin);
+    ASSERT_EQ(decoded->roi().ybegin, truth.ranks()->roi().ybegin);
+    ASSERT_EQ(decoded->roi().width(), truth.ranks()->roi().width());
+    ASSERT_EQ(decoded->roi().height(), truth.ranks()->roi().height());
+    EXPECT_EQ(decoded->display_window().width(), truth.ranks()->display_window().width());
     const auto& a = decoded->samples();
-    const auto& b = truth.ranks->samples();
+    const auto& b = truth.ranks()->samples();
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i) {
         ASSERT_EQ(a[i].id, b[i].id) << "sample " << i;
@@ -730,8 +730,8 @@ TEST(Writer, RoundTripThroughTheCore)
     const RenderResult r = render(s);
     const auto written = write_render(r, s, dir + "/out.exr");
     ASSERT_EQ(written, std::vector<std::string> { dir + "/out.exr" });
-    for (const RenderLayer& layer : r.layers)
-        expect_decodes_to(dir + "/out.exr", layer, HashKind::Murmur3);
+    for (const LayerRef& layer : r.layers)
+        expect_decodes_to(dir + "/out.exr", *layer, HashKind::Murmur3);
 
     // The matte by name through the core equals the in-memory coverage.
     const FileRef file = File::open(dir + "/out.exr");
@@ -741,7 +741,7 @@ TEST(Writer, RoundTripThroughTheCore)
         for (int x = 0; x < 48; ++x) {
             float v;
             m.getpixel(x, y, &v, 1);
-            ASSERT_EQ(v, float(coverage(*r.layers[2].ranks, x, y, hash_name("bunny1"))));
+            ASSERT_EQ(v, float(coverage(*r.layers[2]->ranks(), x, y, hash_name("bunny1"))));
         }
 
     // Nothing else is left in the folder (no temporaries).
@@ -781,7 +781,7 @@ TEST(Writer, ChannelsMetadataAndTypes)
         EXPECT_EQ(spec.get_string_attribute(key + "hash"), "MurmurHash3_32");
         EXPECT_EQ(spec.get_string_attribute(key + "conversion"), "uint32_to_float32");
         EXPECT_EQ(Manifest::parse(spec.get_string_attribute(key + "manifest"), "test"),
-                  r.find_layer(layer)->manifest);
+                  r.find_layer(layer)->manifest());
     }
     // The rank-0 id of the bunny's centre, read raw: the float with the id's bits.
     const int id_ch = spec.channelindex("CryptoObject00.R");
@@ -810,14 +810,14 @@ TEST(Writer, Djb2SplitAndSidecarDecode)
     EXPECT_EQ(written, expected);
     EXPECT_EQ(render_output_paths(s, dir + "/shot.exr"), expected);
     EXPECT_FALSE(fs::exists(dir + "/shot.exr"));
-    for (const RenderLayer& layer : r.layers) {
-        const std::string exr = dir + "/shot." + layer.name + ".exr";
-        expect_decodes_to(exr, layer, HashKind::DJB2);
+    for (const LayerRef& layer : r.layers) {
+        const std::string exr = dir + "/shot." + layer->name() + ".exr";
+        expect_decodes_to(exr, *layer, HashKind::DJB2);
         const FileRef file = File::open(exr);
-        EXPECT_EQ(file->layer_names(), std::vector<std::string> { layer.name });
-        const LayerRef l = file->layer(layer.name);
+        EXPECT_EQ(file->layer_names(), std::vector<std::string> { layer->name() });
+        const LayerRef l = file->layer(layer->name());
         EXPECT_EQ(l->manifest_source(), ManifestSource::Sidecar);
-        EXPECT_EQ(l->info().sidecar, "shot." + layer.name + ".json");  // relative, name only
+        EXPECT_EQ(l->info().sidecar, "shot." + layer->name() + ".json");  // relative, name only
         // Each split file carries the beauty too.
         auto in = OIIO::ImageInput::open(exr);
         ASSERT_TRUE(in);
@@ -829,8 +829,8 @@ TEST(Writer, Djb2SplitAndSidecarDecode)
     s.split = false;
     const auto one = write_render(r, s, dir + "/single.exr");
     EXPECT_EQ(one.size(), 4u);
-    for (const RenderLayer& layer : r.layers)
-        expect_decodes_to(dir + "/single.exr", layer, HashKind::DJB2);
+    for (const LayerRef& layer : r.layers)
+        expect_decodes_to(dir + "/single.exr", *layer, HashKind::DJB2);
 }
 
 TEST(Writer, LossyCompressionIsRefused)
@@ -852,7 +852,7 @@ TEST(Writer, LossyCompressionIsRefused)
         WriteOptions o;
         o.compression = ok;
         write_render(r, s, dir + "/" + ok + ".exr", o);
-        expect_decodes_to(dir + "/" + ok + ".exr", r.layers[0], HashKind::Murmur3);
+        expect_decodes_to(dir + "/" + ok + ".exr", *r.layers[0], HashKind::Murmur3);
     }
 }
 

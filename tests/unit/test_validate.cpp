@@ -240,5 +240,5 @@ TEST(ValidatePixels, RoiAndEmptyManifest)
     EXPECT_EQ(validate_pixels(ranks, Manifest(), "c"),
               Strings { "c: 1 coverage samples are NaN or infinite (e.g. (3,3))" });
     EXPECT_EQ(validate_pixels(ranks, Manifest(), "c", OIIO::ROI(0, 3, 0, 4)), Strings {});
-    EXPECT_ERROR_WITH(validate_pixels(ranks, kManifest, "c", OIIO::ROI(10, 12, 10, 12)), "roi");
+    EXPECT_ERROR_WITH(validate_pixels(ranks, kManifest, "c", OIIO::ROI(10, 12, 10, 12)), "does not overlap", "[10,12)");
 }

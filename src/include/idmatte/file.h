@@ -13,8 +13,10 @@
 #include <idmatte/matte_list.h>
 #include <idmatte/rank_image.h>
 
+#include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -28,6 +30,28 @@ class Layer;
 using FileRef = std::shared_ptr<const File>;
 using LayerRef = std::shared_ptr<const Layer>;
 
+/// What makes a file on disk the same file: a file re-rendered at the same path gets a new
+/// identity (a new inode when written through a temporary file and renamed, else a new size or
+/// modification time), so nothing decoded from the old one is ever mixed with the new one.
+struct FileIdentity {
+    std::string path;
+    uint64_t size = 0, inode = 0, device = 0;
+    int64_t mtime_ns = 0, ctime_ns = 0;
+
+    /// stat() `path` now. Throws Error (naming the path) when it cannot be.
+    static FileIdentity of(const std::string& path);
+    /// fstat() an open descriptor of `path`.
+    static FileIdentity of_descriptor(int fd, const std::string& path);
+    bool operator==(const FileIdentity& o) const
+    {
+        return path == o.path && size == o.size && inode == o.inode && device == o.device
+               && mtime_ns == o.mtime_ns && ctime_ns == o.ctime_ns;
+    }
+    bool operator!=(const FileIdentity& o) const { return !(*this == o); }
+    /// All fields as one string, a cache key.
+    std::string fingerprint() const;
+};
+
 /// Where a layer's manifest comes from.
 enum class ManifestSource { None, Inline, Sidecar };
 const char* manifest_source_name(ManifestSource source);
@@ -37,6 +61,12 @@ struct RankChannels {
     int id = -1;
     int coverage = -1;
 };
+
+/// The rank channel names of a layer as writers spell them, in rank order (id, coverage):
+/// rank 2k is (R, G) and rank 2k+1 is (B, A) of group `<layer>NN` with NN = k as two digits.
+/// For an odd depth the last group has R and G only. File::open reads these (and other case
+/// spellings) back.
+std::vector<std::string> rank_channel_names(std::string_view layer, int depth);
 
 /// What a file's header says about one layer; built by File::open.
 struct LayerInfo {
@@ -52,7 +82,18 @@ struct LayerInfo {
 
 class Layer {
 public:
-    Layer(std::string file_path, OIIO::ImageSpec spec, LayerInfo info);
+    /// A layer of a file on disk (File::open makes these); `identity` is the file's when its
+    /// headers were read, and its pixels are only ever decoded from a file of that identity.
+    Layer(std::string file_path, OIIO::ImageSpec spec, LayerInfo info, FileIdentity identity = {});
+
+    /// A layer from pixels in memory: `buf` holds the rank channels and its spec the
+    /// `cryptomatte/<key>/*` metadata, found by the same rules as File::open. `name` is exact or
+    /// an unambiguous suffix after a '.' (empty: the only layer). The ranks are copied out of
+    /// `buf` now (ids as bit copies of float32 channels; half ids are refused as in a file, when
+    /// ranks() is called), so `buf` need not outlive the layer. A sidecar manifest is looked for
+    /// next to `buf.name()` when that names a file. Throws Error when `buf` declares no such
+    /// layer or its pixels cannot be read.
+    static LayerRef from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name = {});
 
     const std::string& name() const { return m_info.name; }
     const std::string& key() const { return m_info.key; }
@@ -81,9 +122,17 @@ public:
     /// Problems found in the header and, once loaded, in the manifest.
     std::vector<std::string> warnings() const;
 
-    /// The layer's pixels over the whole data window; read on first call and kept.
-    /// Throws Error when the layer cannot be decoded (half ids, missing channels, bad file).
+    /// The layer's pixels over the whole data window, through Cache::shared(): decoded once and
+    /// shared by every user of this file until evicted. Throws Error when the layer cannot be
+    /// decoded (half ids, missing channels, a bad file, a file changed on disk since it was
+    /// opened). `nthreads = 0` uses OpenImageIO's "exr_threads" setting for the decode.
     std::shared_ptr<const RankImage> ranks(int nthreads = 0) const;
+    /// Only `roi` (intersected with the data window) decoded: only the scanlines or tiles it
+    /// touches are read. Served from the cached whole window when that is already decoded.
+    /// Throws Error when `roi` does not overlap the data window.
+    std::shared_ptr<const RankImage> ranks(OIIO::ROI roi, int nthreads = 0) const;
+    /// The identity of the file when it was opened (empty path for a layer from memory).
+    const FileIdentity& identity() const { return m_identity; }
 
     /// Parse list text and resolve it against this layer's manifest and hash.
     Selection select(std::string_view list_text, std::vector<std::string>* unmatched = nullptr) const;
@@ -98,7 +147,9 @@ public:
 
 private:
     void load_manifest() const;
+    std::shared_ptr<const RankImage> decode(OIIO::ROI roi, int nthreads) const;
     std::string m_path;
+    FileIdentity m_identity;
     OIIO::ImageSpec m_spec;
     LayerInfo m_info;
     HashKind m_hash = HashKind::Murmur3;
@@ -109,8 +160,7 @@ private:
     mutable Manifest m_manifest;
     mutable std::vector<std::string> m_manifest_warnings;
     mutable std::string m_manifest_error;
-    mutable std::mutex m_ranks_mutex;
-    mutable std::shared_ptr<const RankImage> m_ranks;
+    std::shared_ptr<const RankImage> m_memory_ranks;  // a layer from memory: its ranks
 };
 
 class File {
@@ -120,6 +170,8 @@ public:
     static FileRef open(const std::string& path);
 
     const std::string& path() const { return m_path; }
+    /// The file's identity when its headers were read (its layers decode only that file).
+    const FileIdentity& identity() const { return m_identity; }
     const std::vector<OIIO::ImageSpec>& specs() const { return m_specs; }
     const std::vector<LayerRef>& layers() const { return m_layers; }
     std::vector<std::string> layer_names() const;
@@ -134,6 +186,7 @@ public:
 private:
     File() = default;
     std::string m_path;
+    FileIdentity m_identity;
     std::vector<OIIO::ImageSpec> m_specs;
     std::vector<LayerRef> m_layers;
     std::vector<std::string> m_warnings;

@@ -12,6 +12,13 @@
 /// - Results are float32 ImageBufs whose data window is the ROI and whose display window is the
 ///   source's; ids never pass through filtering, colour transforms or premultiplication.
 /// - Ids are compared as uint32 bits, exactly.
+/// - Every kernel has two forms. The returning form makes a new image over the ROI (clipped to
+///   the ranks' data window, which it must overlap) and throws Error. The form writing into
+///   `dst` follows ImageBufAlgo: a default ROI means dst's region when dst is initialised (else
+///   the ranks' data window); an uninitialised dst is allocated over the ROI; only the ROI of
+///   dst is written, in dst's first channels (any pixel type: converted), every other pixel and
+///   channel is left untouched; pixels outside the ranks' data window get 0. It returns false
+///   with the message on dst (dst.geterror()) instead of throwing. Messages name the layer.
 
 #include <idmatte/matte_list.h>
 #include <idmatte/rank_image.h>
@@ -26,10 +33,15 @@ namespace idmatte {
 /// One channel "A": per pixel, the summed coverage of the ranks whose id is in `selection`.
 OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::ROI roi = {},
                      int nthreads = 0);
+/// The matte into channel 0 of `dst` over `roi` (see the shared rules).
+bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selection,
+           OIIO::ROI roi = {}, int nthreads = 0);
 
 /// The keyable image (R, G, B): R and G are the coverage-weighted id colours, B is the rank-0 id
 /// itself, bit-exact, so an eyedropper sample of B is an id.
 OIIO::ImageBuf keyable(const RankImage& ranks, OIIO::ROI roi = {}, int nthreads = 0);
+/// The keyable image into channels 0-2 of `dst` over `roi`. B holds id bits only in a float dst.
+bool keyable(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::ROI roi = {}, int nthreads = 0);
 
 /// The colour of an id in the keyable image (the reference tools' formula).
 void keyable_color(uint32_t id, float& r, float& g);
@@ -45,6 +57,9 @@ PreviewMode parse_preview_mode(std::string_view text);
 /// by their matte, so the current selection shows on top of the colours.
 OIIO::ImageBuf preview(const RankImage& ranks, PreviewMode mode, const Selection& highlight = {},
                        OIIO::ROI roi = {}, int nthreads = 0);
+/// The preview into channels 0-2 of `dst` over `roi`.
+bool preview(OIIO::ImageBuf& dst, const RankImage& ranks, PreviewMode mode,
+             const Selection& highlight = {}, OIIO::ROI roi = {}, int nthreads = 0);
 
 /// The preview colour of an id (sum of these times coverage gives the colours preview).
 void preview_color(uint32_t id, float rgb[3]);

@@ -9,6 +9,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace idmatte {
@@ -21,13 +22,19 @@ struct RankSample {
 class RankImage {
 public:
     /// `samples` holds roi.npixels() * depth entries, pixel-major, rows top to bottom.
-    /// `display` is the display (full) window of the image the pixels come from.
-    RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<RankSample> samples);
+    /// `display` is the display (full) window of the image the pixels come from. `context`
+    /// names where they come from ("file: layer 'name'"), the prefix of the kernels' errors.
+    RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<RankSample> samples,
+              std::string context = {});
 
     /// The region held (a data window, z and channels unused).
     const OIIO::ROI& roi() const { return m_roi; }
     const OIIO::ROI& display_window() const { return m_display; }
     int depth() const { return m_depth; }
+    /// Where the ranks come from, for messages ("ranks" when the maker named nothing).
+    const std::string& context() const { return m_context; }
+    /// Bytes held by the samples.
+    size_t bytes() const { return m_samples.size() * sizeof(RankSample); }
 
     /// The `depth` ranks of pixel (x, y), or null outside roi().
     const RankSample* pixel(int x, int y) const
@@ -45,6 +52,7 @@ private:
     OIIO::ROI m_display;
     int m_depth;
     std::vector<RankSample> m_samples;
+    std::string m_context;
 };
 
 }  // namespace idmatte

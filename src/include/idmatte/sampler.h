@@ -40,6 +40,7 @@
 /// RGB = sum(w * colour) / sum(w) over the surfaces, A = sum(w of surfaces) / sum(w), with the
 /// same filter weights as the ids.
 
+#include <idmatte/file.h>
 #include <idmatte/hash.h>
 #include <idmatte/manifest.h>
 #include <idmatte/output.h>
@@ -55,21 +56,15 @@
 
 namespace idmatte {
 
-/// One layer of a render: its name, the names in it, and its ranks.
-struct RenderLayer {
-    std::string name;  ///< "CryptoObject", "CryptoMaterial" or "CryptoAsset"
-    Manifest manifest;
-    std::shared_ptr<const RankImage> ranks;
-};
-
 struct RenderResult {
     OIIO::ImageBuf beauty;  ///< RGBA float over the ROI
-    /// CryptoObject, CryptoMaterial, CryptoAsset, in that order.
-    std::vector<RenderLayer> layers;
+    /// CryptoObject, CryptoMaterial, CryptoAsset, in that order: layers from memory
+    /// (Layer::from_imagebuf), read exactly as a file's layers are, with an inline manifest.
+    std::vector<LayerRef> layers;
     HashKind hash = HashKind::Murmur3;  ///< the hash the ids were made with
 
     /// The layer of that exact name, or null.
-    const RenderLayer* find_layer(std::string_view name) const;
+    LayerRef find_layer(std::string_view name) const;
 };
 
 /// Render `scene` (checked with validate_scene, without cost limits: those are for parsing).

@@ -1,73 +1,21 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// File: header interpretation (layer discovery, channel resolution) and layer lookup by name.
+// File: a file's headers, read once with its identity, and layer lookup by name (the header
+// interpretation itself is discovery.cpp, shared with layers from memory).
+#include "discovery_pvt.h"
 #include "exr_input_pvt.h"
 
 #include <idmatte/error.h>
 #include <idmatte/file.h>
-#include <idmatte/suggest.h>
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/strutil.h>
 
-#include <algorithm>
-#include <array>
-#include <map>
 
 namespace idmatte {
 
 using pvt::in_quotes;
 using pvt::open_exr;
 using pvt::refuse_undefined_channel_types;
-
-namespace {
-
-// "cryptomatte/<key>/<field>", optionally behind the "exr/" prefix some writers add.
-bool split_crypto_attribute(std::string_view attr, std::string& key, std::string& field)
-{
-    if (OIIO::Strutil::starts_with(attr, "exr/"))
-        attr.remove_prefix(4);
-    constexpr std::string_view prefix = "cryptomatte/";
-    if (!OIIO::Strutil::starts_with(attr, prefix))
-        return false;
-    attr.remove_prefix(prefix.size());
-    const size_t slash = attr.find('/');
-    if (slash == std::string_view::npos || slash == 0 || slash + 1 == attr.size())
-        return false;
-    key = std::string(attr.substr(0, slash));
-    field = std::string(attr.substr(slash + 1));
-    return true;
-}
-
-// The component a channel suffix names: r/red 0, g/green 1, b/blue 2, a/alpha 3; else -1.
-int component_index(std::string_view suffix)
-{
-    static constexpr std::string_view short_names[] = { "r", "g", "b", "a" };
-    static constexpr std::string_view long_names[] = { "red", "green", "blue", "alpha" };
-    for (int i = 0; i < 4; ++i)
-        if (OIIO::Strutil::iequals(suffix, short_names[i])
-            || OIIO::Strutil::iequals(suffix, long_names[i]))
-            return i;
-    return -1;
-}
-
-// If `channel` is "<layer>NN.<c>", its group NN and component; the NN is two digits exactly,
-// as every writer pads it, so "CryptoObject200.R" is not rank group 00 of "CryptoObject2"'s
-// neighbour "CryptoObject".
-bool parse_rank_channel(std::string_view channel, std::string_view layer, int& group,
-                        int& component)
-{
-    if (!OIIO::Strutil::starts_with(channel, layer))
-        return false;
-    channel.remove_prefix(layer.size());
-    if (channel.size() < 4 || !isdigit((unsigned char)channel[0])
-        || !isdigit((unsigned char)channel[1]) || channel[2] != '.')
-        return false;
-    group = (channel[0] - '0') * 10 + (channel[1] - '0');
-    component = component_index(channel.substr(3));
-    return component >= 0;
-}
-
-}  // namespace
 
 // --------------------------------------------------------------------------------------------
 // File
@@ -78,113 +26,31 @@ FileRef File::open(const std::string& path)
         throw Error(path, "no such file");
     if (OIIO::Filesystem::is_directory(path))
         throw Error(path, "is a directory, not an image");
-    refuse_undefined_channel_types(path);
-    std::string err;
-    auto in = open_exr(path, err);
-    if (!in)
-        throw Error(path, "cannot open: " + (err.empty() ? std::string("not an OpenEXR file") : err));
     std::shared_ptr<File> file(new File);
     file->m_path = path;
-    for (int s = 0; in->seek_subimage(s, 0); ++s)
-        file->m_specs.push_back(in->spec());
-    in->geterror();  // seeking past the last subimage sets an error we expect
-    if (file->m_specs.empty())
-        throw Error(path, "cannot read the header");
-
-    // Group crypto attributes by (subimage, key), then resolve each layer's channels.
-    std::vector<LayerInfo> infos;
-    bool rank_like_channels = false;
-    for (int s = 0; s < int(file->m_specs.size()); ++s) {
-        const OIIO::ImageSpec& spec = file->m_specs[size_t(s)];
-        std::map<std::string, LayerInfo> by_key;
-        for (const OIIO::ParamValue& p : spec.extra_attribs) {
-            std::string key, field;
-            if (!split_crypto_attribute(p.name().string(), key, field))
-                continue;
-            if (p.type() != OIIO::TypeString) {
-                file->m_warnings.push_back(path + ": metadata " + in_quotes(p.name().string())
-                                           + " is not a string; ignored");
-                continue;
-            }
-            LayerInfo& info = by_key[key];
-            info.key = key;
-            info.subimage = s;
-            const std::string value = p.get_string();
-            if (field == "name")
-                info.name = value;
-            else if (field == "hash")
-                info.hash_name = value;
-            else if (field == "conversion")
-                info.conversion = value;
-            else if (field == "manifest")
-                info.inline_manifest = value;
-            else if (field == "manif_file")
-                info.sidecar = value;
-        }
-        for (auto& [key, info] : by_key) {
-            if (info.name.empty()) {
-                file->m_warnings.push_back(path + ": metadata cryptomatte/" + key
-                                           + " has no name; ignored");
-                continue;
-            }
-            // Rank groups by NN, components r g b a; ranks 2NN (r, g) and 2NN+1 (b, a).
-            std::map<int, std::array<int, 4>> groups;
-            for (int c = 0; c < spec.nchannels; ++c) {
-                int group, component;
-                if (parse_rank_channel(spec.channelnames[size_t(c)], info.name, group, component)) {
-                    auto it = groups.try_emplace(group, std::array<int, 4>{ -1, -1, -1, -1 }).first;
-                    it->second[size_t(component)] = c;
-                }
-            }
-            for (int g = 0;; ++g) {
-                auto it = groups.find(g);
-                if (it == groups.end() || it->second[0] < 0 || it->second[1] < 0)
-                    break;
-                info.ranks.push_back({ it->second[0], it->second[1] });
-                if (it->second[2] >= 0 && it->second[3] >= 0)
-                    info.ranks.push_back({ it->second[2], it->second[3] });
-                else
-                    break;  // an RG-only group can only be the last one
-            }
-            size_t available = 0;
-            for (const auto& [g, c] : groups)
-                available += (c[0] >= 0 && c[1] >= 0) + (c[2] >= 0 && c[3] >= 0);
-            if (info.ranks.size() < available)
-                file->m_warnings.push_back(path + ": layer " + in_quotes(info.name)
-                                           + ": rank channels are not consecutive; only the first "
-                                           + std::to_string(info.ranks.size())
-                                           + " ranks are used");
-            infos.push_back(std::move(info));
-        }
-        for (const std::string& ch : spec.channelnames) {
-            const size_t dot = ch.rfind('.');
-            if (dot != std::string::npos && dot >= 2 && isdigit((unsigned char)ch[dot - 1])
-                && isdigit((unsigned char)ch[dot - 2]))
-                rank_like_channels = true;
-        }
+    // The identity is taken before and after the headers are read: when they differ, the file
+    // was being replaced meanwhile and the headers may belong to either version, so read again.
+    for (int attempt = 0;; ++attempt) {
+        file->m_identity = FileIdentity::of(path);
+        file->m_specs.clear();
+        refuse_undefined_channel_types(path);
+        std::string err;
+        auto in = open_exr(path, err);
+        if (!in)
+            throw Error(path, "cannot open: "
+                                  + (err.empty() ? std::string("not an OpenEXR file") : err));
+        for (int s = 0; in->seek_subimage(s, 0); ++s)
+            file->m_specs.push_back(in->spec());
+        in->geterror();  // seeking past the last subimage sets an error we expect
+        if (file->m_specs.empty())
+            throw Error(path, "cannot read the header");
+        if (FileIdentity::of(path) == file->m_identity)
+            break;
+        if (attempt == 2)
+            throw Error(path, "keeps changing while its headers are read; try again");
     }
 
-    // A multi-part file may repeat a layer's metadata in every part: keep the part that holds
-    // its channels (the first one, if several do).
-    for (LayerInfo& info : infos) {
-        auto same = std::find_if(file->m_layers.begin(), file->m_layers.end(),
-                                 [&](const LayerRef& l) { return l->name() == info.name; });
-        if (same != file->m_layers.end()) {
-            if ((*same)->depth() == 0 && !info.ranks.empty())
-                *same = std::make_shared<const Layer>(path, file->m_specs[size_t(info.subimage)],
-                                                      std::move(info));
-            continue;
-        }
-        file->m_layers.push_back(
-            std::make_shared<const Layer>(path, file->m_specs[size_t(info.subimage)], std::move(info)));
-    }
-    if (file->m_layers.empty())
-        throw Error(path, rank_like_channels
-                              ? "no Cryptomatte layers: channels look like rank channels but no "
-                                "cryptomatte/<key>/name metadata declares them"
-                              : "no Cryptomatte layers (no cryptomatte/<key>/name metadata)");
-    std::sort(file->m_layers.begin(), file->m_layers.end(),
-              [](const LayerRef& a, const LayerRef& b) { return a->name() < b->name(); });
+    file->m_layers = pvt::discover_layers(path, file->m_specs, file->m_identity, file->m_warnings);
     return file;
 }
 
@@ -196,55 +62,15 @@ std::vector<std::string> File::layer_names() const
     return names;
 }
 
-namespace {
-// Layers matching `name`: exactly, else those whose name ends in "." + name.
-std::vector<LayerRef> matching_layers(const std::vector<LayerRef>& layers, std::string_view name)
-{
-    if (name.empty())
-        return layers;
-    for (const LayerRef& l : layers)
-        if (l->name() == name)
-            return { l };
-    std::vector<LayerRef> found;
-    for (const LayerRef& l : layers) {
-        const std::string& n = l->name();
-        if (n.size() > name.size() && OIIO::Strutil::ends_with(n, name)
-            && n[n.size() - name.size() - 1] == '.')
-            found.push_back(l);
-    }
-    return found;
-}
-}  // namespace
-
 LayerRef File::find_layer(std::string_view name) const
 {
-    auto found = matching_layers(m_layers, name);
+    auto found = pvt::matching_layers(m_layers, name);
     return found.size() == 1 ? found.front() : nullptr;
 }
 
 LayerRef File::layer(std::string_view name) const
 {
-    auto found = matching_layers(m_layers, name);
-    if (found.size() == 1)
-        return found.front();
-    const std::string all = OIIO::Strutil::join(layer_names(), ", ");
-    if (found.empty()) {
-        // A typo is likelier than a missing layer: offer the closest name (or the short
-        // suffix form, which is what users type).
-        std::vector<std::string> candidates = layer_names();
-        for (const std::string& n : layer_names())
-            if (const size_t dot = n.rfind('.'); dot != std::string::npos)
-                candidates.push_back(n.substr(dot + 1));
-        throw Error(m_path, "no layer " + in_quotes(name) + did_you_mean(name, candidates)
-                                + " (layers: " + all + ")");
-    }
-    std::vector<std::string> names;
-    for (const LayerRef& l : found)
-        names.push_back(l->name());
-    if (name.empty())
-        throw Error(m_path, "several layers; name one of: " + all);
-    throw Error(m_path, "layer " + in_quotes(name) + " is ambiguous: matches "
-                            + OIIO::Strutil::join(names, ", "));
+    return pvt::find_one_layer(m_layers, name, m_path);
 }
 
 }  // namespace idmatte

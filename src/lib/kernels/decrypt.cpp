@@ -95,7 +95,7 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
                                     * size_t(boxes[s].y1 - boxes[s].y0),
                                 0.f);
     } catch (const std::bad_alloc&) {
-        throw Error("decrypt", "the " + std::to_string(nslots) + " mattes need "
+        throw Error(ranks.context(), "decrypt: the " + std::to_string(nslots) + " mattes need "
                                    + std::to_string((total * sizeof(float)) >> 20)
                                    + " MiB (their ids are spread over the frame); decrypt a "
                                      "smaller region or extract fewer names with a matte list");

@@ -10,54 +10,139 @@
 #include <OpenImageIO/imagebufalgo_util.h>
 #include <OpenImageIO/parallel.h>
 
+#include <algorithm>
+#include <exception>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 namespace idmatte::pvt {
 
-// A default ROI means everything the ranks hold; any other is clipped to it.
+inline std::string roi_text(const OIIO::ROI& r)
+{
+    return "[" + std::to_string(r.xbegin) + "," + std::to_string(r.xend) + ")x["
+           + std::to_string(r.ybegin) + "," + std::to_string(r.yend) + ")";
+}
+
+// The returning kernels cover the ranks' data window: a default ROI means all of it; any other
+// is clipped to it, and must overlap it.
 inline OIIO::ROI resolve_roi(const RankImage& ranks, OIIO::ROI roi)
 {
     OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, ranks.roi()) : ranks.roi();
     r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = 1;
     if (r.width() <= 0 || r.height() <= 0)
-        throw Error("roi", "the region does not overlap the layer's data window");
+        throw Error(ranks.context(), "the region " + roi_text(roi)
+                                         + " does not overlap the data window "
+                                         + roi_text(ranks.roi()));
     return r;
 }
 
-// A float image over `roi` with the source's display window and the given channel names.
-inline OIIO::ImageBuf make_result(const RankImage& ranks, OIIO::ROI roi,
-                                  std::initializer_list<const char*> channels)
+// ImageBufAlgo's rules for a destination: a default ROI is dst's region when dst holds pixels,
+// else the ranks' data window; an uninitialised dst is allocated over the ROI (float, the
+// ranks' display window, `channels`); an initialised one is written only inside the ROI
+// (clipped to dst) and only in its first channels.size() channels. Throws Error naming the
+// ranks on a dst the kernel cannot fill.
+inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::ROI roi,
+                             std::initializer_list<const char*> channels)
 {
-    OIIO::ImageSpec spec(roi.width(), roi.height(), int(channels.size()), OIIO::TypeDesc::FLOAT);
-    spec.x = roi.xbegin;
-    spec.y = roi.ybegin;
-    const OIIO::ROI& d = ranks.display_window();
-    spec.full_x = d.xbegin;
-    spec.full_y = d.ybegin;
-    spec.full_width = d.width();
-    spec.full_height = d.height();
-    spec.channelnames.assign(channels.begin(), channels.end());
-    spec.alpha_channel = -1;
-    return OIIO::ImageBuf(spec, OIIO::InitializePixels::No);
+    const int nch = int(channels.size());
+    if (!dst.initialized()) {
+        OIIO::ROI r = roi.defined() ? roi : ranks.roi();
+        if (r.width() <= 0 || r.height() <= 0)
+            throw Error(ranks.context(), "the region " + roi_text(r) + " is empty");
+        OIIO::ImageSpec spec(r.width(), r.height(), nch, OIIO::TypeDesc::FLOAT);
+        spec.x = r.xbegin;
+        spec.y = r.ybegin;
+        const OIIO::ROI& d = ranks.display_window();
+        spec.full_x = d.xbegin;
+        spec.full_y = d.ybegin;
+        spec.full_width = d.width();
+        spec.full_height = d.height();
+        spec.channelnames.assign(channels.begin(), channels.end());
+        spec.alpha_channel = -1;
+        dst.reset(spec, OIIO::InitializePixels::No);
+        r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = nch;
+        return r;
+    }
+    if (dst.nchannels() < nch)
+        throw Error(ranks.context(), "the destination has " + std::to_string(dst.nchannels())
+                                         + " channel(s); this result needs "
+                                         + std::to_string(nch));
+    if (dst.spec().depth != 1)
+        throw Error(ranks.context(), "the destination is a volume; it must be a 2D image");
+    OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, dst.roi()) : dst.roi();
+    r.zbegin = dst.spec().z, r.zend = dst.spec().z + 1, r.chbegin = 0, r.chend = nch;
+    if (r.width() <= 0 || r.height() <= 0)
+        throw Error(ranks.context(), "the region " + roi_text(roi)
+                                         + " does not overlap the destination "
+                                         + roi_text(dst.roi()));
+    if (!dst.localpixels() && !dst.make_writable(true))
+        throw Error(ranks.context(), "the destination cannot be written: " + dst.geterror());
+    return r;
 }
 
-// Run `f(x, y, ranks_of_pixel, out_pixel)` for every pixel of roi on OIIO's pool.
+// Run `f(ranks_of_pixel, out_pixel)` for every pixel of roi on OIIO's pool, writing channels
+// [0, nch) of dst. Pixels of roi outside the ranks' data window hold no ids: they get 0.
+// A local float dst is written in place; any other through a float row and set_pixels (which
+// converts to dst's type).
 template<class F>
 void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, int nthreads, F f)
 {
-    float* base = static_cast<float*>(dst.localpixels());
-    const int nch = dst.nchannels();
-    const int width = dst.spec().width;
+    const int nch = roi.chend - roi.chbegin;
+    const int depth = ranks.depth();
+    const OIIO::ROI& held = ranks.roi();
+    const bool direct = dst.localpixels() && dst.spec().format == OIIO::TypeDesc::FLOAT;
     OIIO::ImageBufAlgo::parallel_image(roi, OIIO::paropt(nthreads), [&](OIIO::ROI r) {
+        std::vector<float> row;
+        if (!direct)
+            row.resize(size_t(r.width()) * size_t(nch));
+        const int x0 = std::clamp(held.xbegin, r.xbegin, r.xend);
+        const int x1 = std::clamp(held.xend, r.xbegin, r.xend);
+        const size_t step = direct ? size_t(dst.pixel_stride()) / sizeof(float) : size_t(nch);
         for (int y = r.ybegin; y < r.yend; ++y) {
-            float* out = base + (size_t(y - roi.ybegin) * size_t(width) + size_t(r.xbegin - roi.xbegin))
-                                    * size_t(nch);
-            const RankSample* px = ranks.pixel(r.xbegin, y);
-            for (int x = r.xbegin; x < r.xend; ++x, out += nch, px += ranks.depth())
-                f(px, out);
+            float* out = direct ? static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin))
+                                : row.data();
+            const bool inside = y >= held.ybegin && y < held.yend;
+            int x = r.xbegin;
+            for (; x < (inside ? x0 : r.xend); ++x, out += step)
+                std::fill(out, out + nch, 0.f);
+            if (inside) {
+                const RankSample* px = ranks.pixel(x0, y);
+                for (; x < x1; ++x, out += step, px += depth)
+                    f(px, out);
+                for (; x < r.xend; ++x, out += step)
+                    std::fill(out, out + nch, 0.f);
+            }
+            if (!direct)
+                dst.set_pixels(OIIO::ROI(r.xbegin, r.xend, y, y + 1, roi.zbegin, roi.zend, 0, nch),
+                               OIIO::TypeDesc::FLOAT, row.data());
         }
     });
+}
+
+// The dst form's contract: errors go to dst (errorfmt) and false is returned; nothing throws
+// through to the caller.
+template<class F> bool run_into(OIIO::ImageBuf& dst, F body)
+{
+    try {
+        body();
+        return true;
+    } catch (const std::exception& e) {
+        dst.errorfmt("{}", e.what());
+    } catch (...) {
+        dst.errorfmt("unknown error");
+    }
+    return false;
+}
+
+// The returning form over the dst form: a fresh image over the data window part of roi.
+template<class F> OIIO::ImageBuf returned(const RankImage& ranks, OIIO::ROI roi, F into)
+{
+    roi = resolve_roi(ranks, roi);
+    OIIO::ImageBuf dst;
+    if (!into(dst, roi))
+        throw Error(dst.geterror());
+    return dst;
 }
 
 // Run `f(band, ybegin, yend)` for `bands` contiguous, near-equal bands of roi's rows on OIIO's

@@ -16,10 +16,10 @@ void keyable_color(uint32_t id, float& r, float& g)
     g = float(double(uint32_t(id << 16)) / 4294967295.0);
 }
 
-OIIO::ImageBuf keyable(const RankImage& ranks, OIIO::ROI roi, int nthreads)
+bool keyable(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::ROI roi, int nthreads)
 {
-    roi = pvt::resolve_roi(ranks, roi);
-    OIIO::ImageBuf dst = pvt::make_result(ranks, roi, { "R", "G", "B" });
+    return pvt::run_into(dst, [&] {
+    roi = pvt::prepare_dst(dst, ranks, roi, { "R", "G", "B" });
     const int depth = ranks.depth();
     pvt::for_each_pixel(ranks, dst, roi, nthreads, [=](const RankSample* px, float* out) {
         float r = 0.f, g = 0.f;
@@ -33,7 +33,14 @@ OIIO::ImageBuf keyable(const RankImage& ranks, OIIO::ROI roi, int nthreads)
         out[1] = g;
         out[2] = depth > 0 ? id_to_float(px[0].id) : 0.f;  // bit copy: eyedropper reads an id
     });
-    return dst;
+    });
+}
+
+OIIO::ImageBuf keyable(const RankImage& ranks, OIIO::ROI roi, int nthreads)
+{
+    return pvt::returned(ranks, roi, [&](OIIO::ImageBuf& dst, OIIO::ROI r) {
+        return keyable(dst, ranks, r, nthreads);
+    });
 }
 
 PreviewMode parse_preview_mode(std::string_view text)
@@ -55,11 +62,11 @@ void preview_color(uint32_t id, float rgb[3])
         rgb[c] = std::fmod(mantissa * factors[c], 0.25f);
 }
 
-OIIO::ImageBuf preview(const RankImage& ranks, PreviewMode mode, const Selection& highlight,
-                       OIIO::ROI roi, int nthreads)
+bool preview(OIIO::ImageBuf& dst, const RankImage& ranks, PreviewMode mode,
+             const Selection& highlight, OIIO::ROI roi, int nthreads)
 {
-    roi = pvt::resolve_roi(ranks, roi);
-    OIIO::ImageBuf dst = pvt::make_result(ranks, roi, { "R", "G", "B" });
+    return pvt::run_into(dst, [&] {
+    roi = pvt::prepare_dst(dst, ranks, roi, { "R", "G", "B" });
     const int depth = ranks.depth();
     const int colour_ranks = std::min(depth, 4);  // as Nuke's preview: the first 4 ranks
     pvt::for_each_pixel(ranks, dst, roi, nthreads, [&](const RankSample* px, float* out) {
@@ -85,7 +92,15 @@ OIIO::ImageBuf preview(const RankImage& ranks, PreviewMode mode, const Selection
         }
         std::copy(rgb, rgb + 3, out);
     });
-    return dst;
+    });
+}
+
+OIIO::ImageBuf preview(const RankImage& ranks, PreviewMode mode, const Selection& highlight,
+                       OIIO::ROI roi, int nthreads)
+{
+    return pvt::returned(ranks, roi, [&](OIIO::ImageBuf& dst, OIIO::ROI r) {
+        return preview(dst, ranks, mode, highlight, r, nthreads);
+    });
 }
 
 }  // namespace idmatte

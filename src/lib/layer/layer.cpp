@@ -1,8 +1,11 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Layer: one crypto layer of a file, its manifest (inline or sidecar, under the sidecar path
-// rules) and the one place that reads rank pixels from disk.
+// rules) and its ranks: from memory, or decoded from disk (rank_decode.cpp) through the cache.
+#include "../file/discovery_pvt.h"
 #include "../file/exr_input_pvt.h"
+#include "rank_decode_pvt.h"
 
+#include <idmatte/cache.h>
 #include <idmatte/error.h>
 #include <idmatte/file.h>
 
@@ -10,10 +13,13 @@
 #include <OpenImageIO/strutil.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -21,7 +27,6 @@ namespace fs = std::filesystem;
 namespace idmatte {
 
 using pvt::in_quotes;
-using pvt::open_exr;
 
 const char* manifest_source_name(ManifestSource source)
 {
@@ -60,8 +65,9 @@ std::string check_sidecar_path(std::string_view rel)
 // --------------------------------------------------------------------------------------------
 // Layer
 
-Layer::Layer(std::string file_path, OIIO::ImageSpec spec, LayerInfo info)
-    : m_path(std::move(file_path)), m_spec(std::move(spec)), m_info(std::move(info))
+Layer::Layer(std::string file_path, OIIO::ImageSpec spec, LayerInfo info, FileIdentity identity)
+    : m_path(std::move(file_path)), m_identity(std::move(identity)), m_spec(std::move(spec)),
+      m_info(std::move(info))
 {
     const std::string ctx = context();
     try {
@@ -219,29 +225,136 @@ void Layer::check_decodable() const
         throw Error(m_problem);
 }
 
-std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
-{
-    std::lock_guard<std::mutex> lock(m_ranks_mutex);
-    if (m_ranks)
-        return m_ranks;
-    check_decodable();
-    const std::string ctx = context();
+namespace {
 
-    // One contiguous channel range covers every rank channel (OIIO reads ranges only).
-    int chbegin = m_spec.nchannels, chend = 0;
-    for (const RankChannels& r : m_info.ranks) {
-        chbegin = std::min({ chbegin, r.id, r.coverage });
-        chend = std::max({ chend, r.id + 1, r.coverage + 1 });
+// The cache key of a layer's ranks over a region: the part, the name (length-prefixed: names
+// may hold any character) and the region.
+std::string ranks_key(const Layer& layer, const OIIO::ROI& roi)
+{
+    return layer.identity().fingerprint() + "\n" + std::to_string(layer.subimage()) + "\n"
+           + std::to_string(layer.name().size()) + ":" + layer.name() + "\n"
+           + std::to_string(roi.xbegin) + "," + std::to_string(roi.xend) + ","
+           + std::to_string(roi.ybegin) + "," + std::to_string(roi.yend);
+}
+
+std::string roi_text(const OIIO::ROI& r)
+{
+    return "[" + std::to_string(r.xbegin) + "," + std::to_string(r.xend) + ")x["
+           + std::to_string(r.ybegin) + "," + std::to_string(r.yend) + ")";
+}
+
+// `roi` of `ranks` (which holds it) as ranks of their own.
+std::shared_ptr<const RankImage> crop(const RankImage& ranks, const OIIO::ROI& roi)
+{
+    const size_t depth = size_t(ranks.depth()), w = size_t(roi.width());
+    std::vector<RankSample> samples(size_t(roi.npixels()) * depth);
+    for (int y = roi.ybegin; y < roi.yend; ++y)
+        std::copy_n(ranks.pixel(roi.xbegin, y), w * depth,
+                    samples.data() + size_t(y - roi.ybegin) * w * depth);
+    return std::make_shared<const RankImage>(roi, ranks.display_window(), ranks.depth(),
+                                             std::move(samples), ranks.context());
+}
+
+// Threads for OpenEXR's decompression when the caller leaves it to us: OpenImageIO's
+// "exr_threads" (0 means its "threads", -1 none), so one setting governs every EXR read.
+int exr_threads(int nthreads)
+{
+    if (nthreads > 0)
+        return nthreads;
+    int n = 0;
+    OIIO::getattribute("exr_threads", n);
+    if (n < 0)
+        return 0;
+    if (n == 0)
+        OIIO::getattribute("threads", n);
+    return std::max(n, 1);
+}
+
+struct Descriptor {
+    int fd = -1;
+    ~Descriptor()
+    {
+        if (fd >= 0)
+            ::close(fd);
     }
-    const int nch = chend - chbegin;
-    const OIIO::ROI roi = data_window();
+};
+
+}  // namespace
+
+LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
+{
+    const std::string path = buf.name().empty() ? std::string("ImageBuf") : std::string(buf.name());
+    if (!buf.initialized())
+        throw Error(path, "the ImageBuf holds no image");
+    OIIO::ImageSpec spec = buf.spec();  // reads the header of a buffer backed by a file
+    if (buf.has_error())
+        throw Error(path, "cannot read: " + buf.geterror());
+    // Ids that were half in the file are gone even if the buffer holds floats: judge the
+    // channels by the types they were stored with.
+    const OIIO::ImageSpec& native = buf.nativespec();
+    if (native.nchannels == spec.nchannels && native.format != OIIO::TypeDesc::UNKNOWN
+        && spec.channelformats.empty()) {
+        spec.channelformats.clear();
+        for (int c = 0; c < native.nchannels; ++c) {
+            const OIIO::TypeDesc stored = native.channelformat(c);
+            spec.channelformats.push_back(stored.size() < spec.format.size() ? stored : spec.format);
+        }
+    }
+    std::vector<std::string> warnings;
+    const std::vector<LayerRef> layers = pvt::discover_layers(path, { spec }, {}, warnings);
+    const LayerRef found = pvt::find_one_layer(layers, name, path);
+    LayerInfo info = found->info();
+    info.subimage = std::max(0, buf.subimage());
+    if (buf.name().empty() && !info.sidecar.empty()) {
+        warnings.push_back(found->context() + ": sidecar manifest " + in_quotes(info.sidecar)
+                           + " not followed: the ImageBuf names no file to find it next to");
+        info.sidecar.clear();
+    }
+    auto layer = std::make_shared<Layer>(path, spec, std::move(info));
+    layer->m_header_warnings.insert(layer->m_header_warnings.begin(), warnings.begin(),
+                                    warnings.end());
+    if (!layer->m_problem.empty())
+        return layer;  // ranks() throws the reason, as for a file
+
+    // The ranks, copied channel by channel straight into the interleaved samples (float to
+    // float is a bit copy, so the ids come through intact).
+    const OIIO::ROI dw = layer->data_window();
+    const int depth = layer->depth();
+    std::vector<RankSample> samples;
+    try {
+        samples.resize(size_t(dw.npixels()) * size_t(depth));
+    } catch (const std::bad_alloc&) {
+        throw Error(layer->context(), "data window " + roi_text(dw) + " is too large to hold");
+    }
+    const OIIO::stride_t xstride = OIIO::stride_t(depth) * OIIO::stride_t(sizeof(RankSample));
+    const OIIO::stride_t ystride = xstride * dw.width();
+    for (int k = 0; k < depth; ++k) {
+        const RankChannels& r = layer->m_info.ranks[size_t(k)];
+        for (const auto& [channel, dest] :
+             { std::pair<int, void*>(r.id, &samples[size_t(k)].id),
+               std::pair<int, void*>(r.coverage, &samples[size_t(k)].coverage) }) {
+            OIIO::ROI roi = dw;
+            roi.chbegin = channel, roi.chend = channel + 1;
+            if (!buf.get_pixels(roi, OIIO::TypeDesc::FLOAT, dest, xstride, ystride))
+                throw Error(layer->context(), "cannot read the rank channels: " + buf.geterror());
+        }
+    }
+    layer->m_memory_ranks = std::make_shared<const RankImage>(
+        dw, layer->display_window(), depth, std::move(samples), layer->context());
+    return layer;
+}
+
+std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) const
+{
+    const std::string ctx = context();
     const size_t npixels = size_t(roi.width()) * size_t(roi.height());
     const int depth = this->depth();
 
     // A header can claim any size. Refuse more than the machine's memory up front (Linux would
     // grant it and kill the process on first touch), and turn any other failed allocation into
-    // an error that names the layer (std::bad_alloc names nothing).
-    const size_t needed = npixels * (size_t(nch) * sizeof(float) + size_t(depth) * sizeof(RankSample));
+    // an error that names the layer (std::bad_alloc names nothing). The ranks are all we
+    // allocate: OpenEXR decodes into them in place.
+    const size_t needed = npixels * size_t(depth) * sizeof(RankSample);
     const auto too_large = [&] {
         return Error(ctx, "data window " + std::to_string(roi.width()) + "x"
                               + std::to_string(roi.height()) + " is too large to decode ("
@@ -250,43 +363,71 @@ std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
     if (pages > 0 && page_size > 0 && needed / size_t(page_size) > size_t(pages))
         throw too_large();
-    std::vector<float> raw;
     std::vector<RankSample> samples;
     try {
-        raw.resize(npixels * size_t(nch));
         samples.resize(npixels * size_t(depth));
     } catch (const std::bad_alloc&) {
         throw too_large();
     }
-    std::string open_error;
-    auto in = open_exr(m_path, open_error);
-    if (!in)
-        throw Error(m_path, "cannot open: " + open_error);
-    // Floats read as float are bit copies, so ids come through intact; only coverage channels
-    // stored as half are converted, which is what we want for them.
-    const bool ok = in->read_image(m_info.subimage, 0, chbegin, chend, OIIO::TypeDesc::FLOAT,
-                                   raw.data());
-    std::string err = in->geterror();
-    if (!ok)
-        throw Error(ctx, "cannot read pixels: "
-                             + (err.empty() ? std::string("unknown error") : err));
 
-    std::vector<std::pair<int, int>> offsets;
+    // Decode from a descriptor whose identity is the one the headers were read with: a file
+    // replaced since would give pixels that do not match them.
+    Descriptor file;
+    file.fd = ::open(m_path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (file.fd < 0)
+        throw Error(m_path, std::string("cannot open: ") + std::strerror(errno));
+    if (!m_identity.path.empty() && FileIdentity::of_descriptor(file.fd, m_path) != m_identity)
+        throw Error(m_path, "changed on disk since it was opened (re-rendered?); open it again");
+
+    pvt::RankDecodeRequest request;
+    request.name = m_path;
+    request.part = m_info.subimage;
     for (const RankChannels& r : m_info.ranks)
-        offsets.emplace_back(r.id - chbegin, r.coverage - chbegin);
-    OIIO::parallel_for(int64_t(0), int64_t(roi.height()), [&](int64_t row) {
-        const size_t first = size_t(row) * size_t(roi.width());
-        for (size_t p = first, end = first + size_t(roi.width()); p < end; ++p) {
-            const float* src = raw.data() + p * size_t(nch);
-            RankSample* dst = samples.data() + p * size_t(depth);
-            for (int k = 0; k < depth; ++k) {
-                dst[k].id = float_to_id(src[offsets[size_t(k)].first]);
-                dst[k].coverage = src[offsets[size_t(k)].second];
-            }
-        }
-    }, OIIO::paropt(nthreads));
-    m_ranks = std::make_shared<const RankImage>(roi, display_window(), depth, std::move(samples));
-    return m_ranks;
+        request.ranks.push_back({ m_spec.channelnames[size_t(r.id)],
+                                  m_spec.channelnames[size_t(r.coverage)] });
+    request.xbegin = roi.xbegin, request.xend = roi.xend;
+    request.ybegin = roi.ybegin, request.yend = roi.yend;
+    request.base = reinterpret_cast<char*>(samples.data());
+    request.xstride = size_t(depth) * sizeof(RankSample);
+    request.ystride = request.xstride * size_t(roi.width());
+    request.nthreads = exr_threads(nthreads);
+    try {
+        pvt::decode_ranks(file.fd, request);
+    } catch (const std::bad_alloc&) {
+        throw too_large();
+    } catch (const std::exception& e) {
+        throw Error(ctx, std::string("cannot read pixels: ") + e.what());
+    }
+    return std::make_shared<const RankImage>(roi, display_window(), depth, std::move(samples), ctx);
+}
+
+std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
+{
+    return ranks(data_window(), nthreads);
+}
+
+std::shared_ptr<const RankImage> Layer::ranks(OIIO::ROI roi, int nthreads) const
+{
+    check_decodable();
+    const OIIO::ROI dw = data_window();
+    OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, dw) : dw;
+    r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = 1;
+    if (r.width() <= 0 || r.height() <= 0)
+        throw Error(context(), "the region " + roi_text(roi)
+                                   + " does not overlap the data window " + roi_text(dw));
+    const bool whole = r.xbegin == dw.xbegin && r.xend == dw.xend && r.ybegin == dw.ybegin
+                       && r.yend == dw.yend;
+    if (m_memory_ranks)
+        return whole ? m_memory_ranks : crop(*m_memory_ranks, r);
+    if (m_identity.path.empty())
+        return decode(r, nthreads);  // made without an identity: nothing to key a cache on
+
+    const std::shared_ptr<Cache>& cache = Cache::shared();
+    const std::string file = m_identity.fingerprint();
+    if (!whole)
+        if (auto all = cache->find_ranks(file, ranks_key(*this, dw)))
+            return crop(*all, r);  // decoded already: cropping is cheaper than decoding
+    return cache->ranks(file, ranks_key(*this, r), [&] { return decode(r, nthreads); });
 }
 
 Selection Layer::select(const std::vector<std::string>& entries,

@@ -4,12 +4,14 @@
 
 namespace idmatte {
 
-RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<RankSample> samples)
-    : m_roi(roi), m_display(display), m_depth(depth), m_samples(std::move(samples))
+RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<RankSample> samples,
+                     std::string context)
+    : m_roi(roi), m_display(display), m_depth(depth), m_samples(std::move(samples)),
+      m_context(context.empty() ? std::string("ranks") : std::move(context))
 {
     m_roi.zbegin = 0, m_roi.zend = 1, m_roi.chbegin = 0, m_roi.chend = 1;
     if (depth < 0 || m_samples.size() != size_t(m_roi.npixels()) * size_t(depth))
-        throw Error("RankImage", "sample count does not match region and depth");
+        throw Error(m_context, "sample count does not match region and depth");
 }
 
 }  // namespace idmatte

@@ -1,0 +1,177 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// The rank decoder (rank_decode_pvt.h): OpenEXR FrameBuffer slices into interleaved ranks.
+#include "rank_decode_pvt.h"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfInputPart.h>
+#include <OpenEXR/ImfMultiPartInputFile.h>
+#include <OpenEXR/ImfPartType.h>
+#include <OpenEXR/ImfThreading.h>
+#include <OpenEXR/ImfTiledInputPart.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace idmatte::pvt {
+
+namespace {
+
+// An OpenEXR input stream over a descriptor, by pread: the descriptor is the one the caller
+// checked the file identity on, so the bytes decoded are those of that file.
+class DescriptorStream : public Imf::IStream {
+public:
+    DescriptorStream(int fd, const std::string& name) : Imf::IStream(name.c_str()), m_fd(fd)
+    {
+        struct stat st;
+        if (::fstat(fd, &st) != 0)
+            throw std::runtime_error(std::string("cannot stat: ") + std::strerror(errno));
+        m_size = uint64_t(st.st_size);
+    }
+    bool read(char c[], int n) override
+    {
+        int done = 0;
+        while (done < n) {
+            const ssize_t got = ::pread(m_fd, c + done, size_t(n - done), off_t(m_pos + done));
+            if (got < 0 && errno == EINTR)
+                continue;
+            if (got < 0)
+                throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
+            if (got == 0)
+                throw std::runtime_error("unexpected end of file (truncated?)");
+            done += int(got);
+        }
+        m_pos += uint64_t(n);
+        return m_pos < m_size;
+    }
+    uint64_t tellg() override { return m_pos; }
+    void seekg(uint64_t pos) override { m_pos = pos; }
+
+private:
+    int m_fd;
+    uint64_t m_pos = 0, m_size = 0;
+};
+
+constexpr size_t k_sample = 8;  // one rank: uint32 id, float coverage
+
+// Slices of every rank channel for a destination whose pixel `origin` is at `base`.
+Imf::FrameBuffer rank_slices(const RankDecodeRequest& r, char* base, int x0, int y0, int w,
+                             int h, size_t xstride, size_t ystride)
+{
+    Imf::FrameBuffer fb;
+    const IMATH_NAMESPACE::V2i origin(x0, y0);
+    for (size_t k = 0; k < r.ranks.size(); ++k) {
+        // The id as FLOAT into uint32 memory: the file's float bits are copied, never converted.
+        fb.insert(r.ranks[k].id, Imf::Slice::Make(Imf::FLOAT, base + k * k_sample, origin, w, h,
+                                                  xstride, ystride));
+        fb.insert(r.ranks[k].coverage,
+                  Imf::Slice::Make(Imf::FLOAT, base + k * k_sample + 4, origin, w, h, xstride,
+                                   ystride));
+    }
+    return fb;
+}
+
+// Rows [y0, y1) x columns [x0, x1) of a band decoded at `band` (width bw from bx) into place.
+void copy_rows(const RankDecodeRequest& r, const char* band, int bx, int by, size_t band_ystride,
+               int x0, int x1, int y0, int y1)
+{
+    const size_t px = r.ranks.size() * k_sample;
+    for (int y = y0; y < y1; ++y)
+        std::memcpy(r.base + size_t(y - r.ybegin) * r.ystride + size_t(x0 - r.xbegin) * r.xstride,
+                    band + size_t(y - by) * band_ystride + size_t(x0 - bx) * px,
+                    size_t(x1 - x0) * px);
+}
+
+void ensure_pool(int nthreads)
+{
+    // The pool is process-wide and OpenImageIO sizes it too: grow it when asked for more, never
+    // shrink it under someone else's decode.
+    static std::mutex mutex;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (nthreads > Imf::globalThreadCount())
+        Imf::setGlobalThreadCount(nthreads);
+}
+
+}  // namespace
+
+void decode_ranks(int fd, const RankDecodeRequest& r)
+{
+    if (r.xend <= r.xbegin || r.yend <= r.ybegin)
+        return;
+    if (r.nthreads > 0)
+        ensure_pool(r.nthreads);
+    DescriptorStream stream(fd, r.name);
+    Imf::MultiPartInputFile file(stream, std::max(0, r.nthreads));
+    if (r.part < 0 || r.part >= file.parts())
+        throw std::runtime_error("the file has no part " + std::to_string(r.part));
+    const Imf::Header& header = file.header(r.part);
+    const IMATH_NAMESPACE::Box2i dw = header.dataWindow();
+    if (r.xbegin < dw.min.x || r.xend > dw.max.x + 1 || r.ybegin < dw.min.y || r.yend > dw.max.y + 1)
+        throw std::runtime_error("the region is outside the part's data window");
+    for (const auto& rank : r.ranks)
+        for (const std::string* name : { &rank.id, &rank.coverage }) {
+            const Imf::Channel* ch = header.channels().findChannel(*name);
+            if (!ch)
+                throw std::runtime_error("no channel '" + *name + "'");
+            if (ch->xSampling != 1 || ch->ySampling != 1)
+                throw std::runtime_error("channel '" + *name + "' is subsampled");
+        }
+    const std::string type = header.hasType() ? header.type() : std::string(Imf::SCANLINEIMAGE);
+    if (Imf::isDeepData(type))
+        throw std::runtime_error("deep data is not ranked ID-coverage data");
+
+    const size_t px = r.ranks.size() * k_sample;
+    if (r.xstride != px)
+        throw std::logic_error("decode_ranks: pixels must be contiguous (xstride = 8 * ranks)");
+    const int dw_x0 = dw.min.x, dw_x1 = dw.max.x + 1;
+    if (Imf::isTiled(type)) {
+        // Only the tiles the region touches, a row of tiles at a time into a band buffer (tiles
+        // extend past the region, and OpenEXR writes whole tiles).
+        Imf::TiledInputPart in(file, r.part);
+        const int tw = int(in.tileXSize()), th = int(in.tileYSize());
+        const int tx0 = (r.xbegin - dw_x0) / tw, tx1 = (r.xend - 1 - dw_x0) / tw;
+        const int ty0 = (r.ybegin - dw.min.y) / th, ty1 = (r.yend - 1 - dw.min.y) / th;
+        const int bx = dw_x0 + tx0 * tw, bw = std::min(dw_x1, dw_x0 + (tx1 + 1) * tw) - bx;
+        std::vector<char> band(size_t(bw) * size_t(th) * px);
+        for (int ty = ty0; ty <= ty1; ++ty) {
+            const int by = dw.min.y + ty * th, bh = std::min(dw.max.y + 1, by + th) - by;
+            in.setFrameBuffer(rank_slices(r, band.data(), bx, by, bw, bh, px, size_t(bw) * px));
+            in.readTiles(tx0, tx1, ty, ty);
+            copy_rows(r, band.data(), bx, by, size_t(bw) * px, r.xbegin, r.xend,
+                      std::max(by, r.ybegin), std::min(by + bh, r.yend));
+        }
+        return;
+    }
+    Imf::InputPart in(file, r.part);
+    if (r.xbegin == dw_x0 && r.xend == dw_x1) {
+        // Full rows: every scanline decodes straight into place.
+        in.setFrameBuffer(
+            rank_slices(r, r.base, r.xbegin, r.ybegin, r.xend - r.xbegin, r.yend - r.ybegin,
+                        r.xstride, r.ystride));
+        in.readPixels(r.ybegin, r.yend - 1);
+        return;
+    }
+    // Part of each row: OpenEXR writes whole scanlines, so decode bands of full rows (aligned
+    // to the 16 and 32 line blocks of zip and piz, each block decoded once) and copy the columns.
+    constexpr int rows = 64;
+    std::vector<char> band(size_t(dw_x1 - dw_x0) * size_t(rows) * px);
+    const size_t band_ystride = size_t(dw_x1 - dw_x0) * px;
+    for (int y = r.ybegin; y < r.yend;) {
+        const int y1 = std::min(r.yend, dw.min.y + ((y - dw.min.y) / rows + 1) * rows);
+        in.setFrameBuffer(rank_slices(r, band.data(), dw_x0, y, dw_x1 - dw_x0, y1 - y, px,
+                                      band_ystride));
+        in.readPixels(y, y1 - 1);
+        copy_rows(r, band.data(), dw_x0, y, band_ystride, r.xbegin, r.xend, y, y1);
+        y = y1;
+    }
+}
+
+}  // namespace idmatte::pvt
