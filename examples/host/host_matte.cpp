@@ -1,12 +1,16 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// A host application's use of idmatte: a matte from a file, checked bit for bit.
+// A host application's use of idmatte: the same matte three ways, which must agree bit for bit.
 //   host_matte IN.exr LAYER LIST
 //   (a) from the file:            File::open -> Layer -> ranks() -> matte()
-// It is checked against the matte summed straight from the host's own ImageBuf of the file.
+//   (b) from pixels it holds:     its own OIIO::ImageBuf of the file -> Layer::from_imagebuf
+//   (c) into its own buffer:      matte(dst, ranks, sel, roi) over a ROI that crosses the layer's
+//                                 data window; the pixels and channels outside it stay untouched
+// Each is also checked against the matte summed straight from the ImageBuf's rank channels.
 // Exit 0 when all agree, 1 on a mismatch (printed), 2 on an error.
 #include <idmatte/idmatte.h>
 
 #include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -79,14 +83,57 @@ int main(int argc, char** argv)
             return 2;
         }
 
+        // (b) from the pixels it holds
+        idmatte::LayerRef mem = idmatte::Layer::from_imagebuf(held, layer->name());
+        idmatte::Selection mem_sel = mem->select(list);
+        OIIO::ImageBuf from_memory = idmatte::matte(*mem->ranks(), mem_sel);
+        if (from_memory.roi() != data) {
+            std::fprintf(stderr, "MISMATCH (b): a matte over another window than (a)'s\n");
+            return 1;
+        }
+
+        // (c) into its own two-channel buffer over the display window, pre-filled with a marker.
+        // The ROI starts left of the data window (where the layer has no pixels: 0 is written)
+        // and ends in its middle; it runs from 1/8 of its height down past its bottom (clipped to
+        // the display window).
+        const OIIO::ROI display = layer->display_window();
+        OIIO::ImageSpec dspec(display.width(), display.height(), 2, OIIO::TypeDesc::FLOAT);
+        dspec.x = display.xbegin;
+        dspec.y = display.ybegin;
+        OIIO::ImageBuf dst(dspec);
+        const float marker[2] = { -7.25f, 42.0f };
+        OIIO::ImageBufAlgo::fill(dst, marker);
+        OIIO::ROI roi(data.xbegin - data.width() / 4, data.xbegin + data.width() / 2,
+                      data.ybegin + data.height() / 8, data.yend + 3);
+        roi = OIIO::roi_intersection(roi, display);
+        if (!idmatte::matte(dst, *layer->ranks(), sel, roi)) {
+            std::fprintf(stderr, "matte into dst: %s\n", dst.geterror().c_str());
+            return 2;
+        }
+
         double total = 0.0;
-        for (int y = data.ybegin; y < data.yend; ++y) {
-            for (int x = data.xbegin; x < data.xend; ++x) {
-                const float a = from_file.getchannel(x, y, 0, 0);
-                const float want = direct_matte(held, channels, sel, x, y);
-                if (bits(a) != bits(want))
-                    fail("(a) file vs direct", x, y, a, want);
-                total += a;
+        for (int y = display.ybegin; y < display.yend; ++y) {
+            for (int x = display.xbegin; x < display.xend; ++x) {
+                const bool in_data = data.contains(x, y);
+                const float a = in_data ? from_file.getchannel(x, y, 0, 0) : 0.0f;
+                if (in_data) {
+                    const float want = direct_matte(held, channels, sel, x, y);
+                    if (bits(a) != bits(want))
+                        fail("(a) file vs direct", x, y, a, want);
+                    const float b = from_memory.getchannel(x, y, 0, 0);
+                    if (bits(b) != bits(a))
+                        fail("(b) memory vs file", x, y, b, a);
+                    total += a;
+                }
+                const float c0 = dst.getchannel(x, y, 0, 0), c1 = dst.getchannel(x, y, 0, 1);
+                if (bits(c1) != bits(marker[1]))
+                    fail("(c) channel 1 touched", x, y, c1, marker[1]);
+                if (roi.contains(x, y)) {
+                    if (bits(c0) != bits(a))
+                        fail("(c) dst inside roi vs file", x, y, c0, a);
+                } else if (bits(c0) != bits(marker[0])) {
+                    fail("(c) dst outside roi touched", x, y, c0, marker[0]);
+                }
             }
         }
         if (total <= 0.0) {
@@ -94,8 +141,10 @@ int main(int argc, char** argv)
                          argv[1]);
             return 1;
         }
-        std::printf("%s: layer %s, %zu id(s), matte sum %.4f%s\n", path.c_str(),
-                    layer->name().c_str(), sel.size(), total, g_failures ? ": MISMATCH" : "");
+        std::printf("%s: layer %s, %zu id(s), matte sum %.4f; file, memory and dst over roi "
+                    "[%d,%d)x[%d,%d): %s\n",
+                    path.c_str(), layer->name().c_str(), sel.size(), total, roi.xbegin, roi.xend,
+                    roi.ybegin, roi.yend, g_failures ? "MISMATCHES (above)" : "agree");
     } catch (const idmatte::Error& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 2;
