@@ -51,8 +51,10 @@ if(IDMATTE_BUILD_TESTS)
     add_subdirectory(examples/cpp)
     add_subdirectory(tests)
 endif()
-# The benchmark's floor programs (bench/run_bench.py, run by `make bench`).
-add_subdirectory(bench)
+# The benchmark's floor programs (bench/run_bench.py, run by `make bench`; not in the wheel).
+if(IDMATTE_BUILD_TESTS AND IDMATTE_BUILD_CLI)
+    add_subdirectory(bench)
+endif()
 # The fuzz targets: depend on the core only (clang, ASan + UBSan + libFuzzer).
 if(IDMATTE_FUZZ)
     add_subdirectory(tests/fuzz)

@@ -100,6 +100,8 @@ ExternalProject_Add(openexr_fast
         -DCMAKE_VISIBILITY_INLINES_HIDDEN=ON
         -DCMAKE_POSITION_INDEPENDENT_CODE=ON
     BUILD_BYPRODUCTS ${_exr_byproducts}
+    # Built only when something links it (the rank decoder, the bench floor).
+    EXCLUDE_FROM_ALL TRUE
 )
 
 file(MAKE_DIRECTORY ${_exr_prefix}/include/OpenEXR)

@@ -24,7 +24,7 @@ void declare_render(py::module_& m)
             return render_to_file(scene, out, nthreads, options);
         },
         py::arg("json"), py::arg("context"), py::arg("path"), py::arg("nthreads") = 0,
-        py::arg("compression") = "zip",
+        py::arg("compression") = "zips",
         "Render Scene JSON text to `path` (internal; see idmatte.render). GIL released.");
 
     m.def(
@@ -39,7 +39,7 @@ void declare_render(py::module_& m)
             return render_to_file(scene, out, nthreads, options);
         },
         py::arg("scene_path"), py::arg("path"), py::arg("nthreads") = 0,
-        py::arg("compression") = "zip",
+        py::arg("compression") = "zips",
         "Render a scene file to `path` (internal; see idmatte.render). GIL released.");
 
     m.def(

@@ -111,7 +111,7 @@ def _layer_decrypt(self, *, nthreads=0):
 Layer.decrypt = _layer_decrypt
 
 
-def render(scene, path, *, nthreads=0, compression="zip"):
+def render(scene, path, *, nthreads=0, compression="zips"):
     """Render a 2D test scene with the reference sampler and write it as Cryptomatte EXR.
 
     ``scene`` is a dict in the Scene JSON schema (version 1, see INTERFACE.md) or the path of a

@@ -542,7 +542,7 @@ void plan_output(PlanState& ps, Step& step)
             throw UsageError("-o:compression=" + it->second, "applies to .exr outputs only");
         if (ps.kind == ResultKind::Render)
             throw UsageError("-o:compression=" + it->second, "a render is written as the "
-                                                             "sampler writes it (zip)");
+                                                             "sampler writes it (zips)");
         // Lossy codecs change values: fine for pictures, never for ids (keyable, renders) or
         // coverage (mattes, decrypts), which must stay exact.
         const bool colour = ps.kind == ResultKind::Rgba

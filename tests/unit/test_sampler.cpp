@@ -774,7 +774,7 @@ TEST(Writer, ChannelsMetadataAndTypes)
     EXPECT_EQ(got, expected);
     for (int c = 0; c < spec.nchannels; ++c)
         EXPECT_EQ(spec.channelformat(c), OIIO::TypeDesc::FLOAT) << spec.channelnames[size_t(c)];
-    EXPECT_EQ(spec.get_string_attribute("compression"), "zip");
+    EXPECT_EQ(spec.get_string_attribute("compression"), "zips");
     for (const char* layer : { "CryptoObject", "CryptoMaterial", "CryptoAsset" }) {
         const std::string key = "cryptomatte/" + layer_key(layer) + "/";
         EXPECT_EQ(spec.get_string_attribute(key + "name"), layer);

@@ -74,8 +74,10 @@ RenderResult render(const Scene& scene, OIIO::ROI roi = {}, int nthreads = 0);
 struct WriteOptions {
     /// OpenEXR compression, optionally with a level ("zip", "zips", "piz", "rle", "none",
     /// "zip:4"). Lossy ones (pxr24, b44, b44a, dwaa, dwab) are refused: ids are bit patterns and
-    /// must survive exactly.
-    std::string compression = "zip";
+    /// must survive exactly. The default, zips (one scanline per zlib block), is the fastest of
+    /// the lossless ones to read back on this data at about zip's size (bench/run_bench.py
+    /// prints the table: size and decode time of zip, zips, piz and rle).
+    std::string compression = "zips";
     /// Told about the temporary files (see output.h), e.g. to remove them on a signal.
     TemporaryFileHooks temporary_hooks;
 };
