@@ -11,7 +11,6 @@ add_library(idmatte
     layer/cache.cpp
     layer/layer.cpp
     layer/manifest.cpp
-    layer/rank_decode.cpp
     layer/rank_image.cpp
     # selection: names -> ids (hashes, the list grammar, wildcard patterns)
     selection/hash.cpp
@@ -40,6 +39,16 @@ target_include_directories(idmatte PUBLIC
 target_link_libraries(idmatte
     PUBLIC OpenImageIO::OpenImageIO OpenEXR::OpenEXR
     PRIVATE nlohmann_json::nlohmann_json)
+# The rank decoder is compiled apart, against the OpenEXR of cmake/idmatte_fast_exr.cmake (a
+# private static OpenEXR 3.3 with libdeflate, or Debian's with IDMATTE_FAST_EXR=OFF): only this
+# translation unit sees those headers; the rest of the core sees Debian's OpenEXR, as
+# OpenImageIO does. Its object code goes into idmatte, which links the static libraries
+# privately (their symbols stay inside libidmatte: --exclude-libs).
+add_library(idmatte_rank_decode OBJECT layer/rank_decode.cpp)
+target_link_libraries(idmatte_rank_decode PRIVATE idmatte::fast_openexr_headers)
+target_compile_options(idmatte_rank_decode PRIVATE -Wall -Wextra)
+target_sources(idmatte PRIVATE $<TARGET_OBJECTS:idmatte_rank_decode>)
+target_link_libraries(idmatte PRIVATE $<BUILD_INTERFACE:idmatte::fast_openexr>)
 target_compile_options(idmatte PRIVATE -Wall -Wextra)
 idmatte_install_library(idmatte EXPORT_NAME idmatte HEADERS ${PROJECT_SOURCE_DIR}/src/include)
 install(FILES ${PROJECT_BINARY_DIR}/include/idmatte/version.h
