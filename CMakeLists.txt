@@ -37,6 +37,8 @@ include(idmatte_fast_exr)
 add_subdirectory(src/lib)
 # The reference sampler: depends on the core.
 add_subdirectory(src/sampler)
+# The compositing nodes: depend on the core and OpenColorIO.
+add_subdirectory(nodes)
 # The command: depends on the core (and OpenColorIO for display transforms).
 if(IDMATTE_BUILD_CLI)
     add_subdirectory(src/cli)

@@ -22,8 +22,9 @@ pybind11_add_module(idmatte_python MODULE
     py_decrypt.cpp
     py_io.cpp
     py_render.cpp
+    py_nodes.cpp
 )
-target_link_libraries(idmatte_python PRIVATE idmatte idmatte_sampler)
+target_link_libraries(idmatte_python PRIVATE idmatte idmatte_nodes idmatte_sampler)
 target_compile_options(idmatte_python PRIVATE -Wall -Wextra)
 set_target_properties(idmatte_python PROPERTIES
     OUTPUT_NAME _idmatte

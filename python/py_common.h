@@ -97,3 +97,4 @@ void declare_file(pybind11::module_& m);
 void declare_decrypt(pybind11::module_& m);
 void declare_io(pybind11::module_& m);
 void declare_render(pybind11::module_& m);
+void declare_nodes(pybind11::module_& m);

@@ -27,5 +27,6 @@ PYBIND11_MODULE(_idmatte, m)
     declare_io(m);
     declare_render(m);
     declare_cache(m);
+    declare_nodes(m);
     m.attr("__name__") = "idmatte._idmatte";
 }

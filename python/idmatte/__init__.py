@@ -83,6 +83,7 @@ __all__ = [
     "id_hex",
     "jobs",
     "name_to_id",
+    "nodes",
     "open",
     "parse_list",
     "raw_id_entry",
@@ -146,3 +147,4 @@ for _obj in (Error, File, Layer, Selection):
 del _obj
 
 from . import jobs  # noqa: E402  (needs the names above)
+from . import nodes  # noqa: E402

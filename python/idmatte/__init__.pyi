@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import jobs as jobs
+from . import nodes as nodes
 
 __version__: str
 

@@ -1,0 +1,23 @@
+# The compositing nodes (idmatte::nodes): thin wrappers over the core and OpenColorIO.
+# Depends on the core (idmatte), OpenImageIO, OpenColorIO (private) and nlohmann-json (its
+# values are the nodes' parameter type, so it is part of the public interface).
+add_library(idmatte_nodes
+    src/node.cpp
+    src/source_io.cpp
+    src/crypto_source.cpp
+    src/keyer.cpp
+    src/images.cpp
+    src/color.cpp
+    src/graph.cpp
+)
+add_library(idmatte::nodes ALIAS idmatte_nodes)
+target_include_directories(idmatte_nodes PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+target_link_libraries(idmatte_nodes
+    PUBLIC idmatte nlohmann_json::nlohmann_json
+    PRIVATE idmatte::OpenColorIO)
+# The config the project ships, for builds run from the tree ($OCIO overrides it).
+target_compile_definitions(idmatte_nodes PRIVATE
+    IDMATTE_NODES_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/src/cli/ocio/config.ocio")
+target_compile_options(idmatte_nodes PRIVATE -Wall -Wextra)

@@ -1,0 +1,17 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file nodes.h
+/// idmatte's compositing nodes for host applications (link idmatte::nodes):
+///   node.h   the node interface (inputs, typed parameters, evaluate, fingerprints)
+///   crypto.h CryptoSource, Keyer (with pick / unpick), Keyable, Preview, Decrypt
+///   color.h  MatteGrade, ColorConvert, Merge (OpenColorIO through a matte)
+///   graph.h  Graph: nodes connected by name, JSON files, evaluate on demand
+///
+///   idmatte::nodes::Graph g = idmatte::nodes::Graph::load("comp.json");
+///   OIIO::ImageBuf out = g.evaluate();   // the graph's "output" node; g.evaluate("key")
+
+#include <idmatte/nodes/color.h>
+#include <idmatte/nodes/crypto.h>
+#include <idmatte/nodes/graph.h>
+#include <idmatte/nodes/node.h>

@@ -1,0 +1,152 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file crypto.h
+/// The Cryptomatte nodes: a source (a file's beauty and one crypto layer), the Keyer with its
+/// eyedropper, and the images built for artists (keyable, preview, decrypt). Thin wrappers over
+/// the core: File / Layer / Selection and the kernels of matte.h and decrypt.h.
+/// Shared rules as in node.h.
+
+#include <idmatte/file.h>
+#include <idmatte/matte.h>
+#include <idmatte/nodes/node.h>
+
+#include <optional>
+
+namespace idmatte::nodes {
+
+/// A layer with the manifest that names its ids (the layer's own, or an override).
+struct CryptoLayer {
+    LayerRef layer;
+    std::shared_ptr<const Manifest> manifest;
+};
+
+/// The crypto layer of `source` as `node` sees it; throws Error naming `node` when `source` is
+/// no CryptoNode.
+CryptoLayer source_layer(const Node& node, const NodeRef& source);
+
+/// Nodes that carry a crypto layer downstream (a CryptoSource; a Keyer passes its source's on).
+class CryptoNode : public Node {
+public:
+    /// The layer and manifest this node's image comes from. Throws Error naming the node.
+    virtual CryptoLayer crypto_layer() const = 0;
+
+protected:
+    using Node::Node;
+};
+
+/// A file's RGBA beauty and one of its crypto layers.
+/// Parameters: `file` (a path; may hold a frame token such as `####`, see set_frame), `layer`
+/// (a name or unambiguous suffix; empty for the only layer), `manifest` (a sidecar JSON
+/// manifest that overrides the file's, empty for none).
+/// Output: the beauty RGBA over the data window (float; zeros when the file has no RGB).
+/// The file is opened through the core's shared cache and its identity (path, size, mtime,
+/// inode) is part of the fingerprint: a file re-rendered on disk is read again.
+class CryptoSource : public CryptoNode {
+public:
+    explicit CryptoSource(std::string name = {});
+    const char* type() const override { return "CryptoSource"; }
+
+    CryptoLayer crypto_layer() const override;
+    /// The open file (opened, or reopened when it changed on disk). Throws Error.
+    FileRef file() const;
+    /// The path the `file` parameter names now: relative paths joined to base_dir(), the
+    /// frame token replaced by frame().
+    std::string resolved_path() const;
+
+    /// The folder relative `file` paths are relative to (a graph file's folder); empty: the
+    /// current directory.
+    void set_base_dir(std::string dir);
+    const std::string& base_dir() const { return m_base_dir; }
+    /// The frame a `####` token in `file` stands for.
+    void set_frame(int frame);
+    int frame() const { return m_frame; }
+
+protected:
+    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    std::string identity() const override;
+
+private:
+    std::string m_base_dir;
+    int m_frame = 1;
+    mutable FileRef m_file;
+    mutable std::string m_file_identity;
+    mutable std::string m_manifest_key;
+    mutable std::shared_ptr<const Manifest> m_manifest_override;
+};
+
+/// A matte from a list of names, with the eyedropper of the reference tools.
+/// Input `source` (a CryptoSource, or another Keyer whose source is used).
+/// Parameters: `matte_list` (FORMAT.md list text), `single_selection` (each pick replaces the
+/// list), `output` (`rgba`: source RGB with A = matte; `matte_only`: the matte in R, G, B and
+/// A; `premult`: source RGB times the matte, A = matte), `unpremult` (divide the source's RGB
+/// by its alpha first, so `rgba` carries straight colour and `premult` is straight colour times
+/// the matte).
+class Keyer : public CryptoNode {
+public:
+    explicit Keyer(std::string name = {});
+    const char* type() const override { return "Keyer"; }
+
+    CryptoLayer crypto_layer() const override;
+    /// The list resolved against the source's layer (cached per list and layer).
+    Selection selection() const;
+    /// The list as entries.
+    std::vector<std::string> entries() const;
+
+    /// Eyedropper add at pixel (x, y): the highest-ranked id there that is not 0, has coverage
+    /// > 0 and is not yet in the list is appended (by its manifest name, else as a raw id);
+    /// with single_selection the list is replaced by it. Repeated picks on an edge walk down
+    /// the ranks. Nothing found (background, 0 coverage, outside): the list is unchanged.
+    /// Returns what was picked (found = false when nothing). Throws Error naming the node.
+    Pick pick(int x, int y);
+    /// Eyedropper remove at (x, y): the highest-ranked id there that the list selects is
+    /// removed: every entry naming it (by name, by a name that hashes to it, or as a raw id).
+    Pick unpick(int x, int y);
+
+protected:
+    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    void check_param(const std::string& name, const Value& value) const override;
+
+private:
+    Pick edit(int x, int y, PickMode mode);
+    mutable std::string m_selection_key;
+    mutable Selection m_selection;
+    mutable CryptoLayer m_selection_layer;  // keeps the objects the key's addresses name alive
+};
+
+/// The keyable image: R, G the coverage-weighted id colours, B the rank-0 id (bit-exact, so an
+/// eyedropper sample of B is an id), A = 1. Input `source`.
+class Keyable : public Node {
+public:
+    explicit Keyable(std::string name = {});
+    const char* type() const override { return "Keyable"; }
+
+protected:
+    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+};
+
+/// The colour preview artists know from Nuke. Input `source`, optional `highlight` (a Keyer:
+/// its selection is lifted towards white). Parameter `mode`: `colors` or `edges`. A = 1.
+class Preview : public Node {
+public:
+    explicit Preview(std::string name = {});
+    const char* type() const override { return "Preview"; }
+
+protected:
+    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    void check_param(const std::string& name, const Value& value) const override;
+};
+
+/// Every manifest name's matte as one channel each. Channel names are safe and unique
+/// ([A-Za-z0-9_-]); the real names are in the spec's `idmatte/decrypt/<channel>` attributes.
+/// Input `source`.
+class Decrypt : public Node {
+public:
+    explicit Decrypt(std::string name = {});
+    const char* type() const override { return "Decrypt"; }
+
+protected:
+    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+};
+
+}  // namespace idmatte::nodes

@@ -1,0 +1,75 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file graph.h
+/// A small graph of nodes connected by name, evaluated on demand, saved and loaded as JSON:
+///
+///   { "version": 1,
+///     "nodes": [ {"name": "src", "type": "CryptoSource", "params": {"file": "render.exr"}},
+///                {"name": "key", "type": "Keyer", "inputs": {"source": "src"},
+///                 "params": {"matte_list": "bunny1:*"}} ],
+///     "output": "key" }
+///
+/// Relative `file` paths are relative to the graph file's folder. A graph is checked when it is
+/// built: an unknown type, an unknown or missing input, a cycle, an unknown parameter or one of
+/// the wrong type is refused with an idmatte::Error naming the graph file and the node.
+
+#include <idmatte/nodes/node.h>
+
+#include <string>
+#include <vector>
+
+namespace idmatte::nodes {
+
+class Graph {
+public:
+    Graph() = default;
+
+    /// Read and check a graph file. Throws Error naming the file and the node at fault.
+    static Graph load(const std::string& path);
+    /// Build from parsed JSON; `base_dir` is what relative file paths are relative to and
+    /// `context` names the source in errors.
+    static Graph from_json(const Value& json, const std::string& base_dir = {},
+                           const std::string& context = "graph");
+    /// The graph as JSON (the format above; parameters equal to their default are kept).
+    Value to_json() const;
+    /// Write to_json() to `path` (atomically). Throws Error naming the path.
+    void save(const std::string& path) const;
+
+    /// Add a node (its name must be unique and non-empty). Returns it.
+    NodeRef add(NodeRef node);
+    /// The node of that name, or null.
+    NodeRef find(std::string_view name) const;
+    /// The node of that name; throws Error listing the nodes there are.
+    NodeRef node(std::string_view name) const;
+    NodeRef operator[](std::string_view name) const { return node(name); }
+    const std::vector<NodeRef>& nodes() const { return m_nodes; }
+
+    /// The node evaluate() evaluates by default.
+    const std::string& output() const { return m_output; }
+    void set_output(std::string name);
+
+    /// Set a parameter from command-line text "node.param=value": the value is read as JSON
+    /// when it parses as JSON of the parameter's type, else taken as a string. Throws Error.
+    void set_from_text(std::string_view assignment);
+    /// The frame a `####` token in CryptoSource files stands for.
+    void set_frame(int frame);
+    /// True when some CryptoSource file holds a frame token.
+    bool has_frame_token() const;
+
+    /// Check connections (every required input connected, inputs in the graph, no cycle).
+    /// Throws Error naming `context` and the node.
+    void check(const std::string& context = "graph") const;
+
+    /// Evaluate `name` (empty: output()). Never throws: errors are on the ImageBuf; an unknown
+    /// name is such an error too.
+    OIIO::ImageBuf evaluate(std::string_view name = {}, OIIO::ROI roi = {},
+                            int nthreads = 0) const;
+
+private:
+    std::vector<NodeRef> m_nodes;
+    std::string m_output;
+    std::string m_base_dir;
+};
+
+}  // namespace idmatte::nodes

@@ -1,0 +1,26 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+// How CryptoSource reaches files: paths, identities, the shared cache, the beauty.
+#include <idmatte/file.h>
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <string>
+
+namespace idmatte::nodes {
+
+/// `text` with its frame token replaced by `frame`, joined to `base_dir` when relative.
+std::string resolve_source_path(const std::string& text, const std::string& base_dir, int frame);
+/// The identity of a file on disk as text (path, size, mtime, inode); throws Error when the
+/// file cannot be found.
+std::string file_identity(const std::string& path);
+/// Open a file through the core's shared cache.
+FileRef open_source_file(const std::string& path);
+/// Parse a JSON manifest file; throws Error naming it.
+Manifest read_manifest_file(const std::string& path);
+/// The beauty RGBA of `file` over `roi` (the layer's part first, else the first part with
+/// R, G, B); zeros over the layer's data window when the file has none.
+OIIO::ImageBuf read_source_beauty(const File& file, const Layer& layer, OIIO::ROI roi,
+                                  int nthreads);
+
+}  // namespace idmatte::nodes

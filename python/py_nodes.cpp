@@ -1,0 +1,248 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// The nodes (nodes/include/idmatte/nodes.h) as idmatte._idmatte._nodes: node handles and the
+// graph. The public classes (idmatte.nodes.Keyer, ...) are in python/idmatte/nodes.py; this
+// layer only converts: parameters travel as JSON text, images as read-only numpy views of the
+// node's cached result (no copy).
+#include "py_common.h"
+
+#include <idmatte/nodes.h>
+
+using namespace idmatte;
+using namespace idmatte::python;
+namespace N = idmatte::nodes;
+
+namespace {
+
+OIIO::ROI roi_argument(py::handle obj)
+{
+    if (obj.is_none())
+        return {};
+    auto t = py::cast<std::vector<int>>(obj);
+    if (t.size() != 4)
+        throw py::type_error("roi must be (xbegin, ybegin, xend, yend)");
+    return OIIO::ROI(t[0], t[2], t[1], t[3]);
+}
+
+// A read-only numpy view (h, w, c) of a shared result; the capsule keeps the result alive.
+py::array image_view(std::shared_ptr<const OIIO::ImageBuf> image, const OIIO::ROI& roi)
+{
+    const OIIO::ImageSpec& spec = image->spec();
+    if (spec.format != OIIO::TypeDesc::FLOAT || !image->localpixels()) {
+        OIIO::ImageBuf copy;
+        copy.copy(*image, OIIO::TypeDesc::FLOAT);
+        image = std::make_shared<const OIIO::ImageBuf>(std::move(copy));
+    }
+    const OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, image->roi()) : image->roi();
+    const py::ssize_t f = sizeof(float), c = image->nchannels();
+    const py::ssize_t w = image->spec().width;
+    const float* base = static_cast<const float*>(image->pixeladdr(r.xbegin, r.ybegin));
+    auto* holder = new std::shared_ptr<const OIIO::ImageBuf>(image);
+    py::capsule owner(holder, [](void* p) {
+        delete static_cast<std::shared_ptr<const OIIO::ImageBuf>*>(p);
+    });
+    py::array out(py::dtype::of<float>(), { py::ssize_t(r.height()), py::ssize_t(r.width()), c },
+                  { w * c * f, c * f, f }, base, owner);
+    make_read_only(out);
+    return out;
+}
+
+py::object evaluate(N::Node& node, py::handle roi_obj, int nthreads)
+{
+    const OIIO::ROI roi = roi_argument(roi_obj);
+    N::Result r;
+    {
+        py::gil_scoped_release release;
+        r = node.result(roi, nthreads);
+    }
+    if (!r.ok())
+        throw Error(r.error);
+    return image_view(r.image, roi);
+}
+
+py::dict pick_dict(N::Keyer& key, const Pick& picked, const Manifest& manifest)
+{
+    py::dict out;
+    out["found"] = picked.found;
+    out["id"] = picked.found ? py::object(py::str(id_hex(picked.id))) : py::none();
+    const std::string* name = picked.found ? manifest.find_name(picked.id) : nullptr;
+    out["name"] = name ? py::object(py::str(*name)) : py::none();
+    out["coverage"] = picked.found ? picked.coverage : 0.f;
+    out["rank"] = picked.rank;
+    out["entry"] = picked.found ? py::object(py::str(entry_for_id(picked.id, manifest)))
+                                : py::none();
+    out["entries"] = key.entries();
+    out["list"] = key.param("matte_list").get<std::string>();
+    return out;
+}
+
+py::dict edit(N::Node& node, int x, int y, bool add)
+{
+    auto* key = dynamic_cast<N::Keyer*>(&node);
+    if (!key)
+        throw py::type_error(std::string("pick: ") + node.type() + " is not a Keyer");
+    Pick picked;
+    N::CryptoLayer cl;
+    {
+        py::gil_scoped_release release;
+        cl = key->crypto_layer();
+        picked = add ? key->pick(x, y) : key->unpick(x, y);
+    }
+    return pick_dict(*key, picked, *cl.manifest);
+}
+
+std::vector<std::string> input_names(const N::Node& n)
+{
+    std::vector<std::string> out;
+    for (const N::InputSpec& s : n.input_specs())
+        out.push_back(s.name);
+    return out;
+}
+
+std::vector<std::string> param_names(const N::Node& n)
+{
+    std::vector<std::string> out;
+    for (const N::ParamSpec& s : n.param_specs())
+        out.push_back(s.name);
+    return out;
+}
+
+N::Value parse_json(const std::string& text, const std::string& what)
+{
+    try {
+        return N::Value::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+        throw Error(what, std::string("not JSON data: ") + e.what());
+    }
+}
+
+}  // namespace
+
+void declare_nodes(py::module_& parent)
+{
+    py::module_ m = parent.def_submodule("_nodes", "The compiled nodes (use idmatte.nodes).");
+    py::class_<N::Node, std::shared_ptr<N::Node>>(m, "Node", "A node handle (internal).")
+        .def_property_readonly("type", [](const N::Node& n) { return std::string(n.type()); })
+        .def_property("name", &N::Node::name,
+                      [](N::Node& n, std::string name) { n.set_name(std::move(name)); })
+        .def_property_readonly("input_names", &input_names)
+        .def_property_readonly("param_names", &param_names)
+        .def("param_json", [](const N::Node& n, const std::string& p) { return n.param(p).dump(); })
+        .def("param_help",
+             [](const N::Node& n, const std::string& p) {
+                 for (const N::ParamSpec& s : n.param_specs())
+                     if (s.name == p)
+                         return s.help;
+                 return std::string();
+             })
+        .def("set_param_json",
+             [](N::Node& n, const std::string& p, const std::string& text) {
+                 n.set_param(p, parse_json(text, n.name() + "." + p));
+             })
+        .def("params_json", [](const N::Node& n) { return n.params().dump(); })
+        .def("set_input", &N::Node::set_input)
+        .def("input", &N::Node::input)
+        .def("fingerprint",
+             [](const N::Node& n) {
+                 py::gil_scoped_release release;
+                 return n.fingerprint();
+             })
+        .def_property_readonly("compute_count", &N::Node::compute_count)
+        .def("evaluate", &evaluate, py::arg("roi") = py::none(), py::arg("nthreads") = 0)
+        .def(
+            "windows",
+            [](N::Node& n, py::handle roi_obj, int nthreads) {
+                const OIIO::ROI roi = roi_argument(roi_obj);
+                N::Result r;
+                {
+                    py::gil_scoped_release release;
+                    r = n.result(roi, nthreads);
+                }
+                if (!r.ok())
+                    throw Error(r.error);
+                const OIIO::ROI data = roi.defined() ? OIIO::roi_intersection(roi, r.image->roi())
+                                                     : r.image->roi();
+                return py::make_tuple(window_tuple(data), window_tuple(r.image->roi_full()));
+            },
+            py::arg("roi") = py::none(), py::arg("nthreads") = 0)
+        .def("pick", [](N::Node& n, int x, int y) { return edit(n, x, y, true); })
+        .def("unpick", [](N::Node& n, int x, int y) { return edit(n, x, y, false); })
+        .def("layers",
+             [](const N::Node& n) {
+                 auto* src = dynamic_cast<const N::CryptoSource*>(&n);
+                 if (!src)
+                     throw py::type_error("layers: not a CryptoSource");
+                 py::gil_scoped_release release;
+                 return src->file()->layer_names();
+             })
+        .def("manifest",
+             [](const N::Node& n) {
+                 auto* c = dynamic_cast<const N::CryptoNode*>(&n);
+                 if (!c)
+                     throw py::type_error("manifest: not a CryptoSource or Keyer");
+                 N::CryptoLayer cl;
+                 {
+                     py::gil_scoped_release release;
+                     cl = c->crypto_layer();
+                 }
+                 py::dict d;
+                 for (const Manifest::Entry& e : cl.manifest->entries())
+                     d[py::str(e.name)] = py::str(id_hex(e.id));
+                 return d;
+             })
+        .def("layer_name",
+             [](const N::Node& n) {
+                 auto* c = dynamic_cast<const N::CryptoNode*>(&n);
+                 if (!c)
+                     throw py::type_error("layer: not a CryptoSource or Keyer");
+                 py::gil_scoped_release release;
+                 return c->crypto_layer().layer->name();
+             })
+        .def("set_frame",
+             [](N::Node& n, int frame) {
+                 auto* src = dynamic_cast<N::CryptoSource*>(&n);
+                 if (!src)
+                     throw py::type_error("frame: not a CryptoSource");
+                 src->set_frame(frame);
+             })
+        .def("frame", [](N::Node& n) {
+            auto* src = dynamic_cast<N::CryptoSource*>(&n);
+            if (!src)
+                throw py::type_error("frame: not a CryptoSource");
+            return src->frame();
+        });
+
+    m.def("make", [](const std::string& type, std::string name) {
+        return N::make_node(type, std::move(name));
+    });
+    m.def("types", &N::node_types);
+
+    py::class_<N::Graph>(m, "Graph", "A graph handle (internal).")
+        .def(py::init<>())
+        .def_static("load",
+                    [](py::handle path) {
+                        const std::string p = path_argument(path, "path");
+                        py::gil_scoped_release release;
+                        return N::Graph::load(p);
+                    })
+        .def_static("from_json",
+                    [](const std::string& text, const std::string& base_dir) {
+                        return N::Graph::from_json(parse_json(text, "graph"), base_dir);
+                    })
+        .def("to_json", [](const N::Graph& g) { return g.to_json().dump(); })
+        .def("save", [](const N::Graph& g, py::handle path) { g.save(path_argument(path, "path")); })
+        .def("add", &N::Graph::add)
+        .def("find", &N::Graph::find)
+        .def("node", &N::Graph::node)
+        .def("names",
+             [](const N::Graph& g) {
+                 std::vector<std::string> out;
+                 for (const N::NodeRef& n : g.nodes())
+                     out.push_back(n->name());
+                 return out;
+             })
+        .def_property("output", &N::Graph::output,
+                      [](N::Graph& g, std::string name) { g.set_output(std::move(name)); })
+        .def("check", [](const N::Graph& g) { g.check(); })
+        .def("set_frame", &N::Graph::set_frame)
+        .def("set_from_text", &N::Graph::set_from_text);
+}
