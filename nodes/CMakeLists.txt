@@ -10,7 +10,6 @@ add_library(idmatte_nodes
     src/color.cpp
     src/graph.cpp
 )
-add_library(idmatte::nodes ALIAS idmatte_nodes)
 target_include_directories(idmatte_nodes PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
@@ -21,3 +20,5 @@ target_link_libraries(idmatte_nodes
 target_compile_definitions(idmatte_nodes PRIVATE
     IDMATTE_NODES_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/src/cli/ocio/config.ocio")
 target_compile_options(idmatte_nodes PRIVATE -Wall -Wextra)
+# Installed as idmatte::nodes with its headers (include/idmatte/nodes.h, include/idmatte/nodes/).
+idmatte_install_library(idmatte_nodes EXPORT_NAME nodes HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -29,6 +29,7 @@ endfunction()
 file(REMOVE_RECURSE ${PREFIX} ${HOST_BUILD})
 run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${PREFIX})
 foreach(_f include/idmatte/idmatte.h include/idmatte/version.h include/idmatte/sampler.h
+        include/idmatte/nodes.h include/idmatte/nodes/graph.h
         lib/cmake/idmatte/idmatteConfig.cmake lib/cmake/idmatte/idmatteConfigVersion.cmake)
     if(NOT EXISTS ${PREFIX}/${_f})
         message(FATAL_ERROR "not installed: ${PREFIX}/${_f}")
@@ -67,6 +68,17 @@ run(${_exe} ${P}/cornellBox_CryptoWildcard.0001.exr uCryptoWildcard "rect_*, sph
 run(${_exe} ${P}/multichannel.exr crypto_object "*")
 run(${_exe} ${P}/sidecar_manifest.exr crypto_asset "*")
 run(${_exe} ${P}/special_chars.exr special_chars "\"name, with, comma\", *")
+
+# The nodes: a graph file over a fixture, evaluated by the installed idmatte::nodes.
+file(WRITE ${HOST_BUILD}/comp.json "{\"version\": 1, \"nodes\": [
+  {\"name\": \"src\", \"type\": \"CryptoSource\",
+   \"params\": {\"file\": \"${P}/multichannel.exr\", \"layer\": \"crypto_object\"}},
+  {\"name\": \"key\", \"type\": \"Keyer\", \"inputs\": {\"source\": \"src\"},
+   \"params\": {\"matte_list\": \"*\"}},
+  {\"name\": \"grade\", \"type\": \"MatteGrade\", \"inputs\": {\"image\": \"src\", \"matte\": \"key\"},
+   \"params\": {\"transform\": {\"type\": \"cdl\", \"slope\": [1.2, 1.0, 0.8]}}}],
+  \"output\": \"grade\"}\n")
+run(${HOST_BUILD}/host_graph ${HOST_BUILD}/comp.json key)
 
 # The installed command and Python module run from the prefix, without LD_LIBRARY_PATH.
 if(EXISTS ${PREFIX}/bin/idmatte)

@@ -11,3 +11,8 @@ message(STATUS "idmatte ${idmatte_VERSION} from ${idmatte_DIR}")
 add_executable(host_matte host_matte.cpp)
 target_compile_features(host_matte PRIVATE cxx_std_17)
 target_link_libraries(host_matte PRIVATE idmatte::idmatte)
+
+# The nodes: load a graph file and evaluate it (idmatte::nodes).
+add_executable(host_graph host_graph.cpp)
+target_compile_features(host_graph PRIVATE cxx_std_17)
+target_link_libraries(host_graph PRIVATE idmatte::nodes)

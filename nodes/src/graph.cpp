@@ -330,6 +330,20 @@ bool Graph::has_frame_token() const
     return false;
 }
 
+std::string Graph::frame_pattern() const
+{
+    for (const NodeRef& n : m_nodes)
+        if (auto src = std::dynamic_pointer_cast<CryptoSource>(n)) {
+            const std::string file = src->param("file").get<std::string>();
+            if (file.find('#') == std::string::npos)
+                continue;
+            if (src->base_dir().empty() || fs::path(file).is_absolute())
+                return file;
+            return (fs::path(src->base_dir()) / file).lexically_normal().string();
+        }
+    return {};
+}
+
 OIIO::ImageBuf Graph::evaluate(std::string_view name, OIIO::ROI roi, int nthreads) const
 {
     const std::string which = name.empty() ? m_output : std::string(name);

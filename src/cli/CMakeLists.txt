@@ -8,9 +8,10 @@ add_executable(idmatte_cli
     output.cpp
     info.cpp
     batch.cpp
+    graph.cpp
 )
 set_target_properties(idmatte_cli PROPERTIES OUTPUT_NAME idmatte)
-target_link_libraries(idmatte_cli PRIVATE idmatte idmatte_sampler idmatte::OpenColorIO nlohmann_json::nlohmann_json
+target_link_libraries(idmatte_cli PRIVATE idmatte idmatte_nodes idmatte_sampler idmatte::OpenColorIO nlohmann_json::nlohmann_json
                                           Threads::Threads)
 target_compile_options(idmatte_cli PRIVATE -Wall -Wextra)
 # The shipped display config: copied next to the binary (bin/ocio/config.ocio), installed to

@@ -168,7 +168,8 @@ std::vector<int> frame_list(const CommandLine& cl, bool& batch)
     const Options& o = cl.options;
     const Step* first_sequence = nullptr;
     for (const Step& s : cl.chain)
-        if ((s.name == "input" || s.name == "--render") && s.path.has_frame()) {
+        if ((s.name == "input" || s.name == "--render" || s.name == "--graph")
+            && s.path.has_frame()) {
             first_sequence = &s;
             break;
         }
@@ -186,7 +187,7 @@ std::vector<int> frame_list(const CommandLine& cl, bool& batch)
     if (!o.frames_text.empty()) {
         frames = parse_frame_list(o.frames_text);
     } else {
-        if (first_sequence->name != "input")
+        if (first_sequence->name == "--render")
             throw UsageError("--render " + first_sequence->arg, "a scene sequence needs --frames");
         frames = first_sequence->path.frames_on_disk();
         if (frames.empty())

@@ -163,6 +163,7 @@ struct PlanState {
     bool split = false;  ///< the current decrypt writes one file per name
     std::vector<std::string> outputs;  ///< output pattern texts, to refuse duplicates
     std::vector<std::string> inputs;
+    Step* graph = nullptr;  ///< the last --graph step (its --set assignments go into its entries)
 };
 
 struct ModifierHelp {
@@ -229,6 +230,14 @@ std::string safe_name(const std::string& name, std::map<std::string, int>& used)
 
 /// Install the SIGINT/SIGTERM handler that removes in-flight temporary files.
 void install_signal_handlers();
+
+// ---------------------------------------------------------------------------------------------
+// Node graphs (graph.cpp)
+
+void plan_graph(PlanState& ps, Step& step);
+void run_graph(FrameState& st, const Step& step);
+/// --set NODE.PARAM=VALUE: recorded on the --graph step before it, applied on every frame.
+void plan_set(PlanState& ps, Step& step);
 
 // ---------------------------------------------------------------------------------------------
 // Info and check (info.cpp)

@@ -679,6 +679,14 @@ std::vector<Command> make_table()
              "Render a scene JSON with the reference sampler; the next -o writes it (.exr), and "
              "the written file becomes the input of what follows.",
              plan_render, run_render),
+        step("--graph", "GRAPH",  {},
+             "Evaluate a node graph file (JSON, see the README) for each frame; -o writes its "
+             "output node. A CryptoSource file with #### makes a sequence (--frames).",
+             plan_graph, run_graph),
+        step("--set", "NODE.PARAM=VALUE", {},
+             "After --graph: override a parameter for this run (--set key.matte_list=bunny2; "
+             "JSON for non-string parameters).",
+             plan_set, [](FrameState&, const Step&) {}),
         step("-o", "PATH",
              { { "keep-metadata", "1: copy the layer's cryptomatte/* metadata (sidecar manifests "
                                   "become inline)" },

@@ -118,3 +118,23 @@ def test_cpp_example_extracts_the_named_matte(tmp_path):
             want += np.where(ids == target, cov, 0).astype(np.float32)
     assert np.array_equal(m, want)
     assert want.sum() > 10
+
+
+def test_nodes_example_runs_and_prints_what_it_says(tmp_path):
+    (_, code), = examples("nodes")
+    out = run_here(tmp_path, ["/usr/bin/python3", "-"], code).splitlines()
+    assert out == ["bunny1:body", "bunny1:body, bunny1:head", "bunny2:*"]
+    assert (tmp_path / "comp.json").is_file()
+
+
+def test_graph_example_runs(tmp_path):
+    (_, code), = examples("graph")
+    run_here(tmp_path, ["bash", "-euo", "pipefail"], code)
+    for name in ("graded.exr", "bunny2_brighter.png", "warm_bunny2.png"):
+        assert (tmp_path / name).is_file(), name
+    # bunny1 is one stop brighter (exposure 1.0 doubles linear light) and nothing else moved.
+    src = oiio.ImageBuf(str(tmp_path / "render.exr")).get_pixels(oiio.FLOAT)[:, :, :4]
+    out = oiio.ImageBuf(str(tmp_path / "graded.exr")).get_pixels(oiio.FLOAT)
+    inside = (src[:, :, 3] == 1) & (np.abs(out[:, :, 0] - 2 * src[:, :, 0]) < 1e-5)
+    assert inside[180, 120] and inside.sum() > 1000
+    assert np.array_equal(out[40:60, 400:460], src[40:60, 400:460])  # the sky

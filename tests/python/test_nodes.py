@@ -107,7 +107,9 @@ def test_pick_on_background_changes_nothing(scene_exr):
     r = key.pick(2, 2)
     assert not r["found"] and r["list"] == "bunny1:body"
     assert key.params["matte_list"] == "bunny1:body" and key.fingerprint() == fp
-    assert not key.pick(-5, 1000)["found"]  # outside the image
+    with pytest.raises(idmatte.Error, match="outside the image"):
+        key.pick(-5, 1000)
+    assert key.params["matte_list"] == "bunny1:body"
     assert not key.unpick(2, 2)["found"]
 
 

@@ -15,3 +15,8 @@ idmatte_add_unit_test(test_rank_decode test_rank_decode.cpp)
 # The reference sampler: scene parsing, rendering, the EXR writer.
 idmatte_add_unit_test(test_scene test_scene.cpp)
 idmatte_add_unit_test(test_sampler test_sampler.cpp)
+# The nodes (nodes/): grading checked against OpenColorIO applied directly.
+idmatte_add_unit_test(test_nodes_grade test_nodes_grade.cpp)
+target_link_libraries(test_nodes_grade PRIVATE idmatte_nodes idmatte::OpenColorIO)
+target_compile_definitions(test_nodes_grade PRIVATE
+    IDMATTE_TEST_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/src/cli/ocio/config.ocio")

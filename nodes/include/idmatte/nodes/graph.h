@@ -56,6 +56,9 @@ public:
     void set_frame(int frame);
     /// True when some CryptoSource file holds a frame token.
     bool has_frame_token() const;
+    /// The first CryptoSource file with a frame token, joined to the graph's folder (the
+    /// pattern a batch run lists frames from); empty when none has one.
+    std::string frame_pattern() const;
 
     /// Check connections (every required input connected, inputs in the graph, no cycle).
     /// Throws Error naming `context` and the node.
