@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // How CryptoSource reaches files. Everything here delegates to the core: the shared cache,
 // file identities, frame patterns and the checked beauty read.
+#include <idmatte/cache.h>
 #include <idmatte/error.h>
 #include <idmatte/manifest.h>
 
@@ -8,8 +9,6 @@
 
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
-
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -41,16 +40,10 @@ std::string resolve_source_path(const std::string& text, const std::string& base
 
 std::string file_identity(const std::string& path)
 {
-    struct stat st {};
-    if (::stat(path.c_str(), &st) != 0)
-        throw Error(path, "no such file");
-    std::ostringstream out;
-    out << path << '|' << st.st_size << '|' << st.st_mtim.tv_sec << '.' << st.st_mtim.tv_nsec
-        << '|' << st.st_ino << '|' << st.st_dev;
-    return out.str();
+    return FileIdentity::of(path).fingerprint();
 }
 
-FileRef open_source_file(const std::string& path) { return File::open(path); }
+FileRef open_source_file(const std::string& path) { return Cache::shared()->open(path); }
 
 Manifest read_manifest_file(const std::string& path)
 {
