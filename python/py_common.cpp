@@ -71,7 +71,7 @@ py::array_t<float> image_to_numpy(OIIO::ImageBuf&& image, bool squeeze)
     auto owned = std::make_unique<OIIO::ImageBuf>(std::move(image));
     const OIIO::ImageSpec& spec = owned->spec();
     if (spec.format != OIIO::TypeDesc::FLOAT || !owned->localpixels())
-        throw Error("python", "internal: result image is not a local float buffer");
+        throw Error(ErrorKind::Output, {}, "internal: the result image is not a local float buffer");
     const py::ssize_t h = spec.height, w = spec.width, c = spec.nchannels;
     float* data = static_cast<float*>(owned->localpixels());
     py::capsule owner(owned.get(), [](void* p) { delete static_cast<OIIO::ImageBuf*>(p); });

@@ -98,3 +98,4 @@ void declare_decrypt(pybind11::module_& m);
 void declare_io(pybind11::module_& m);
 void declare_render(pybind11::module_& m);
 void declare_nodes(pybind11::module_& m);
+void declare_sequence(pybind11::module_& m);

@@ -103,7 +103,7 @@ value of the keyable image's B channel) is taken as a float32 id and its bits ar
         [](const std::string& text) {
             uint32_t bits = 0;
             if (!parse_id_hex(text, bits))
-                throw Error("id_from_hex", "'" + text + "' is not 8 hex digits");
+                throw Error(ErrorKind::Usage, "id_from_hex", "'" + text + "' is not 8 hex digits");
             return float32(id_to_float(bits));
         },
         py::arg("text"),

@@ -17,7 +17,7 @@ namespace {
 void write_exr(const OIIO::ImageBuf& image, const std::string& path, WriteImageOptions options)
 {
     if (!OIIO::Strutil::iends_with(path, ".exr"))
-        throw Error(path, "output must be an .exr file");
+        throw Error(ErrorKind::Usage, path, "output must be an .exr file");
     options.type = OIIO::TypeDesc::FLOAT;
     write_image(image, path, options);
 }
@@ -59,7 +59,7 @@ void declare_io(py::module_& m)
             const std::vector<std::string> channels
                 = string_sequence(channels_obj, "write_exr: channels");
             if (int(channels.size()) != c)
-                throw Error(path, std::to_string(channels.size()) + " channel names for "
+                throw Error(ErrorKind::Usage, path, std::to_string(channels.size()) + " channel names for "
                                       + std::to_string(c) + " channels");
             OIIO::ImageSpec spec(w, h, c, OIIO::TypeDesc::FLOAT);
             spec.x = origin.first, spec.y = origin.second;

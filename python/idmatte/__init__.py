@@ -30,8 +30,12 @@ Conventions:
 - Arrays are float32 and C-contiguous, shape (h, w) or (h, w, c), handed over without a copy.
 - Long calls release the GIL (their docstrings say so): threads extracting at once overlap.
   ``nthreads=0`` uses OpenImageIO's thread setting, ``nthreads=1`` the calling thread only.
-- Errors raise idmatte.Error (a ValueError) with the message the CLI prints; wrong argument
-  types raise TypeError.
+- Errors raise idmatte.Error (a ValueError) with the message the CLI prints, as the subclass
+  of its kind: UsageError (bad arguments), InputError (a file that cannot be read),
+  FormatError (a corrupt or invalid file), OutputError (cannot write), ResourceError (too
+  large); ``except idmatte.Error`` catches them all. Wrong argument types raise TypeError.
+- Frame sequences use the CLI's grammar: PathPattern (``####``, ``@@@@``, ``%04d``),
+  parse_frame_list (``1-240x2``, ``1,5,10-12``), parse_chunk and chunk_slice (``--chunk K/N``).
 
 Batch jobs over frame sequences, locally or on a Dask cluster: idmatte.jobs.
 """
@@ -45,11 +49,18 @@ from ._decrypt import Mattes
 from ._idmatte import (
     Error,
     File,
+    FormatError,
+    InputError,
     Layer,
+    OutputError,
+    PathPattern,
+    ResourceError,
     Selection,
+    UsageError,
     __version__,
     cache_stats,
     clear_cache,
+    chunk_slice,
     escape_name,
     format_list,
     has_wildcards,
@@ -58,6 +69,8 @@ from ._idmatte import (
     id_hex,
     name_to_id,
     open,
+    parse_chunk,
+    parse_frame_list,
     parse_list,
     raw_id_entry,
     set_cache_limit,
@@ -68,12 +81,19 @@ from ._interop import from_imagebuf, to_imagebuf, write_exr
 __all__ = [
     "Error",
     "File",
+    "FormatError",
+    "InputError",
     "Layer",
     "Mattes",
+    "OutputError",
+    "PathPattern",
+    "ResourceError",
     "Selection",
+    "UsageError",
     "__version__",
     "cache_stats",
     "clear_cache",
+    "chunk_slice",
     "escape_name",
     "format_list",
     "from_imagebuf",
@@ -85,6 +105,8 @@ __all__ = [
     "name_to_id",
     "nodes",
     "open",
+    "parse_chunk",
+    "parse_frame_list",
     "parse_list",
     "raw_id_entry",
     "render",
@@ -142,7 +164,7 @@ def render(scene, path, *, nthreads=0, compression="zips"):
 
 
 # Shown as members of idmatte (not idmatte._idmatte) by help() and in tracebacks.
-for _obj in (Error, File, Layer, Selection):
+for _obj in (File, Layer, PathPattern, Selection):
     _obj.__module__ = __name__
 del _obj
 

@@ -18,7 +18,7 @@ def _windows(shape, like, data_window, display_window):
         data_window = (0, 0, w, h)
     x0, y0, x1, y1 = (int(v) for v in data_window)
     if (x1 - x0, y1 - y0) != (w, h):
-        raise _idmatte.Error(
+        raise _idmatte.UsageError(
             f"data window {tuple(data_window)} is {x1 - x0}x{y1 - y0} but the array is {w}x{h}"
         )
     if display_window is None:
@@ -69,12 +69,12 @@ def to_imagebuf(array, *, like=None, data_window=None, display_window=None, chan
     spec.full_width, spec.full_height = fx1 - fx0, fy1 - fy0
     names = list(channels) if channels is not None else _default_channels(c)
     if len(names) != c:
-        raise _idmatte.Error(f"to_imagebuf: {len(names)} channel names for {c} channels")
+        raise _idmatte.UsageError(f"to_imagebuf: {len(names)} channel names for {c} channels")
     spec.channelnames = tuple(names)
     spec.alpha_channel = names.index("A") if "A" in names and c > 1 else -1
     buf = oiio.ImageBuf(spec)
     if not buf.set_pixels(oiio.ROI(x0, x1, y0, y1, 0, 1, 0, c), a):
-        raise _idmatte.Error(f"to_imagebuf: {buf.geterror()}")
+        raise _idmatte.UsageError(f"to_imagebuf: {buf.geterror()}")
     return buf
 
 
@@ -84,7 +84,7 @@ def from_imagebuf(buf, *, squeeze=True):
     Shape (h, w, c) over the buffer's data window, or (h, w) for a one-channel buffer when
     ``squeeze`` is set (so ``from_imagebuf(to_imagebuf(m))`` gives ``m`` back). Float channels
     come through bit for bit (ids survive); other types are converted by value. A buffer backed
-    by a file is read here; a read error raises idmatte.Error with OpenImageIO's message.
+    by a file is read here; a read error raises idmatte.InputError with OpenImageIO's message.
     """
     import OpenImageIO as oiio
 
@@ -92,7 +92,7 @@ def from_imagebuf(buf, *, squeeze=True):
         raise TypeError(f"from_imagebuf: expected an OpenImageIO.ImageBuf, got {type(buf).__name__}")
     pixels = buf.get_pixels(oiio.FLOAT)
     if pixels is None or buf.has_error:
-        raise _idmatte.Error(f"{buf.name or 'ImageBuf'}: {buf.geterror() or 'cannot read pixels'}")
+        raise _idmatte.InputError(f"{buf.name or 'ImageBuf'}: {buf.geterror() or 'cannot read pixels'}")
     a = np.ascontiguousarray(pixels, dtype=np.float32)
     spec = buf.spec()
     a = a.reshape(spec.height, spec.width, spec.nchannels)

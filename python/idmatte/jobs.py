@@ -16,7 +16,6 @@ written completely or not at all, and an input is never overwritten. Dask is opt
 """
 
 import os
-import re
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -25,10 +24,6 @@ from . import _idmatte
 
 __all__ = ["FrameResult", "SequenceReport", "extract_frame", "extract_sequence", "frame_path",
            "parse_frames"]
-
-_HASHES = re.compile(r"#+")
-_PRINTF = re.compile(r"%(0?)(\d*)d")
-
 
 @dataclass(frozen=True)
 class FrameResult:
@@ -77,45 +72,27 @@ class SequenceReport(list):
 
 
 def frame_path(pattern, frame):
-    """The path of ``frame`` in a sequence ``pattern``.
+    """The path of ``frame`` in a sequence ``pattern`` (idmatte.PathPattern, as the CLI reads it).
 
-    A run of ``#`` is the frame number zero-padded to the run's length (``shot.####.exr`` ->
-    ``shot.0007.exr``); printf forms ``%d`` and ``%04d`` work too. A pattern without a frame
-    token names the same file for every frame.
+    A run of ``#`` or ``@`` is the frame number zero-padded to the run's length
+    (``shot.####.exr`` -> ``shot.0007.exr``); printf forms ``%d`` and ``%04d`` work too. A
+    pattern without a frame token names the same file for every frame; one with two tokens
+    raises idmatte.UsageError.
     """
-    pattern = os.fspath(pattern)
-    if _HASHES.search(pattern):
-        return _HASHES.sub(lambda m: f"{frame:0{len(m.group(0))}d}", pattern)
-    if _PRINTF.search(pattern):
-        return _PRINTF.sub(lambda m: f"{frame:{m.group(1)}{m.group(2)}d}", pattern)
-    return pattern
-
-
-def _has_frame_token(pattern):
-    return bool(_HASHES.search(pattern) or _PRINTF.search(pattern))
+    return _idmatte.PathPattern(pattern).at(frame)
 
 
 def parse_frames(frames):
-    """Frames as a list of ints, from an iterable of ints or a frame-range string.
+    """Frames as a list of ints, from a frame list string or an iterable of ints.
 
-    Strings: comma-separated items, each ``N``, ``A-B`` (inclusive) or ``A-BxS`` (step S),
-    e.g. ``"1-240"``, ``"1-10x2,15,20-22"``. Raises idmatte.Error for a malformed string and
-    TypeError for anything else.
+    Strings are read by idmatte.parse_frame_list, the grammar of the CLI's ``--frames``:
+    comma-separated items, each ``N``, ``A-B`` (inclusive) or ``A-BxS`` (step S), e.g.
+    ``"1-240"``, ``"1-10x2,15,20-22"``. An iterable of ints is held to the same rules (each
+    frame 0 or more, duplicates dropped, the first staying). Raises idmatte.UsageError for
+    frames outside those rules and TypeError for anything else.
     """
     if isinstance(frames, str):
-        out = []
-        for item in frames.split(","):
-            item = item.strip()
-            m = re.fullmatch(r"(-?\d+)(?:-(-?\d+)(?:x(\d+))?)?", item)
-            if not m:
-                raise _idmatte.Error(f"frames: '{item}' is not N, A-B or A-BxS (in '{frames}')")
-            a = int(m.group(1))
-            b = int(m.group(2)) if m.group(2) is not None else a
-            step = int(m.group(3)) if m.group(3) is not None else 1
-            if b < a or step < 1:
-                raise _idmatte.Error(f"frames: '{item}' is an empty range (in '{frames}')")
-            out.extend(range(a, b + 1, step))
-        return out
+        return _idmatte.parse_frame_list(frames)
     if isinstance(frames, bytes):
         raise TypeError("frames: expected a str range or an iterable of int, got bytes")
     try:
@@ -127,7 +104,10 @@ def parse_frames(frames):
     for f in items:
         if isinstance(f, bool) or not hasattr(f, "__index__"):
             raise TypeError(f"frames: expected int frame numbers, got {type(f).__name__}")
-    return [int(f) for f in items]
+    if not items:
+        return []
+    # The frames written as a list of single frames: one grammar decides what is a frame.
+    return _idmatte.parse_frame_list(",".join(str(int(f)) for f in items))
 
 
 def extract_frame(input_path, layer, mattes, output_path, nthreads=0):
@@ -193,11 +173,14 @@ def extract_sequence(pattern, frames, layer, mattes, out_pattern, client=None, *
             raise TypeError(f"extract_sequence: {name} must be a path pattern, got {type(p).__name__}")
     pattern, out_pattern = os.fspath(pattern), os.fspath(out_pattern)
     frame_list = parse_frames(frames)
-    if len(set(frame_list)) > 1 and not _has_frame_token(out_pattern):
-        raise _idmatte.Error(f"{out_pattern}: no frame token (#### or %04d) for several frames")
+    inputs, outputs = _idmatte.PathPattern(pattern), _idmatte.PathPattern(out_pattern)
+    if len(frame_list) > 1 and not outputs.has_frame:
+        raise _idmatte.UsageError(
+            f"{out_pattern}: every frame would write this one file: add a frame token "
+            "(####, %04d or @@@@)")
     if os.path.abspath(pattern) == os.path.abspath(out_pattern):
-        raise _idmatte.Error(f"{out_pattern}: the output pattern is the input pattern")
-    jobs = [(f, frame_path(pattern, f), frame_path(out_pattern, f)) for f in frame_list]
+        raise _idmatte.UsageError(f"{out_pattern}: the output pattern is the input pattern")
+    jobs = [(f, inputs.at(f), outputs.at(f)) for f in frame_list]
     if not jobs:
         return SequenceReport()
 

@@ -4,7 +4,6 @@ add_executable(idmatte_cli
     main.cpp
     args.cpp
     commands.cpp
-    sequence.cpp
     output.cpp
     info.cpp
     batch.cpp

@@ -40,18 +40,18 @@ void split_modifiers(const Command& cmd, std::string_view text, Modifiers& mods,
         const size_t eq = text.find('=');
         const size_t colon = text.find(':');
         if (eq == std::string_view::npos || (colon != std::string_view::npos && colon < eq))
-            throw UsageError(where, "modifier '" + std::string(text.substr(0, colon))
+            throw Error(ErrorKind::Usage, where, "modifier '" + std::string(text.substr(0, colon))
                                         + "' needs a value (:name=value)");
         const std::string name(text.substr(0, eq));
         const ModifierHelp* mod = modifier_of(cmd, name);
         if (!mod)
-            throw UsageError(where, "unknown modifier '" + name + "'" + did_you_mean(name, known)
+            throw Error(ErrorKind::Usage, where, "unknown modifier '" + name + "'" + did_you_mean(name, known)
                                         + (known.empty() ? std::string(" (it takes none)")
                                                          : " (known: "
                                                                + OIIO::Strutil::join(known, ", ")
                                                                + ")"));
         if (mods.count(name))
-            throw UsageError(where, "modifier '" + name + "' is given twice");
+            throw Error(ErrorKind::Usage, where, "modifier '" + name + "' is given twice");
         text.remove_prefix(eq + 1);
         size_t end = 0;
         for (;;) {
@@ -96,7 +96,7 @@ CommandLine parse_command_line(int argc, const char* const* argv)
         const std::string name = word.substr(0, colon);
         const Command* cmd = find_command(name);
         if (!cmd)
-            throw UsageError(name, "unknown option" + did_you_mean(name, option_names())
+            throw Error(ErrorKind::Usage, name, "unknown option" + did_you_mean(name, option_names())
                                        + " (see idmatte --help)");
         Step step;
         step.name = cmd->name;
@@ -105,7 +105,7 @@ CommandLine parse_command_line(int argc, const char* const* argv)
             split_modifiers(*cmd, std::string_view(word).substr(colon + 1), step.mods, name);
         if (cmd->arg_name) {
             if (i + 1 >= argc)
-                throw UsageError(name, std::string("needs an argument ") + cmd->arg_name);
+                throw Error(ErrorKind::Usage, name, std::string("needs an argument ") + cmd->arg_name);
             step.arg = argv[++i];
             // --pick 120,45:mode=remove: oiiotool-like modifiers may also follow the argument.
             if (step.name == "--pick") {

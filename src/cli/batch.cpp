@@ -20,10 +20,11 @@ namespace idmatte::cli {
 
 namespace {
 
-enum class Outcome { NotRun, Ok, Skipped, InputFailed, OutputFailed };
+enum class Outcome { NotRun, Ok, Skipped, Failed };
 
 struct FrameRecord {
     Outcome outcome = Outcome::NotRun;
+    ErrorKind error = ErrorKind::Input;  ///< when Failed
     int status = 0;
     std::string out;
     bool done = false;
@@ -175,23 +176,23 @@ std::vector<int> frame_list(const CommandLine& cl, bool& batch)
         }
     batch = first_sequence || !o.frames_text.empty();
     if (!o.frames_text.empty() && !first_sequence)
-        throw UsageError("--frames", "no input has a frame token (####, %04d or @@@@)");
+        throw Error(ErrorKind::Usage, "--frames", "no input has a frame token (####, %04d or @@@@)");
     for (const Step& s : cl.chain)
         if (s.name == "-o" && s.path.has_frame() != batch)
-            throw UsageError("-o " + s.arg, batch ? "every frame would write this one file: add "
+            throw Error(ErrorKind::Usage, "-o " + s.arg, batch ? "every frame would write this one file: add "
                                                     "a frame token (####, %04d or @@@@)"
                                                   : "has a frame token but no input is a sequence");
     if (!batch)
         return { 0 };
     std::vector<int> frames;
     if (!o.frames_text.empty()) {
-        frames = parse_frame_list(o.frames_text);
+        frames = o.frames;
     } else {
         if (first_sequence->name == "--render")
-            throw UsageError("--render " + first_sequence->arg, "a scene sequence needs --frames");
+            throw Error(ErrorKind::Usage, "--render " + first_sequence->arg, "a scene sequence needs --frames");
         frames = first_sequence->path.frames_on_disk();
         if (frames.empty())
-            throw UsageError(first_sequence->arg, "no files match this sequence (give --frames)");
+            throw Error(ErrorKind::Usage, first_sequence->arg, "no files match this sequence (give --frames)");
     }
     if (o.chunk)
         frames = chunk_slice(frames, o.chunk->first, o.chunk->second);
@@ -199,6 +200,13 @@ std::vector<int> frame_list(const CommandLine& cl, bool& batch)
 }
 
 }  // namespace
+
+int exit_code(ErrorKind kind, bool batch)
+{
+    if (kind == ErrorKind::Output || batch)
+        return 1;
+    return 2;
+}
 
 int run_batch(const CommandLine& cl)
 {
@@ -238,22 +246,25 @@ int run_batch(const CommandLine& cl)
             return;
         }
         // No exception may leave a pool task: each is caught here and becomes the outcome.
+        // Every error line names the file: an error without a context of its own (an
+        // allocation failure) gets this frame's input as its context.
+        const auto fail = [&](const Error& e) {
+            rec.outcome = Outcome::Failed;
+            rec.error = e.kind();
+            reporter.error(e.context().empty() && !st.input.empty()
+                               ? Error(e.kind(), st.input, e.what()).what()
+                               : e.what());
+        };
         try {
             for (const Step& step : cl.chain)
                 run_step(st, step);
             rec.outcome = Outcome::Ok;
-        } catch (const OutputError& e) {
-            rec.outcome = Outcome::OutputFailed;
-            reporter.error(e.what());
+        } catch (const Error& e) {
+            fail(e);
+        } catch (const std::bad_alloc&) {
+            fail(Error(ErrorKind::Resource, st.input, "out of memory"));
         } catch (const std::exception& e) {
-            // Every error line names the file: core errors that know no file (decrypt's memory
-            // estimate, an allocation failure) get this frame's input as their context.
-            rec.outcome = Outcome::InputFailed;
-            const bool bad_alloc = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
-            std::string message = bad_alloc ? "out of memory" : e.what();
-            if (message.find(st.input) == std::string::npos)
-                message = st.input + ": " + message;
-            reporter.error(message);
+            fail(Error(ErrorKind::Input, st.input, e.what()));
         }
         if (rec.outcome != Outcome::Ok && o.strict)
             stop = true;
@@ -274,14 +285,15 @@ int run_batch(const CommandLine& cl)
     }
     reporter.end();
 
-    size_t ok = 0, skipped = 0, failed = 0, not_run = 0, input_failed = 0;
+    size_t ok = 0, skipped = 0, failed = 0, not_run = 0;
     int status = 0;
     for (const FrameRecord& r : reporter.records()) {
         ok += r.outcome == Outcome::Ok;
         skipped += r.outcome == Outcome::Skipped;
         not_run += r.outcome == Outcome::NotRun;
-        failed += r.outcome == Outcome::InputFailed || r.outcome == Outcome::OutputFailed;
-        input_failed += r.outcome == Outcome::InputFailed;
+        failed += r.outcome == Outcome::Failed;
+        if (r.outcome == Outcome::Failed)
+            status = std::max(status, exit_code(r.error, batch));
         status = std::max(status, r.status);
     }
     const double t = reporter.elapsed();
@@ -298,10 +310,8 @@ int run_batch(const CommandLine& cl)
     } else if (o.verbosity > 1) {
         std::fprintf(stderr, "idmatte: done in %.3f s\n", t);
     }
-    if (!batch && input_failed)
-        return 2;  // the one input could not be read: bad input, not a partial failure
-    if (failed || not_run)
-        return 1;
+    if (not_run)
+        status = std::max(status, 1);
     return status;
 }
 

@@ -13,6 +13,7 @@
 //      the layer's cached ranks. Errors are caught per frame and become the exit code.
 
 #include <idmatte/idmatte.h>
+#include <idmatte/sequence.h>
 #include <idmatte/sampler.h>
 #include <idmatte/scene.h>
 
@@ -27,48 +28,11 @@
 
 namespace idmatte::cli {
 
-/// Bad usage, found before any work is done (exit 2).
-struct UsageError : Error {
-    using Error::Error;
-};
-/// An input that cannot be read or decoded (exit 2 for a single file, 1 in a batch).
-struct InputError : Error {
-    using Error::Error;
-};
-/// An output that cannot be written (exit 1).
-struct OutputError : Error {
-    using Error::Error;
-};
-
-// ---------------------------------------------------------------------------------------------
-// Frame sequences (sequence.cpp)
-
-/// A path that may hold one frame token: a run of `#` or `@` (one digit each, Nuke style),
-/// `%0Nd` or `%d`.
-class PathPattern {
-public:
-    PathPattern() = default;
-    explicit PathPattern(std::string text);
-    const std::string& text() const { return m_text; }
-    bool has_frame() const { return m_token_len > 0; }
-    /// The path for a frame (the text itself when it has no token).
-    std::string at(int frame) const;
-    /// Frames of files on disk that match the pattern, sorted.
-    std::vector<int> frames_on_disk() const;
-
-private:
-    std::string m_text;
-    size_t m_token_pos = 0, m_token_len = 0;
-    int m_pad = 0;
-};
-
-/// "1-240", "1-240x2", "1,5,10-12" -> frames in the order given, duplicates dropped.
-std::vector<int> parse_frame_list(const std::string& text);
-/// "K/N" -> (K, N), 1 <= K <= N.
-std::pair<int, int> parse_chunk(const std::string& text);
-/// The K-th (1-based) of N contiguous, near-equal slices of `frames`; the N slices together
-/// hold every frame exactly once.
-std::vector<int> chunk_slice(const std::vector<int>& frames, int k, int n);
+/// The exit code of a run that failed with an error of this kind, decided by kind alone:
+/// 1 for an output that cannot be written, and for any failure of a frame in a batch (the other
+/// frames go on); 2 for bad usage (found before any work) and for an input of a single run that
+/// cannot be read, is corrupt or is too large.
+int exit_code(ErrorKind kind, bool batch);
 
 // ---------------------------------------------------------------------------------------------
 // The command line (args.cpp)
@@ -95,7 +59,8 @@ struct Step {
 struct Options {
     int threads = 0;  ///< 0: all cores
     int verbosity = 1;  ///< 0 quiet, 1 normal, 2 verbose
-    std::string frames_text;
+    std::string frames_text;  ///< --frames as given ("" without it)
+    std::vector<int> frames;  ///< --frames parsed
     std::optional<std::pair<int, int>> chunk;
     bool strict = false;
     bool skip_existing = false;
@@ -198,7 +163,7 @@ std::string help_text();
 // ---------------------------------------------------------------------------------------------
 // Outputs (output.cpp)
 
-/// Throws UsageError when `path` cannot be written as `kind` (unknown extension, a format that
+/// Throws a Usage error when `path` cannot be written as `kind` (unknown extension, a format that
 /// cannot hold the result, a missing or read-only folder when the folder is known up front).
 void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known);
 /// OIIO's format name for writing `path` ("openexr", "png", ...), or "" when it cannot.

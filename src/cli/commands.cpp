@@ -37,12 +37,8 @@ const File& FrameState::open_file()
 {
     if (!file) {
         if (input.empty())
-            throw UsageError("idmatte", "no input file before this command");
-        try {
-            file = File::open(input);
-        } catch (const Error& e) {
-            throw InputError(e.what());
-        }
+            throw Error(ErrorKind::Usage, "idmatte", "no input file before this command");
+        file = File::open(input);
         inputs_seen.push_back(input);
     }
     return *file;
@@ -50,14 +46,9 @@ const File& FrameState::open_file()
 
 LayerRef FrameState::layer()
 {
-    const File& f = open_file();
-    try {
-        LayerRef l = f.layer(layer_name);
-        l->check_decodable();
-        return l;
-    } catch (const Error& e) {
-        throw InputError(e.what());
-    }
+    LayerRef l = open_file().layer(layer_name);
+    l->check_decodable();
+    return l;
 }
 
 namespace {
@@ -74,7 +65,7 @@ int flag_modifier(const Step& step, const char* name, int fallback)
         return 1;
     if (it->second == "0" || it->second == "false" || it->second == "off")
         return 0;
-    throw UsageError(step.name + ":" + name, "expected 0 or 1, not '" + it->second + "'");
+    throw Error(ErrorKind::Usage, step.name + ":" + name, "expected 0 or 1, not '" + it->second + "'");
 }
 
 std::string word_modifier(const Step& step, const char* name, const char* fallback,
@@ -85,7 +76,7 @@ std::string word_modifier(const Step& step, const char* name, const char* fallba
     for (const char* a : allowed)
         if (value == a)
             return value;
-    throw UsageError(step.name + ":" + name,
+    throw Error(ErrorKind::Usage, step.name + ":" + name,
                      "expected " + OIIO::Strutil::join(std::vector<std::string>(allowed.begin(), allowed.end()), " or ")
                          + ", not '" + value + "'");
 }
@@ -100,7 +91,7 @@ std::vector<std::string> parse_list_arg(const std::string& where, const std::str
             (void)parse_raw_id_entry(e, id);
         return entries;
     } catch (const Error& e) {
-        throw UsageError(where, e.what());
+        throw Error(e.kind(), where, e.what());
     }
 }
 
@@ -109,13 +100,13 @@ std::string quoted_arg(const std::string& text) { return "'" + text + "'"; }
 void need_layer_input(const PlanState& ps, const Step& step)
 {
     if (!ps.has_input)
-        throw UsageError(step.name, "needs an input file before it");
+        throw Error(ErrorKind::Usage, step.name, "needs an input file before it");
 }
 
 void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const char* what)
 {
     if (ps.kind != kind)
-        throw UsageError(step.name, std::string("needs ") + what + " before it (the current result is "
+        throw Error(ErrorKind::Usage, step.name, std::string("needs ") + what + " before it (the current result is "
                                         + result_kind_name(ps.kind) + ")");
 }
 
@@ -123,7 +114,7 @@ void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const cha
 void warn(FrameState& st, const std::string& message)
 {
     if (st.options && st.options->strict)
-        throw UsageError(message + " (--strict)");
+        throw Error(ErrorKind::Usage, message + " (--strict)");
     st.warnings.push_back(message);
 }
 
@@ -204,7 +195,7 @@ void run_info(FrameState& st, const Step& step)
 void plan_layer(PlanState&, Step& step)
 {
     if (step.arg.empty())
-        throw UsageError("--layer", "empty layer name");
+        throw Error(ErrorKind::Usage, "--layer", "empty layer name");
 }
 void run_layer(FrameState& st, const Step& step)
 {
@@ -236,7 +227,7 @@ void plan_matte_file(PlanState& ps, Step& step)
     // names pasted from a manifest need no quoting. Empty lines are skipped.
     std::ifstream in(step.arg, std::ios::binary);
     if (!in)
-        throw UsageError(step.arg, "cannot read the names file");
+        throw Error(ErrorKind::Usage, step.arg, "cannot read the names file");
     std::string line;
     while (std::getline(in, line)) {
         if (!line.empty() && line.back() == '\r')
@@ -245,13 +236,13 @@ void plan_matte_file(PlanState& ps, Step& step)
             step.entries.push_back(line);
     }
     if (in.bad())
-        throw UsageError(step.arg, "cannot read the names file");
+        throw Error(ErrorKind::Usage, step.arg, "cannot read the names file");
     try {
         uint32_t id = 0;
         for (const std::string& e : step.entries)
             (void)parse_raw_id_entry(e, id);
     } catch (const Error& e) {
-        throw UsageError(step.arg, e.what());
+        throw Error(e.kind(), step.arg, e.what());
     }
     if (step.entries.empty())
         ps.warnings.push_back(step.arg + ": no entries: the matte is black");
@@ -287,13 +278,13 @@ OIIO::ImageBuf read_beauty(const File& file, int prefer)
         const int hi = std::max({ r, g, b, a }) + 1;
         OIIO::ImageBuf buf(file.path(), s, 0);
         if (!buf.read(s, 0, lo, hi, true, OIIO::TypeDesc::FLOAT))
-            throw InputError(file.path(), "cannot read the beauty RGBA: " + buf.geterror());
+            throw Error(ErrorKind::Input, file.path(), "cannot read the beauty RGBA: " + buf.geterror());
         const int order4[4] = { r - lo, g - lo, b - lo, a < 0 ? -1 : a - lo };
         const float fill[4] = { 0.f, 0.f, 0.f, 1.f };
         const std::string names[4] = { "R", "G", "B", "A" };
         return OIIO::ImageBufAlgo::channels(buf, 4, order4, fill, names);
     }
-    throw InputError(file.path(), "--premult needs beauty channels R, G, B (none in any part)");
+    throw Error(ErrorKind::Input, file.path(), "--premult needs beauty channels R, G, B (none in any part)");
 }
 void run_premult(FrameState& st, const Step&)
 {
@@ -302,7 +293,7 @@ void run_premult(FrameState& st, const Step&)
     const OIIO::ImageBuf m4 = OIIO::ImageBufAlgo::channels(st.result.image, 4, spread);
     OIIO::ImageBuf out = OIIO::ImageBufAlgo::mul(rgba, m4);
     if (out.has_error())
-        throw InputError(st.input, "--premult: " + out.geterror());
+        throw Error(ErrorKind::Input, st.input, "--premult: " + out.geterror());
     st.result.image = std::move(out);
     st.result.kind = ResultKind::Rgba;
 }
@@ -359,7 +350,7 @@ void plan_pick(PlanState& ps, Step& step)
         return OIIO::Strutil::parse_int(s, v) && s.empty();
     };
     if (xy.size() != 2 || !number(xy[0], step.x) || !number(xy[1], step.y))
-        throw UsageError("--pick " + step.arg, "expected pixel coordinates X,Y, e.g. 120,45");
+        throw Error(ErrorKind::Usage, "--pick " + step.arg, "expected pixel coordinates X,Y, e.g. 120,45");
     step.text_value = word_modifier(step, "mode", "add", { "add", "remove" });
     if (word_modifier(step, "format", "text", { "text", "json" }) == "json")
         step.int_value = 1;
@@ -375,7 +366,7 @@ void run_pick(FrameState& st, const Step& step)
     const OIIO::ROI& display = ranks->display_window();
     const int y = step.bottom_origin ? display.yend - 1 - (step.y - display.ybegin) : step.y;
     if (!display.contains(step.x, y) && !ranks->pixel(step.x, y))
-        throw UsageError(st.input, OIIO::Strutil::fmt::format(
+        throw Error(ErrorKind::Usage, st.input, OIIO::Strutil::fmt::format(
                                        "--pick {}: outside the image: {}x{} (x {}..{}, y {}..{} "
                                        "counted from the {})",
                                        step.arg, display.width(), display.height(), display.xbegin,
@@ -425,7 +416,7 @@ void run_decrypt(FrameState& st, const Step& step)
     LayerRef layer = st.layer();
     const Manifest& manifest = layer->manifest();
     if (manifest.empty())
-        throw InputError(layer->context(), "has no manifest names: nothing to decrypt");
+        throw Error(ErrorKind::Input, layer->context(), "has no manifest names: nothing to decrypt");
     const auto ranks = layer->ranks();
     Result r;
     r.kind = ResultKind::Decrypt;
@@ -448,11 +439,7 @@ void run_render(FrameState& st, const Step& step)
 {
     Result r;
     r.kind = ResultKind::Render;
-    try {
-        r.scene = load_scene(step.path.at(st.frame));
-    } catch (const Error& e) {
-        throw InputError(e.what());
-    }
+    r.scene = load_scene(step.path.at(st.frame));
     st.result = std::move(r);
 }
 
@@ -460,7 +447,7 @@ void plan_default_type(PlanState& ps, Step& step)
 {
     static const std::vector<std::string> types = { "float", "half", "uint8", "uint16" };
     if (std::count(types.begin(), types.end(), step.arg) == 0)
-        throw UsageError("-d " + step.arg, "expected float, half, uint8 or uint16"
+        throw Error(ErrorKind::Usage, "-d " + step.arg, "expected float, half, uint8 or uint16"
                                                + did_you_mean(step.arg, types));
     ps.default_type = step.arg;
 }
@@ -478,7 +465,7 @@ void check_path_modifiers(const Step& step)
         const std::string name = rest.substr(0, eq);
         for (const ModifierHelp& m : out->modifiers)
             if (name == m.name)
-                throw UsageError("-o " + step.arg,
+                throw Error(ErrorKind::Usage, "-o " + step.arg,
                                  "modifiers go on the option, not the path: -o:" + rest + " "
                                      + step.arg.substr(0, c));
     }
@@ -487,7 +474,7 @@ void check_path_modifiers(const Step& step)
 void plan_output(PlanState& ps, Step& step)
 {
     if (ps.kind == ResultKind::None)
-        throw UsageError("-o " + step.arg, "nothing to write: put --matte, --keyable, --preview, "
+        throw Error(ErrorKind::Usage, "-o " + step.arg, "nothing to write: put --matte, --keyable, --preview, "
                                            "--decrypt, --premult or --render before -o");
     check_path_modifiers(step);
     step.path = PathPattern(step.arg);
@@ -498,10 +485,10 @@ void plan_output(PlanState& ps, Step& step)
                                            { "default", "float", "half", "uint8", "uint16" });
     for (const std::string& o : ps.outputs)
         if (o == step.arg)
-            throw UsageError("-o " + step.arg, "is written twice in one chain");
+            throw Error(ErrorKind::Usage, "-o " + step.arg, "is written twice in one chain");
     for (const std::string& i : ps.inputs)
         if (i == step.arg)
-            throw UsageError("-o " + step.arg, "is also an input; refusing to overwrite an input");
+            throw Error(ErrorKind::Usage, "-o " + step.arg, "is also an input; refusing to overwrite an input");
     ps.outputs.push_back(step.arg);
     // The result a split decrypt writes is a set of files, one per name.
     if (ps.kind == ResultKind::Decrypt && ps.split)
@@ -515,15 +502,15 @@ void plan_output(PlanState& ps, Step& step)
     check_output_path(step.arg, ps.kind, ps.split && ps.kind == ResultKind::Decrypt, folder_known);
     const std::string format = output_format(step.arg);
     if (format == "openexr" && (type == "uint8" || type == "uint16"))
-        throw UsageError("-o " + step.arg, "EXR holds no " + type
+        throw Error(ErrorKind::Usage, "-o " + step.arg, "EXR holds no " + type
                                                + ": use float or half (or a .png/.tif output)");
     if (ps.kind == ResultKind::Color && ps.keyable) {
         // B holds the rank-0 id's bits as a float: only a float EXR keeps them.
         if (format != "openexr")
-            throw UsageError("-o " + step.arg, "--keyable keeps the id in channel B, which needs "
+            throw Error(ErrorKind::Usage, "-o " + step.arg, "--keyable keeps the id in channel B, which needs "
                                                "a float .exr (use --preview for a picture)");
         if (type == "half")
-            throw UsageError("-o " + step.arg, "--keyable keeps the id in channel B, which half "
+            throw Error(ErrorKind::Usage, "-o " + step.arg, "--keyable keeps the id in channel B, which half "
                                                "cannot hold: write float");
     }
     if (auto it = step.mods.find("compression"); it != step.mods.end()) {
@@ -535,20 +522,20 @@ void plan_output(PlanState& ps, Step& step)
         std::vector<std::string> all = lossless;
         all.insert(all.end(), lossy.begin(), lossy.end());
         if (!is_lossless && !is_lossy)
-            throw UsageError("-o:compression=" + it->second,
+            throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
                              "unknown EXR compression" + did_you_mean(c, all) + " (known: "
                                  + OIIO::Strutil::join(all, ", ") + ")");
         if (format != "openexr")
-            throw UsageError("-o:compression=" + it->second, "applies to .exr outputs only");
+            throw Error(ErrorKind::Usage, "-o:compression=" + it->second, "applies to .exr outputs only");
         if (ps.kind == ResultKind::Render)
-            throw UsageError("-o:compression=" + it->second, "a render is written as the "
+            throw Error(ErrorKind::Usage, "-o:compression=" + it->second, "a render is written as the "
                                                              "sampler writes it (zips)");
         // Lossy codecs change values: fine for pictures, never for ids (keyable, renders) or
         // coverage (mattes, decrypts), which must stay exact.
         const bool colour = ps.kind == ResultKind::Rgba
                             || (ps.kind == ResultKind::Color && !ps.keyable);
         if (is_lossy && !colour)
-            throw UsageError("-o:compression=" + it->second,
+            throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
                              std::string("is lossy: only colour images (--preview, --premult) "
                                          "may use it, not a ")
                                  + (ps.keyable && ps.kind == ResultKind::Color
@@ -575,7 +562,7 @@ void run_output(FrameState& st, const Step& step)
     for (const std::string& in : st.inputs_seen) {
         std::error_code ec2;
         if (!ec && fs::weakly_canonical(in, ec2) == target && !ec2)
-            throw OutputError(path, "is an input of this chain; refusing to overwrite it");
+            throw Error(ErrorKind::Output, path, "is an input of this chain; refusing to overwrite it");
     }
     if (st.options->no_clobber && st.result.kind == ResultKind::Render && fs::exists(path, ec)) {
         st.warnings.push_back(path + ": exists; not overwritten (--no-clobber)");
@@ -609,12 +596,23 @@ void run_output(FrameState& st, const Step& step)
 // ---------------------------------------------------------------------------------------------
 // Global options
 
+// The core's grammar errors name the text ("frames '1-x': ..."); on the command line they name
+// the option as it was typed ("--frames 1-x: ...").
+template<class F> auto as_option(const Step& step, F parse)
+{
+    try {
+        return parse();
+    } catch (const Error& e) {
+        throw Error(e.kind(), step.name + " " + step.arg, e.message());
+    }
+}
+
 int int_arg(const Step& step, int lo, int hi)
 {
     int v = 0;
     OIIO::string_view s = step.arg;
     if (!OIIO::Strutil::parse_int(s, v) || !s.empty() || v < lo || v > hi)
-        throw UsageError(step.name + " " + step.arg, "expected a whole number from "
+        throw Error(ErrorKind::Usage, step.name + " " + step.arg, "expected a whole number from "
                                                          + std::to_string(lo) + " to "
                                                          + std::to_string(hi));
     return v;
@@ -708,12 +706,14 @@ std::vector<Command> make_table()
         global("--frames", nullptr, "LIST",
                "Frames of the sequence: 1-240, 1-240x2, 1,5,10-12 (default: the files on disk).",
                [](Options& o, const Step& s) {
-                   parse_frame_list(s.arg);
+                   o.frames = as_option(s, [&] { return parse_frame_list(s.arg); });
                    o.frames_text = s.arg;
                }),
         global("--chunk", nullptr, "K/N",
                "Run only the K-th of N equal slices of the frame list (farm tasks, K = 1..N).",
-               [](Options& o, const Step& s) { o.chunk = parse_chunk(s.arg); }),
+               [](Options& o, const Step& s) {
+                   o.chunk = as_option(s, [&] { return parse_chunk(s.arg); });
+               }),
         global("--strict", nullptr, nullptr,
                "Stop at the first frame that fails; list warnings (a name the manifest lacks, a "
                "list that selects no pixel, an empty list) become errors.",
@@ -796,21 +796,21 @@ std::vector<std::string> plan_chain(CommandLine& cl)
     // run would exit 0 having done nothing), found before any work.
     const Step* unwritten = nullptr;
     const auto never_written = [&]() {
-        return UsageError(step_text(*unwritten), std::string("the ") + result_kind_name(ps.kind)
-                                                     + " it makes is never written: add -o PATH "
-                                                       "after it");
+        return Error(ErrorKind::Usage, step_text(*unwritten),
+                     std::string("the ") + result_kind_name(ps.kind)
+                         + " it makes is never written: add -o PATH after it");
     };
     for (Step& step : chain) {
         if (step.name == "input") {
             if (ps.render_pending)
-                throw UsageError(step.arg, "--render must be followed by -o");
+                throw Error(ErrorKind::Usage, step.arg, "--render must be followed by -o");
             if (unwritten)
                 throw never_written();
             plan_input(ps, step);
             continue;
         }
         if (ps.render_pending && step.name != "-o")
-            throw UsageError(step.name, "--render must be followed by -o");
+            throw Error(ErrorKind::Usage, step.name, "--render must be followed by -o");
         if (makes_result(step.name) && unwritten)
             throw never_written();
         find_command(step.name)->plan(ps, step);
@@ -820,12 +820,12 @@ std::vector<std::string> plan_chain(CommandLine& cl)
             unwritten = nullptr;  // written, or printed (a pick prints the edited list)
     }
     if (ps.render_pending)
-        throw UsageError("--render", "needs -o after it");
+        throw Error(ErrorKind::Usage, "--render", "needs -o after it");
     if (unwritten)
         throw never_written();
     // Doubtful lists: warnings, or with --strict errors before any work.
     if (cl.options.strict && !ps.warnings.empty())
-        throw UsageError(ps.warnings.front() + " (--strict)");
+        throw Error(ErrorKind::Usage, {}, ps.warnings.front() + " (--strict)");
     return ps.warnings;
 }
 

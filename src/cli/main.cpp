@@ -32,8 +32,11 @@ int main(int argc, char** argv)
             if (cl.options.verbosity > 0)
                 std::fprintf(stderr, "idmatte: warning: %s\n", idmatte::one_line(w).c_str());
         return run_batch(cl);
-    } catch (const std::exception& e) {
+    } catch (const idmatte::Error& e) {
         // Usage errors, and anything planning found wrong: nothing has been read or written.
+        std::fprintf(stderr, "idmatte: error: %s\n", e.what());
+        return exit_code(e.kind(), false);
+    } catch (const std::exception& e) {
         std::fprintf(stderr, "idmatte: error: %s\n", idmatte::one_line(e.what()).c_str());
         return 2;
     }

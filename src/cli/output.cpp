@@ -46,7 +46,7 @@ TempSlot g_temps[kSlots];
 int register_temp(const std::string& path)
 {
     if (path.size() >= sizeof(g_temps[0].path))
-        throw OutputError(path, "path too long");
+        throw Error(ErrorKind::Output, path, "path too long");
     for (int i = 0; i < kSlots; ++i) {
         int expected = Free;
         if (g_temps[i].state.compare_exchange_strong(expected, Claimed)) {
@@ -55,7 +55,7 @@ int register_temp(const std::string& path)
             return i;
         }
     }
-    throw OutputError(path, "too many files written at once");
+    throw Error(ErrorKind::Output, path, "too many files written at once");
 }
 
 void unregister_temp(int slot) { g_temps[slot].state.store(Free); }
@@ -145,7 +145,7 @@ OCIO::ConstConfigRcPtr ocio_config()
         }
     });
     if (!config)
-        throw OutputError("OCIO", error);
+        throw Error(ErrorKind::Output, "OCIO", error);
     return config;
 }
 
@@ -174,7 +174,7 @@ OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& colorspace)
         }
         return cache[colorspace] = proc->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
-        throw OutputError("OCIO", std::string("colour space '") + colorspace + "': " + e.what());
+        throw Error(ErrorKind::Output, "OCIO", std::string("colour space '") + colorspace + "': " + e.what());
     }
 }
 
@@ -209,14 +209,14 @@ bool write_image(const OIIO::ImageBuf& image, const std::string& path, bool colo
     }
     const std::string format = format_for(path);
     if (format.empty())
-        throw OutputError(path, "cannot write this format");
+        throw Error(ErrorKind::Output, path, "cannot write this format");
     const OIIO::ImageBuf* src = &image;
     OIIO::ImageBuf expanded;
     if (format != "openexr") {
         // No data window in these formats: show the display window, black outside the data.
         expanded = OIIO::ImageBufAlgo::crop(image, image.roi_full(), nthreads);
         if (expanded.has_error())
-            throw OutputError(path, expanded.geterror());
+            throw Error(ErrorKind::Output, path, expanded.geterror());
         src = &expanded;
     }
     const OIIO::TypeDesc type = output_type(format, settings.type);
@@ -232,7 +232,7 @@ bool write_image(const OIIO::ImageBuf& image, const std::string& path, bool colo
             OCIO::PackedImageDesc desc(expanded.localpixels(), s.width, s.height, s.nchannels);
             cpu->apply(desc);
         } catch (const OCIO::Exception& e) {
-            throw OutputError(path, std::string("colour transform: ") + e.what());
+            throw Error(ErrorKind::Output, path, std::string("colour transform: ") + e.what());
         }
     }
     WriteImageOptions options;
@@ -241,13 +241,7 @@ bool write_image(const OIIO::ImageBuf& image, const std::string& path, bool colo
         options.compression = settings.compression;
     options.attributes = attributes;
     options.temporary_hooks = registry_hooks();
-    try {
-        idmatte::write_image(*src, path, options);
-    } catch (const OutputError&) {
-        throw;
-    } catch (const Error& e) {
-        throw OutputError(e.what());
-    }
+    idmatte::write_image(*src, path, options);
     return true;
 }
 
@@ -297,20 +291,20 @@ void check_output_path(const std::string& path, ResultKind kind, bool split, boo
     const std::string ext = extension_of(path);
     const std::string format = format_for(path);
     if (format.empty())
-        throw UsageError(path, "cannot write '" + ext
+        throw Error(ErrorKind::Usage, path, "cannot write '" + ext
                                    + "' files (use .exr, or .png/.tif/.jpg for pictures)");
     if (kind == ResultKind::Render && format != "openexr")
-        throw UsageError(path, "a render is written as .exr");
+        throw Error(ErrorKind::Usage, path, "a render is written as .exr");
     if (kind == ResultKind::Decrypt && !split && format != "openexr")
-        throw UsageError(path, "--decrypt writes one channel per name: use .exr (or :split=1)");
+        throw Error(ErrorKind::Usage, path, "--decrypt writes one channel per name: use .exr (or :split=1)");
     if (folder_known) {
         const fs::path folder = fs::path(path).parent_path();
         const std::string shown = folder.empty() ? "." : folder.string();
         std::error_code ec;
         if (!fs::is_directory(folder.empty() ? "." : folder, ec))
-            throw UsageError(path, "folder '" + shown + "' does not exist");
+            throw Error(ErrorKind::Usage, path, "folder '" + shown + "' does not exist");
         if (::access(shown.c_str(), W_OK | X_OK) != 0)
-            throw UsageError(path, "folder '" + shown + "' is not writable");
+            throw Error(ErrorKind::Usage, path, "folder '" + shown + "' is not writable");
     }
 }
 
@@ -322,8 +316,8 @@ void check_colorspace(const std::string& name)
         return;
     try {
         display_processor(name);
-    } catch (const OutputError& e) {
-        throw UsageError("-o:colorspace", e.what());
+    } catch (const Error& e) {
+        throw Error(ErrorKind::Usage, "-o:colorspace", e.what());
     }
 }
 
@@ -359,7 +353,7 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
             return {};
         return { path };
     case ResultKind::Decrypt: break;
-    default: throw OutputError(path, "nothing to write");
+    default: throw Error(ErrorKind::Output, path, "nothing to write");
     }
 
     std::map<std::string, int> used;
@@ -389,7 +383,7 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
     const size_t npixels = size_t(r.region.width()) * size_t(r.region.height());
     const size_t bytes = npixels * r.mattes.size() * sizeof(float);
     if (bytes > (size_t(8) << 30))
-        throw OutputError(path, std::to_string(r.mattes.size()) + " names x "
+        throw Error(ErrorKind::Output, path, std::to_string(r.mattes.size()) + " names x "
                                     + std::to_string(npixels)
                                     + " pixels do not fit in one image; use --decrypt:split=1");
     OIIO::ImageSpec spec(r.region.width(), r.region.height(), int(r.mattes.size()),
@@ -407,7 +401,7 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
         OIIO::ROI roi = m.bbox;
         roi.chbegin = int(i), roi.chend = int(i) + 1;
         if (!all.set_pixels(roi, OIIO::TypeDesc::FLOAT, m.pixels.data()))
-            throw OutputError(path, "cannot assemble channel " + safe[i] + ": " + all.geterror());
+            throw Error(ErrorKind::Output, path, "cannot assemble channel " + safe[i] + ": " + all.geterror());
     }
     nlohmann::ordered_json channels, manifest;
     for (size_t i = 0; i < r.mattes.size(); ++i) {
@@ -434,10 +428,10 @@ std::vector<std::string> write_render_output(const Scene& scene, const std::stri
     options.temporary_hooks = registry_hooks();
     try {
         return render_to_file(scene, path, nthreads, options);
-    } catch (const OutputError&) {
-        throw;
     } catch (const Error& e) {
-        throw OutputError(path, std::string("render failed: ") + e.what());
+        if (e.kind() == ErrorKind::Output)
+            throw;
+        throw Error(e.kind(), path, std::string("render failed: ") + e.what());
     }
 }
 

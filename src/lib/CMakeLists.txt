@@ -24,9 +24,10 @@ add_library(idmatte
     kernels/pick.cpp
     kernels/decrypt.cpp
     kernels/validate.cpp
-    # ops: what every front end does with results (writing files, metadata)
+    # ops: what every front end does with results (writing files, metadata, frame sequences)
     ops/output.cpp
     ops/file_names.cpp
+    ops/sequence.cpp
     version.cpp
 )
 # The generated headers (version.h) sit beside the source ones in the build tree and are

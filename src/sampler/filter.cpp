@@ -31,7 +31,7 @@ Filter::Filter(const FilterSpec& spec)
     , m_radius(spec.width / 2.0)
 {
     if (!(spec.width > 0.0) || !std::isfinite(spec.width))
-        throw Error("filter", "width must be > 0");
+        throw Error(ErrorKind::Usage, {}, "filter width must be > 0");
     m_separable = m_type == FilterType::Box || m_type == FilterType::Triangle
                   || m_type == FilterType::Mitchell;
     // A sample in cell x + k lies in [x + k, x + k + 1); it can reach the centre x + 0.5 when

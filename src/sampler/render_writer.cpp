@@ -33,10 +33,10 @@ namespace {
                 return;
         for (const char* bad : lossy)
             if (name == bad)
-                throw Error(path, "compression '" + compression
+                throw Error(ErrorKind::Usage, path, "compression '" + compression
                                       + "' is lossy and would corrupt the id channels; use zip, "
                                         "zips, piz, rle or none");
-        throw Error(path, "unknown compression '" + compression
+        throw Error(ErrorKind::Usage, path, "unknown compression '" + compression
                               + "' (expected zip, zips, piz, rle or none)");
     }
 
@@ -47,7 +47,7 @@ namespace {
         std::transform(lower.begin(), lower.end(), lower.begin(),
                        [](unsigned char c) { return char(std::tolower(c)); });
         if (lower != ".exr")
-            throw Error(path, "the output must be an .exr file (ids need float32 EXR channels)");
+            throw Error(ErrorKind::Usage, path, "the output must be an .exr file (ids need float32 EXR channels)");
         return path.substr(0, path.size() - ext.size());
     }
 
@@ -103,7 +103,7 @@ namespace {
             const RankImage& ranks = *ranks_of.back();
             if (ranks.roi().xbegin != bspec.x || ranks.roi().ybegin != bspec.y
                 || ranks.roi().width() != bspec.width || ranks.roi().height() != bspec.height)
-                throw Error(final_path, "layer '" + layer->name()
+                throw Error(ErrorKind::Usage, final_path, "layer '" + layer->name()
                                             + "' does not cover the beauty's data window");
             for (auto& ch : rank_channel_names(layer->name(), ranks.depth()))
                 spec.channelnames.push_back(ch);
@@ -128,9 +128,9 @@ namespace {
 
         auto out = OIIO::ImageOutput::create("openexr");
         if (!out)
-            throw Error(final_path, "cannot create an EXR writer: " + OIIO::geterror());
+            throw Error(ErrorKind::Output, final_path, "cannot create an EXR writer: " + OIIO::geterror());
         if (!out->open(tmp, spec))
-            throw Error(final_path, "cannot write: " + out->geterror());
+            throw Error(ErrorKind::Output, final_path, "cannot write: " + out->geterror());
 
         // In bands of rows: a 4K frame with deep layers needs a band of memory, not a frame.
         // A band spans many zip blocks (16 rows each), so OpenEXR's pool (OIIO's exr_threads)
@@ -142,7 +142,7 @@ namespace {
         const float* beauty = static_cast<const float*>(result.beauty.localpixels());
         if (!beauty || result.beauty.spec().format != OIIO::TypeDesc::FLOAT
             || result.beauty.nchannels() != 4)
-            throw Error(final_path, "the beauty must be a local RGBA float image");
+            throw Error(ErrorKind::Usage, final_path, "the beauty must be a local RGBA float image");
         for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += band) {
             const int y1 = std::min(spec.y + spec.height, y0 + band);
             OIIO::parallel_for(y0, y1, [&](int y) {
@@ -165,11 +165,11 @@ namespace {
             if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, rows.data())) {
                 const std::string message = out->geterror();
                 out->close();
-                throw Error(final_path, "cannot write: " + message);
+                throw Error(ErrorKind::Output, final_path, "cannot write: " + message);
             }
         }
         if (!out->close())
-            throw Error(final_path, "cannot write: " + out->geterror());
+            throw Error(ErrorKind::Output, final_path, "cannot write: " + out->geterror());
     }
 
     void write_sidecar(const std::string& tmp, const std::string& final_path,
@@ -179,7 +179,7 @@ namespace {
         f << layer.manifest().to_json();
         f.close();
         if (!f)
-            throw Error(final_path, "cannot write the manifest sidecar");
+            throw Error(ErrorKind::Output, final_path, "cannot write the manifest sidecar");
     }
 
 }  // namespace
@@ -197,7 +197,7 @@ std::vector<std::string> write_render(const RenderResult& result, const Scene& s
 {
     check_compression(options.compression, path);
     if (scene.hash != result.hash)
-        throw Error(path, "the scene asks for hash " + std::string(hash_kind_name(scene.hash))
+        throw Error(ErrorKind::Usage, path, "the scene asks for hash " + std::string(hash_kind_name(scene.hash))
                               + " but the render was made with "
                               + hash_kind_name(result.hash));
     const std::string stem = exr_stem(path);
@@ -205,7 +205,7 @@ std::vector<std::string> write_render(const RenderResult& result, const Scene& s
     for (const Planned& p : files)
         for (const Layer* layer : p.layers)
             if (!layer)
-                throw Error(path, "the render lacks a layer the output needs");
+                throw Error(ErrorKind::Usage, path, "the render lacks a layer the output needs");
 
     // Everything is written before anything is renamed: a failure (a full disk, a bad folder)
     // leaves only what was there before.

@@ -535,8 +535,9 @@ RenderResult render(const Scene& scene, OIIO::ROI roi, int nthreads)
     area.chbegin = 0;
     area.chend = 4;
     if (area.width() <= 0 || area.height() <= 0)
-        throw Error("render", "the ROI does not overlap the " + std::to_string(scene.width) + "x"
-                                  + std::to_string(scene.height) + " image");
+        throw Error(ErrorKind::Usage, {},
+                    "the render ROI does not overlap the " + std::to_string(scene.width) + "x"
+                        + std::to_string(scene.height) + " image");
 
     const Renderer renderer(scene, area);
     const size_t npixels = size_t(area.width()) * size_t(area.height());
@@ -546,20 +547,12 @@ RenderResult render(const Scene& scene, OIIO::ROI roi, int nthreads)
         r.resize(npixels * size_t(scene.depth));
 
     // Never let an exception escape a worker: keep the first and rethrow it here.
-    std::mutex error_mutex;
-    std::string error;
+    FirstException first;
     OIIO::ImageBufAlgo::parallel_image(
         area, OIIO::paropt(nthreads, OIIO::paropt::SplitDir::Y), [&](OIIO::ROI chunk) {
-            try {
-                renderer.render_chunk(chunk, beauty.data(), ranks);
-            } catch (const std::exception& e) {
-                std::lock_guard<std::mutex> lock(error_mutex);
-                if (error.empty())
-                    error = e.what();
-            }
+            first.run([&] { renderer.render_chunk(chunk, beauty.data(), ranks); });
         });
-    if (!error.empty())
-        throw Error("render", error);
+    first.rethrow();
 
     RenderResult result;
     result.hash = scene.hash;

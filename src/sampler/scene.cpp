@@ -70,7 +70,7 @@ namespace {
 
         [[noreturn]] void fail(const std::string& path, const std::string& message) const
         {
-            throw Error(m_context, (path.empty() ? std::string("scene") : path) + ": " + message);
+            throw Error(ErrorKind::Usage, m_context, (path.empty() ? std::string("scene") : path) + ": " + message);
         }
 
         std::string key_path(const std::string& key) const
@@ -289,7 +289,7 @@ namespace {
 void validate_scene(const Scene& scene, std::string_view context, const SceneLimits& limits)
 {
     auto fail = [&](const std::string& path, const std::string& message) {
-        throw Error(context, path + ": " + message);
+        throw Error(ErrorKind::Usage, context, path + ": " + message);
     };
     if (scene.version != 1)
         fail("version", "unsupported version " + std::to_string(scene.version)
@@ -402,7 +402,7 @@ Scene parse_scene(std::string_view json_text, std::string_view context, const Sc
         // keep the part a user can act on.
         std::string what = e.what();
         const size_t at = what.find("] ");
-        throw Error(context,
+        throw Error(ErrorKind::Usage, context,
                     "invalid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
     }
     ObjectReader r(doc, "", context);
@@ -473,11 +473,11 @@ Scene load_scene(const std::string& path, const SceneLimits& limits)
 {
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        throw Error(path, "cannot open scene file");
+        throw Error(ErrorKind::Input, path, "cannot open scene file");
     std::ostringstream text;
     text << in.rdbuf();
     if (in.bad())
-        throw Error(path, "cannot read scene file");
+        throw Error(ErrorKind::Input, path, "cannot read scene file");
     return parse_scene(text.str(), path, limits);
 }
 

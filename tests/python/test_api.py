@@ -330,7 +330,7 @@ def test_pick_outside_and_errors(psyop_dir):
     L = idmatte.open(str(psyop_dir / "cornellBox_CryptoWildcard.0001.exr")).layer()
     out = L.pick(10, 10)  # left of the data window (167, 0)-(793, 540)
     assert out["found"] is False and out["rank"] == -1
-    with pytest.raises(idmatte.Error, match="unknown mode 'toggle'"):
+    with pytest.raises(idmatte.Error, match="unknown pick mode 'toggle'"):
         L.pick(200, 10, "toggle")
     with pytest.raises(TypeError):
         L.pick(1.5, 2)
@@ -414,7 +414,7 @@ def test_preview_matches_formula(psyop_dir):
 
 def test_preview_errors(psyop_dir):
     L = idmatte.open(str(psyop_dir / "special_chars.exr")).layer()
-    with pytest.raises(idmatte.Error, match="unknown mode 'rainbow'"):
+    with pytest.raises(idmatte.Error, match="unknown preview mode 'rainbow'"):
         L.preview("rainbow")
     with pytest.raises(TypeError):
         L.preview(3)

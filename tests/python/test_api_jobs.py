@@ -29,7 +29,7 @@ def test_frame_path_and_parse_frames():
     assert jobs.parse_frames([np.int64(4)]) == [4]
     with pytest.raises(idmatte.Error, match="'1-'"):
         jobs.parse_frames("1-")
-    with pytest.raises(idmatte.Error, match="empty range"):
+    with pytest.raises(idmatte.UsageError, match="ends before it starts"):
         jobs.parse_frames("5-1")
     with pytest.raises(TypeError):
         jobs.parse_frames(5.5)
@@ -78,7 +78,7 @@ def test_extract_sequence_bad_usage(render_sequence, tmp_path):
     out = str(tmp_path / "m.####.exr")
     with pytest.raises(idmatte.Error, match="unclosed quote"):
         jobs.extract_sequence(render_sequence, "1-2", "CryptoObject", '"open', out)
-    with pytest.raises(idmatte.Error, match="no frame token"):
+    with pytest.raises(idmatte.Error, match="add a frame token"):
         jobs.extract_sequence(render_sequence, "1-2", "CryptoObject", "a", str(tmp_path / "m.exr"))
     with pytest.raises(idmatte.Error, match="the input pattern"):
         jobs.extract_sequence(render_sequence, "1-2", "CryptoObject", "a", render_sequence)

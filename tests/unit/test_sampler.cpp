@@ -645,7 +645,8 @@ TEST(Sampler, BitIdenticalForAnyThreadCountAndRoi)
         for (int x = roi.xbegin; x < roi.xend; ++x)
             ASSERT_EQ(0, std::memcmp(pr.pixel(x, y), object_ranks(one).pixel(x, y),
                                      sizeof(RankSample) * size_t(s.depth)));
-    EXPECT_ERROR_WITH(render(s, OIIO::ROI(300, 400, 0, 10)), "render: the ROI does not overlap");
+    EXPECT_ERROR_KIND(render(s, OIIO::ROI(300, 400, 0, 10)), ErrorKind::Usage, "");
+    EXPECT_ERROR_WITH(render(s, OIIO::ROI(300, 400, 0, 10)), "the render ROI does not overlap");
 }
 
 TEST(Sampler, FilesAreByteIdenticalForOneAndTwoThreads)

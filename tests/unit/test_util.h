@@ -61,6 +61,20 @@ inline void write_text(const std::string& path, const std::string& text)
         EXPECT_TRUE(thrown_) << #stmt " did not throw idmatte::Error";                          \
     } while (0)
 
+// Expect `stmt` to throw idmatte::Error of `kind_` (an idmatte::ErrorKind) and context `ctx_`.
+#define EXPECT_ERROR_KIND(stmt, kind_, ctx_)                                                    \
+    do {                                                                                        \
+        bool thrown_ = false;                                                                   \
+        try {                                                                                   \
+            stmt;                                                                               \
+        } catch (const idmatte::Error& e_) {                                                    \
+            thrown_ = true;                                                                     \
+            EXPECT_EQ(e_.kind(), kind_) << "message: " << e_.what();                            \
+            EXPECT_EQ(e_.context(), std::string(ctx_)) << "message: " << e_.what();             \
+        }                                                                                       \
+        EXPECT_TRUE(thrown_) << #stmt " did not throw idmatte::Error";                          \
+    } while (0)
+
 inline bool contains(const std::string& s, const std::string& part)
 {
     return s.find(part) != std::string::npos;

@@ -154,7 +154,7 @@ private:
     LayerInfo m_info;
     HashKind m_hash = HashKind::Murmur3;
     std::vector<std::string> m_header_warnings;
-    std::string m_problem;  // why the layer cannot be decoded, empty when it can
+    std::string m_problem;  // why the layer cannot be decoded (after "context: "), empty when it can
 
     mutable std::once_flag m_manifest_once;
     mutable Manifest m_manifest;

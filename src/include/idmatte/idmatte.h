@@ -18,6 +18,7 @@
 #include <idmatte/matte_list.h>
 #include <idmatte/output.h>
 #include <idmatte/rank_image.h>
+#include <idmatte/sequence.h>
 #include <idmatte/suggest.h>
 #include <idmatte/validate.h>
 #include <idmatte/version.h>

@@ -162,7 +162,7 @@ std::vector<LayerRef> discover_layers(const std::string& path,
                                           identity));
     }
     if (layers.empty())
-        throw Error(path, rank_like_channels
+        throw Error(ErrorKind::Format, path, rank_like_channels
                               ? "no Cryptomatte layers: channels look like rank channels but no "
                                 "cryptomatte/<key>/name metadata declares them"
                               : "no Cryptomatte layers (no cryptomatte/<key>/name metadata)");
@@ -205,15 +205,15 @@ LayerRef find_one_layer(const std::vector<LayerRef>& layers, std::string_view na
         for (const std::string& n : all_names)
             if (const size_t dot = n.rfind('.'); dot != std::string::npos)
                 candidates.push_back(n.substr(dot + 1));
-        throw Error(context, "no layer " + in_quotes(name) + did_you_mean(name, candidates)
+        throw Error(ErrorKind::Usage, context, "no layer " + in_quotes(name) + did_you_mean(name, candidates)
                                  + " (layers: " + all + ")");
     }
     std::vector<std::string> names;
     for (const LayerRef& l : found)
         names.push_back(l->name());
     if (name.empty())
-        throw Error(context, "several layers; name one of: " + all);
-    throw Error(context, "layer " + in_quotes(name) + " is ambiguous: matches "
+        throw Error(ErrorKind::Usage, context, "several layers; name one of: " + all);
+    throw Error(ErrorKind::Usage, context, "layer " + in_quotes(name) + " is ambiguous: matches "
                             + OIIO::Strutil::join(names, ", "));
 }
 

@@ -57,7 +57,7 @@ void refuse_undefined_channel_types(const std::string& path)
         return;  // OIIO's open reports it
     }
     if (!bad.empty())
-        throw Error(path, bad);
+        throw Error(ErrorKind::Format, path, bad);
 }
 
 }  // namespace idmatte::pvt

@@ -10,6 +10,8 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/strutil.h>
 
+#include <unistd.h>
+
 
 namespace idmatte {
 
@@ -23,9 +25,9 @@ using pvt::refuse_undefined_channel_types;
 FileRef File::open(const std::string& path)
 {
     if (!OIIO::Filesystem::exists(path))
-        throw Error(path, "no such file");
+        throw Error(ErrorKind::Input, path, "no such file");
     if (OIIO::Filesystem::is_directory(path))
-        throw Error(path, "is a directory, not an image");
+        throw Error(ErrorKind::Input, path, "is a directory, not an image");
     std::shared_ptr<File> file(new File);
     file->m_path = path;
     // The identity is taken before and after the headers are read: when they differ, the file
@@ -37,17 +39,17 @@ FileRef File::open(const std::string& path)
         std::string err;
         auto in = open_exr(path, err);
         if (!in)
-            throw Error(path, "cannot open: "
+            throw Error(::access(path.c_str(), R_OK) == 0 ? ErrorKind::Format : ErrorKind::Input, path, "cannot open: "
                                   + (err.empty() ? std::string("not an OpenEXR file") : err));
         for (int s = 0; in->seek_subimage(s, 0); ++s)
             file->m_specs.push_back(in->spec());
         in->geterror();  // seeking past the last subimage sets an error we expect
         if (file->m_specs.empty())
-            throw Error(path, "cannot read the header");
+            throw Error(ErrorKind::Format, path, "cannot read the header");
         if (FileIdentity::of(path) == file->m_identity)
             break;
         if (attempt == 2)
-            throw Error(path, "keeps changing while its headers are read; try again");
+            throw Error(ErrorKind::Input, path, "keeps changing while its headers are read; try again");
     }
 
     file->m_layers = pvt::discover_layers(path, file->m_specs, file->m_identity, file->m_warnings);

@@ -28,7 +28,7 @@ FileIdentity FileIdentity::of(const std::string& path)
 {
     struct stat st;
     if (::stat(path.c_str(), &st) != 0)
-        throw Error(path, errno == ENOENT ? std::string("no such file")
+        throw Error(ErrorKind::Input, path, errno == ENOENT ? std::string("no such file")
                                           : std::string("cannot stat: ") + std::strerror(errno));
     return from_stat(st, path);
 }
@@ -37,7 +37,7 @@ FileIdentity FileIdentity::of_descriptor(int fd, const std::string& path)
 {
     struct stat st;
     if (::fstat(fd, &st) != 0)
-        throw Error(path, std::string("cannot stat: ") + std::strerror(errno));
+        throw Error(ErrorKind::Input, path, std::string("cannot stat: ") + std::strerror(errno));
     return from_stat(st, path);
 }
 

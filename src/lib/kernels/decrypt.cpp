@@ -95,17 +95,17 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
                                     * size_t(boxes[s].y1 - boxes[s].y0),
                                 0.f);
     } catch (const std::bad_alloc&) {
-        throw Error(ranks.context(), "decrypt: the " + std::to_string(nslots) + " mattes need "
+        throw Error(ErrorKind::Resource, ranks.context(), "decrypt: the " + std::to_string(nslots) + " mattes need "
                                    + std::to_string((total * sizeof(float)) >> 20)
                                    + " MiB (their ids are spread over the frame); decrypt a "
                                      "smaller region or extract fewer names with a matte list");
     }
-    OIIO::parallel_for(roi.ybegin, roi.yend, [&](int row) {
-        for_each_listed(row, row + 1, [&](int x, int y, uint32_t slot, float coverage) {
+    pvt::for_each_band(roi, roi.height(), nthreads, [&](int, int y0, int y1) {
+        for_each_listed(y0, y1, [&](int x, int y, uint32_t slot, float coverage) {
             const Box& b = boxes[slot];
             crops[slot][size_t(y - b.y0) * size_t(b.x1 - b.x0) + size_t(x - b.x0)] += coverage;
         });
-    }, OIIO::paropt(nthreads));
+    });
 
     // Names sharing an id (hash collisions) each get a copy; the last of them takes the crop.
     std::vector<uint32_t> users(nslots, 0);

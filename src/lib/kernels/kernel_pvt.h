@@ -31,7 +31,7 @@ inline OIIO::ROI resolve_roi(const RankImage& ranks, OIIO::ROI roi)
     OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, ranks.roi()) : ranks.roi();
     r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = 1;
     if (r.width() <= 0 || r.height() <= 0)
-        throw Error(ranks.context(), "the region " + roi_text(roi)
+        throw Error(ErrorKind::Usage, ranks.context(), "the region " + roi_text(roi)
                                          + " does not overlap the data window "
                                          + roi_text(ranks.roi()));
     return r;
@@ -49,7 +49,7 @@ inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::
     if (!dst.initialized()) {
         OIIO::ROI r = roi.defined() ? roi : ranks.roi();
         if (r.width() <= 0 || r.height() <= 0)
-            throw Error(ranks.context(), "the region " + roi_text(r) + " is empty");
+            throw Error(ErrorKind::Usage, ranks.context(), "the region " + roi_text(r) + " is empty");
         OIIO::ImageSpec spec(r.width(), r.height(), nch, OIIO::TypeDesc::FLOAT);
         spec.x = r.xbegin;
         spec.y = r.ybegin;
@@ -65,19 +65,19 @@ inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::
         return r;
     }
     if (dst.nchannels() < nch)
-        throw Error(ranks.context(), "the destination has " + std::to_string(dst.nchannels())
+        throw Error(ErrorKind::Usage, ranks.context(), "the destination has " + std::to_string(dst.nchannels())
                                          + " channel(s); this result needs "
                                          + std::to_string(nch));
     if (dst.spec().depth != 1)
-        throw Error(ranks.context(), "the destination is a volume; it must be a 2D image");
+        throw Error(ErrorKind::Usage, ranks.context(), "the destination is a volume; it must be a 2D image");
     OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, dst.roi()) : dst.roi();
     r.zbegin = dst.spec().z, r.zend = dst.spec().z + 1, r.chbegin = 0, r.chend = nch;
     if (r.width() <= 0 || r.height() <= 0)
-        throw Error(ranks.context(), "the region " + roi_text(roi)
+        throw Error(ErrorKind::Usage, ranks.context(), "the region " + roi_text(roi)
                                          + " does not overlap the destination "
                                          + roi_text(dst.roi()));
     if (!dst.localpixels() && !dst.make_writable(true))
-        throw Error(ranks.context(), "the destination cannot be written: " + dst.geterror());
+        throw Error(ErrorKind::Usage, ranks.context(), "the destination cannot be written: " + dst.geterror());
     return r;
 }
 
@@ -118,6 +118,7 @@ void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, 
                                OIIO::TypeDesc::FLOAT, row.data());
         }
     });
+    first.rethrow();
 }
 
 // The dst form's contract: errors go to dst (errorfmt) and false is returned; nothing throws
@@ -141,22 +142,27 @@ template<class F> OIIO::ImageBuf returned(const RankImage& ranks, OIIO::ROI roi,
     roi = resolve_roi(ranks, roi);
     OIIO::ImageBuf dst;
     if (!into(dst, roi))
-        throw Error(dst.geterror());
+        throw Error(ErrorKind::Output, ranks.context(), dst.geterror());
     return dst;
 }
 
 // Run `f(band, ybegin, yend)` for `bands` contiguous, near-equal bands of roi's rows on OIIO's
 // pool. For kernels that keep state per band and merge it afterwards in band order: no locks
-// per pixel, and the merged result is that of a serial scan whatever the thread count.
+// per pixel, and the merged result is that of a serial scan whatever the thread count. An
+// exception thrown by `f` (a band's state failing to allocate) is rethrown after the loop.
 template<class F> void for_each_band(OIIO::ROI roi, int bands, int nthreads, F f)
 {
+    FirstException first;
     OIIO::parallel_for(
         0, bands,
         [&](int band) {
-            f(band, roi.ybegin + int(int64_t(roi.height()) * band / bands),
-              roi.ybegin + int(int64_t(roi.height()) * (band + 1) / bands));
+            first.run([&] {
+                f(band, roi.ybegin + int(int64_t(roi.height()) * band / bands),
+                  roi.ybegin + int(int64_t(roi.height()) * (band + 1) / bands));
+            });
         },
         OIIO::paropt(nthreads));
+    first.rethrow();
 }
 
 }  // namespace idmatte::pvt

@@ -49,7 +49,8 @@ PreviewMode parse_preview_mode(std::string_view text)
         return PreviewMode::Colors;
     if (text == "edges")
         return PreviewMode::Edges;
-    throw Error("preview", "unknown mode '" + std::string(text) + "' (expected colors or edges)");
+    throw Error(ErrorKind::Usage, {},
+                "unknown preview mode '" + std::string(text) + "' (expected colors or edges)");
 }
 
 void preview_color(uint32_t id, float rgb[3])

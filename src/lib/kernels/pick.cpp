@@ -15,7 +15,8 @@ PickMode parse_pick_mode(std::string_view text)
         return PickMode::Add;
     if (text == "remove")
         return PickMode::Remove;
-    throw Error("pick", "unknown mode '" + std::string(text) + "' (expected add or remove)");
+    throw Error(ErrorKind::Usage, {},
+                "unknown pick mode '" + std::string(text) + "' (expected add or remove)");
 }
 
 Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& current)
@@ -28,10 +29,11 @@ Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& 
         // another resolution's numbers).
         const OIIO::ROI& d = ranks.display_window();
         if (!d.contains(x, y))
-            throw Error("pick " + std::to_string(x) + "," + std::to_string(y),
+            throw Error(ErrorKind::Usage, ranks.context(),
                         OIIO::Strutil::fmt::format(
-                            "outside the image: {}x{} (x {}..{}, y {}..{}, y counts from the top)",
-                            d.width(), d.height(), d.xbegin, d.xend - 1, d.ybegin, d.yend - 1));
+                            "pick {},{} is outside the image: {}x{} (x {}..{}, y {}..{}, y counts "
+                            "from the top)",
+                            x, y, d.width(), d.height(), d.xbegin, d.xend - 1, d.ybegin, d.yend - 1));
         return result;
     }
     for (int k = 0; k < ranks.depth(); ++k) {

@@ -149,15 +149,18 @@ std::vector<std::string> validate(const Layer& layer, int nthreads)
                                + ")");
     }
 
-    std::shared_ptr<const RankImage> ranks;
+    // A layer that cannot be decoded is a header problem, already among the warnings; pixels
+    // that cannot be read (or decoded in this memory) are a problem of their own.
     try {
         layer.check_decodable();
+    } catch (const Error&) {
+        return problems;
+    }
+    std::shared_ptr<const RankImage> ranks;
+    try {
         ranks = layer.ranks(nthreads);
     } catch (const Error& e) {
-        // A layer that cannot be decoded is a header problem, already among the warnings; a
-        // file whose pixels cannot be read is a problem of its own.
-        if (!info.ranks.empty() && std::string(e.what()).find("cannot read") != std::string::npos)
-            problems.push_back(e.what());
+        problems.push_back(e.what());
         return problems;
     }
     const Manifest none;

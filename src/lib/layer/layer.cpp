@@ -74,26 +74,26 @@ Layer::Layer(std::string file_path, OIIO::ImageSpec spec, LayerInfo info, FileId
         m_hash = parse_hash_kind(m_info.hash_name.empty() ? "MurmurHash3_32" : m_info.hash_name,
                                  ctx);
     } catch (const Error& e) {
-        m_problem = e.what();
+        m_problem = e.message();
     }
     if (m_info.hash_name.empty())
         m_header_warnings.push_back(ctx + ": no hash metadata; assuming MurmurHash3_32");
     if (!m_info.conversion.empty() && m_info.conversion != "uint32_to_float32" && m_problem.empty())
-        m_problem = ctx + ": unsupported conversion " + in_quotes(m_info.conversion)
+        m_problem = "unsupported conversion " + in_quotes(m_info.conversion)
                     + " (expected uint32_to_float32)";
     if (m_info.ranks.empty() && m_problem.empty())
-        m_problem = ctx + ": declared in metadata but the file has no channels " + in_quotes(name() + "00.r")
+        m_problem = "declared in metadata but the file has no channels " + in_quotes(name() + "00.r")
                     + " etc.";
     for (const RankChannels& r : m_info.ranks) {
         const OIIO::TypeDesc t = m_spec.channelformat(r.id);
         if (t != OIIO::TypeDesc::FLOAT && m_problem.empty())
-            m_problem = ctx + ": id channel " + in_quotes(m_spec.channelnames[r.id]) + " is "
+            m_problem = "id channel " + in_quotes(m_spec.channelnames[r.id]) + " is "
                         + t.c_str()
                         + "; ids are 32-bit float bit patterns and do not survive other types"
                           " (the file is corrupt)";
     }
     if (!m_problem.empty())
-        m_header_warnings.push_back(m_problem);
+        m_header_warnings.push_back(ctx + ": " + m_problem);
 }
 
 std::string Layer::context() const { return m_path + ": layer " + in_quotes(m_info.name); }
@@ -149,7 +149,7 @@ void Layer::load_manifest() const
     std::string text;
     if (!m_info.sidecar.empty()) {
         if (std::string why = check_sidecar_path(m_info.sidecar); !why.empty()) {
-            m_manifest_error = ctx + ": " + why;
+            m_manifest_error = why;
             return;
         }
         const fs::path folder = fs::path(m_path).parent_path();
@@ -159,7 +159,7 @@ void Layer::load_manifest() const
         const fs::path real_folder = fs::weakly_canonical(folder.empty() ? "." : folder, ec);
         const auto rel = real.lexically_relative(real_folder);
         if (rel.empty() || *rel.begin() == "..") {
-            m_manifest_error = ctx + ": sidecar manifest " + in_quotes(m_info.sidecar)
+            m_manifest_error = "sidecar manifest " + in_quotes(m_info.sidecar)
                                + " resolves outside the file's folder (symlink); refused";
             return;
         }
@@ -205,7 +205,7 @@ const Manifest& Layer::manifest() const
 {
     std::call_once(m_manifest_once, [this] { load_manifest(); });
     if (!m_manifest_error.empty())
-        throw Error(m_manifest_error);
+        throw Error(ErrorKind::Format, context(), m_manifest_error);
     return m_manifest;
 }
 
@@ -214,7 +214,7 @@ std::vector<std::string> Layer::warnings() const
     std::call_once(m_manifest_once, [this] { load_manifest(); });
     std::vector<std::string> all = m_header_warnings;
     if (!m_manifest_error.empty())
-        all.push_back(m_manifest_error);
+        all.push_back(context() + ": " + m_manifest_error);
     all.insert(all.end(), m_manifest_warnings.begin(), m_manifest_warnings.end());
     return all;
 }
@@ -222,7 +222,7 @@ std::vector<std::string> Layer::warnings() const
 void Layer::check_decodable() const
 {
     if (!m_problem.empty())
-        throw Error(m_problem);
+        throw Error(ErrorKind::Format, context(), m_problem);
 }
 
 namespace {
@@ -285,10 +285,10 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
 {
     const std::string path = buf.name().empty() ? std::string("ImageBuf") : std::string(buf.name());
     if (!buf.initialized())
-        throw Error(path, "the ImageBuf holds no image");
+        throw Error(ErrorKind::Usage, path, "the ImageBuf holds no image");
     OIIO::ImageSpec spec = buf.spec();  // reads the header of a buffer backed by a file
     if (buf.has_error())
-        throw Error(path, "cannot read: " + buf.geterror());
+        throw Error(ErrorKind::Input, path, "cannot read: " + buf.geterror());
     // Ids that were half in the file are gone even if the buffer holds floats: judge the
     // channels by the types they were stored with.
     const OIIO::ImageSpec& native = buf.nativespec();
@@ -324,7 +324,7 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
     try {
         samples.resize(size_t(dw.npixels()) * size_t(depth));
     } catch (const std::bad_alloc&) {
-        throw Error(layer->context(), "data window " + roi_text(dw) + " is too large to hold");
+        throw Error(ErrorKind::Resource, layer->context(), "data window " + roi_text(dw) + " is too large to hold");
     }
     const OIIO::stride_t xstride = OIIO::stride_t(depth) * OIIO::stride_t(sizeof(RankSample));
     const OIIO::stride_t ystride = xstride * dw.width();
@@ -336,7 +336,7 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
             OIIO::ROI roi = dw;
             roi.chbegin = channel, roi.chend = channel + 1;
             if (!buf.get_pixels(roi, OIIO::TypeDesc::FLOAT, dest, xstride, ystride))
-                throw Error(layer->context(), "cannot read the rank channels: " + buf.geterror());
+                throw Error(ErrorKind::Format, layer->context(), "cannot read the rank channels: " + buf.geterror());
         }
     }
     layer->m_memory_ranks = std::make_shared<const RankImage>(
@@ -356,7 +356,7 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     // allocate: OpenEXR decodes into them in place.
     const size_t needed = npixels * size_t(depth) * sizeof(RankSample);
     const auto too_large = [&] {
-        return Error(ctx, "data window " + std::to_string(roi.width()) + "x"
+        return Error(ErrorKind::Resource, ctx, "data window " + std::to_string(roi.width()) + "x"
                               + std::to_string(roi.height()) + " is too large to decode ("
                               + std::to_string(needed >> 20) + " MiB)");
     };
@@ -375,9 +375,9 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     Descriptor file;
     file.fd = ::open(m_path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (file.fd < 0)
-        throw Error(m_path, std::string("cannot open: ") + std::strerror(errno));
+        throw Error(ErrorKind::Input, m_path, std::string("cannot open: ") + std::strerror(errno));
     if (!m_identity.path.empty() && FileIdentity::of_descriptor(file.fd, m_path) != m_identity)
-        throw Error(m_path, "changed on disk since it was opened (re-rendered?); open it again");
+        throw Error(ErrorKind::Input, m_path, "changed on disk since it was opened (re-rendered?); open it again");
 
     pvt::RankDecodeRequest request;
     request.name = m_path;
@@ -396,7 +396,7 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     } catch (const std::bad_alloc&) {
         throw too_large();
     } catch (const std::exception& e) {
-        throw Error(ctx, std::string("cannot read pixels: ") + e.what());
+        throw Error(ErrorKind::Format, ctx, std::string("cannot read pixels: ") + e.what());
     }
     return std::make_shared<const RankImage>(roi, display_window(), depth, std::move(samples), ctx);
 }
@@ -413,7 +413,7 @@ std::shared_ptr<const RankImage> Layer::ranks(OIIO::ROI roi, int nthreads) const
     OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, dw) : dw;
     r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = 1;
     if (r.width() <= 0 || r.height() <= 0)
-        throw Error(context(), "the region " + roi_text(roi)
+        throw Error(ErrorKind::Usage, context(), "the region " + roi_text(roi)
                                    + " does not overlap the data window " + roi_text(dw));
     const bool whole = r.xbegin == dw.xbegin && r.xend == dw.xend && r.ybegin == dw.ybegin
                        && r.yend == dw.yend;

@@ -321,7 +321,7 @@ Manifest Manifest::parse(std::string_view json, std::string_view context,
                 warnings->push_back(ctx + ": manifest is empty");
             return Manifest();
         }
-        throw Error(ctx, "manifest is not valid JSON and no entry could be recovered ("
+        throw Error(ErrorKind::Format, ctx, "manifest is not valid JSON and no entry could be recovered ("
                              + sax.error + ")");
     }
     if (warnings)

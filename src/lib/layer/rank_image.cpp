@@ -11,7 +11,7 @@ RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<Ra
 {
     m_roi.zbegin = 0, m_roi.zend = 1, m_roi.chbegin = 0, m_roi.chend = 1;
     if (depth < 0 || m_samples.size() != size_t(m_roi.npixels()) * size_t(depth))
-        throw Error(m_context, "sample count does not match region and depth");
+        throw Error(ErrorKind::Usage, m_context, "sample count does not match region and depth");
 }
 
 }  // namespace idmatte

@@ -66,7 +66,7 @@ void TemporaryFile::commit()
     std::error_code ec;
     fs::rename(m_temp, m_final, ec);
     if (ec)
-        throw Error(m_final, "cannot rename the finished file into place: " + ec.message());
+        throw Error(ErrorKind::Output, m_final, "cannot rename the finished file into place: " + ec.message());
     forget();
 }
 
@@ -74,10 +74,10 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options)
 {
     if (!options.protect.empty() && same_file(path, options.protect))
-        throw Error(path, "refusing to overwrite the input file");
+        throw Error(ErrorKind::Output, path, "refusing to overwrite the input file");
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
     if (!out)
-        throw Error(path, "cannot write this format: " + OIIO::geterror());
+        throw Error(ErrorKind::Output, path, "cannot write this format: " + OIIO::geterror());
 
     OIIO::ImageSpec spec = image.spec();
     if (options.type != OIIO::TypeDesc::UNKNOWN)
@@ -101,7 +101,7 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path,
         std::string message = out->geterror();
         if (message.empty())
             message = image.geterror();
-        throw Error(path, "cannot write: " + (message.empty() ? "unknown error" : message));
+        throw Error(ErrorKind::Output, path, "cannot write: " + (message.empty() ? "unknown error" : message));
     }
     out.reset();
     temp.commit();

@@ -19,7 +19,7 @@ HashKind parse_hash_kind(std::string_view text, std::string_view context)
         return HashKind::Murmur3;
     if (text == "DJB2")
         return HashKind::DJB2;
-    throw Error(context, "unsupported hash '" + std::string(text)
+    throw Error(ErrorKind::Usage, context, "unsupported hash '" + std::string(text)
                              + "' (expected MurmurHash3_32 or DJB2)");
 }
 

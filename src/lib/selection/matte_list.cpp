@@ -28,12 +28,12 @@ std::vector<std::string> parse_list(std::string_view text)
             const size_t open = i++;
             for (;;) {
                 if (i >= n)
-                    throw Error("matte list", "unclosed quote in entry starting at column "
+                    throw Error(ErrorKind::Usage, "matte list", "unclosed quote in entry starting at column "
                                                   + std::to_string(open + 1) + ": "
                                                   + std::string(text.substr(open)));
                 if (text[i] == '\\') {
                     if (i + 1 >= n)
-                        throw Error("matte list", "dangling backslash at the end of the list");
+                        throw Error(ErrorKind::Usage, "matte list", "dangling backslash at the end of the list");
                     entry += text[i + 1];
                     i += 2;
                 } else if (text[i] == '"') {
@@ -48,7 +48,7 @@ std::vector<std::string> parse_list(std::string_view text)
         while (i < n && text[i] != ',') {
             if (text[i] == '\\') {
                 if (i + 1 >= n)
-                    throw Error("matte list", "dangling backslash at the end of the list");
+                    throw Error(ErrorKind::Usage, "matte list", "dangling backslash at the end of the list");
                 entry += text[i + 1];
                 i += 2;
             } else {
@@ -134,7 +134,7 @@ bool parse_raw_id_entry(std::string_view entry, uint32_t& id)
     if (entry.empty() || entry.front() != '<')
         return false;
     const auto malformed = [&](const char* why) {
-        return Error("matte list entry '" + std::string(entry) + "'",
+        return Error(ErrorKind::Usage, "matte list entry '" + std::string(entry) + "'",
                      std::string(why) + ": a raw id is <number>, e.g. <0.25> (escape the '<' of "
                                         "a name that starts with one)");
     };

@@ -1,0 +1,152 @@
+# Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+"""Every Python exception of idmatte, by kind: the class comes from the C++ ErrorKind, never
+from the message. Each is an idmatte.Error (a ValueError) whose text is the CLI's message, with
+``kind`` and ``context`` set."""
+
+import os
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import idmatte
+from idmatte_reference import hash_name, write_crypto_exr
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
+from make_corpus import exr_header_end  # noqa: E402
+
+KINDS = {
+    idmatte.UsageError: "usage",
+    idmatte.InputError: "input",
+    idmatte.FormatError: "format",
+    idmatte.OutputError: "output",
+    idmatte.ResourceError: "resource",
+}
+
+
+def small(path, id_type="float"):
+    ids = np.zeros((4, 6, 2), np.uint32)
+    ids[..., 0] = hash_name("a")
+    cov = np.zeros((4, 6, 2), np.float32)
+    cov[..., 0] = 1
+    return write_crypto_exr(path, ids, cov, manifest={"a": f"{hash_name('a'):08x}"},
+                            id_type=id_type)
+
+
+def huge_window(path):
+    """A small file whose header claims a 60000 x 60000 data window (see make_corpus.py)."""
+    small(path)
+    data = path.read_bytes()
+    end = exr_header_end(path)
+    header, chunk = bytearray(data[:end]), data[end + 8:]
+    for attr in (b"dataWindow\0box2i\0", b"displayWindow\0box2i\0"):
+        at = header.index(attr) + len(attr) + 4
+        header[at:at + 16] = struct.pack("<iiii", 0, 0, 59999, 59999)
+    nchunks = (60000 + 15) // 16
+    where = len(header) + 8 * nchunks
+    path.write_bytes(bytes(header) + struct.pack("<Q", where) * nchunks + chunk)
+    return path
+
+
+def raised(call, cls):
+    with pytest.raises(cls) as e:
+        call()
+    err = e.value
+    assert type(err) is cls, type(err)
+    assert isinstance(err, idmatte.Error) and isinstance(err, ValueError)
+    assert err.kind == KINDS[cls]
+    assert err.context == "" or str(err).startswith(err.context + ": "), (str(err), err.context)
+    assert "\n" not in str(err)
+    return err
+
+
+def test_hierarchy():
+    for cls, kind in KINDS.items():
+        assert issubclass(cls, idmatte.Error) and cls.kind == kind
+        assert cls.__module__ == "idmatte"
+    assert issubclass(idmatte.Error, ValueError) and idmatte.Error.kind is None
+    # except idmatte.Error catches every kind.
+    for call in (lambda: idmatte.parse_list('"a'), lambda: idmatte.open("/nonexistent.exr")):
+        try:
+            call()
+        except idmatte.Error:
+            pass
+        else:
+            pytest.fail("no error")
+
+
+def test_usage(tmp_path):
+    e = raised(lambda: idmatte.parse_list('a, "b'), idmatte.UsageError)
+    assert e.context == "matte list" and "unclosed quote" in str(e)
+    raised(lambda: idmatte.parse_frame_list("5-1"), idmatte.UsageError)
+    raised(lambda: idmatte.PathPattern("a.#.%d.exr"), idmatte.UsageError)
+    raised(lambda: idmatte.hash_name("a", "sha1"), idmatte.UsageError)
+    f = idmatte.open(small(tmp_path / "in.exr"))
+    e = raised(lambda: f.layer("Nope"), idmatte.UsageError)
+    assert e.context == str(tmp_path / "in.exr")
+    L = f.layer("CryptoObject")
+    raised(lambda: L.pick(0, 0, mode="toggle"), idmatte.UsageError)
+    raised(lambda: idmatte.render({"version": 1, "width": -1}, str(tmp_path / "r.exr")),
+           idmatte.UsageError)
+
+
+def test_input(tmp_path):
+    e = raised(lambda: idmatte.open(tmp_path / "missing.exr"), idmatte.InputError)
+    assert str(e) == f"{tmp_path / 'missing.exr'}: no such file"
+    raised(lambda: idmatte.open(tmp_path), idmatte.InputError)
+    raised(lambda: idmatte.render(str(tmp_path / "missing.json"), str(tmp_path / "r.exr")),
+           idmatte.InputError)
+
+
+def test_format(tmp_path):
+    (tmp_path / "text.exr").write_text("not an image")
+    raised(lambda: idmatte.open(tmp_path / "text.exr"), idmatte.FormatError)
+    L = idmatte.open(small(tmp_path / "half.exr", id_type="half")).layer("CryptoObject")
+    e = raised(lambda: L.matte("a"), idmatte.FormatError)
+    assert e.context == L.path + ": layer 'CryptoObject'" and "half" in str(e)
+
+
+def test_output(tmp_path):
+    L = idmatte.open(small(tmp_path / "in.exr")).layer("CryptoObject")
+    e = raised(lambda: L.save_matte("a", str(tmp_path / "no" / "such" / "m.exr")),
+               idmatte.OutputError)
+    assert e.context == str(tmp_path / "no" / "such" / "m.exr")
+    (tmp_path / "alias.exr").symlink_to(tmp_path / "in.exr")
+    raised(lambda: L.save_matte("a", str(tmp_path / "alias.exr")), idmatte.OutputError)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["alias.exr", "in.exr"]
+
+
+def test_resource(tmp_path):
+    L = idmatte.open(huge_window(tmp_path / "huge.exr")).layer("CryptoObject")
+    e = raised(lambda: L.matte("a"), idmatte.ResourceError)
+    assert e.context == L.path + ": layer 'CryptoObject'" and "too large to decode" in str(e)
+
+
+def test_message_is_the_clis(tmp_path, build_dir):
+    """The same failure gives the same text in Python and on the command line."""
+    binary = build_dir / "bin" / "idmatte"
+    assert binary.exists(), binary
+    half = small(tmp_path / "half.exr", id_type="half")
+    cases = [
+        (lambda: idmatte.open(tmp_path / "missing.exr"), [tmp_path / "missing.exr"]),
+        (lambda: idmatte.open(half).layer("CryptoObject").matte("a"), [half]),
+        (lambda: idmatte.open(half).layer("Nope"), [half, "--layer", "Nope"]),
+        (lambda: idmatte.parse_frame_list("3-1"), None),
+    ]
+    for call, args in cases:
+        with pytest.raises(idmatte.Error) as e:
+            call()
+        if args is None:
+            args = [tmp_path / "in.####.exr", "--frames", "3-1"]
+            expected = "--frames 3-1: " + str(e.value)[len(e.value.context) + 2:]
+        else:
+            expected = str(e.value)
+        p = subprocess.run([str(binary)] + [str(a) for a in args]
+                           + ["--matte", "a", "-o", str(tmp_path / "m.exr")],
+                           capture_output=True, text=True, timeout=60,
+                           env={k: v for k, v in os.environ.items() if k != "OCIO"})
+        assert p.returncode == 2
+        assert p.stderr == f"idmatte: error: {expected}\n"
