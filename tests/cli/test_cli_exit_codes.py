@@ -5,17 +5,12 @@ or is too large (Resource); 1 an output that cannot be written, any failed frame
 or --info:check=1 finding problems. Each error is one stderr line naming what is at fault."""
 
 import os
-import struct
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from bad_files import claim_huge_window
 from idmatte_reference import hash_name, write_crypto_exr
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
-from make_corpus import exr_header_end  # noqa: E402
 
 
 def small(path):
@@ -27,18 +22,9 @@ def small(path):
 
 
 def huge_window(path):
-    """A 30 KB file whose header claims a 60000 x 60000 data window (see make_corpus.py)."""
+    """A small file whose header claims a 60000 x 60000 data window."""
     small(path)
-    data = path.read_bytes()
-    end = exr_header_end(path)
-    header, chunk = bytearray(data[:end]), data[end + 8:]
-    for attr in (b"dataWindow\0box2i\0", b"displayWindow\0box2i\0"):
-        at = header.index(attr) + len(attr) + 4
-        header[at:at + 16] = struct.pack("<iiii", 0, 0, 59999, 59999)
-    nchunks = (60000 + 15) // 16  # zip: 16 scanlines per chunk
-    where = len(header) + 8 * nchunks
-    path.write_bytes(bytes(header) + struct.pack("<Q", where) * nchunks + chunk)
-    return path
+    return claim_huge_window(path, 60000)
 
 
 def one_line(p, *words):

@@ -4,21 +4,10 @@
 messages). Each frame file is a symlink to one small render; `--info` prints one description
 per frame in frame order, which shows the frames the CLI chose and the paths it read."""
 
-import json
 import re
-from pathlib import Path
 
 import pytest
-
-TABLE = json.loads((Path(__file__).resolve().parents[1] / "data" / "sequence_grammar.json")
-                   .read_text())
-
-
-def expected_frames(row):
-    if "range" in row:
-        first, last, step = row["range"]
-        return list(range(first, last + 1, step))
-    return row["frames"]
+from sequence_table import TABLE, expected_frames
 
 
 def frames_read(stdout, name):

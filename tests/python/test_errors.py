@@ -4,19 +4,14 @@ from the message. Each is an idmatte.Error (a ValueError) whose text is the CLI'
 ``kind`` and ``context`` set."""
 
 import os
-import struct
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-
-import idmatte
+from bad_files import claim_huge_window
 from idmatte_reference import hash_name, write_crypto_exr
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
-from make_corpus import exr_header_end  # noqa: E402
+import idmatte
 
 KINDS = {
     idmatte.UsageError: "usage",
@@ -37,18 +32,9 @@ def small(path, id_type="float"):
 
 
 def huge_window(path):
-    """A small file whose header claims a 60000 x 60000 data window (see make_corpus.py)."""
+    """A small file whose header claims a 60000 x 60000 data window."""
     small(path)
-    data = path.read_bytes()
-    end = exr_header_end(path)
-    header, chunk = bytearray(data[:end]), data[end + 8:]
-    for attr in (b"dataWindow\0box2i\0", b"displayWindow\0box2i\0"):
-        at = header.index(attr) + len(attr) + 4
-        header[at:at + 16] = struct.pack("<iiii", 0, 0, 59999, 59999)
-    nchunks = (60000 + 15) // 16
-    where = len(header) + 8 * nchunks
-    path.write_bytes(bytes(header) + struct.pack("<Q", where) * nchunks + chunk)
-    return path
+    return claim_huge_window(path, 60000)
 
 
 def raised(call, cls):

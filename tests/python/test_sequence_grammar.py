@@ -4,23 +4,11 @@ and idmatte.jobs, which uses them) against the shared table tests/data/sequence_
 which tests/cli/test_cli_sequence_grammar.py runs through the command. The error messages are
 the CLI's: the part after the context is the same text."""
 
-import json
-from pathlib import Path
-
 import pytest
+from sequence_table import TABLE, expected_frames
 
 import idmatte
 from idmatte import jobs
-
-TABLE = json.loads((Path(__file__).resolve().parents[1] / "data" / "sequence_grammar.json")
-                   .read_text())
-
-
-def expected_frames(row):
-    if "range" in row:
-        first, last, step = row["range"]
-        return list(range(first, last + 1, step))
-    return row["frames"]
 
 
 def message_of(error):

@@ -14,31 +14,18 @@ test_corpus.py runs them; the generator is importable (build(out_dir) -> cases).
 import json
 import os
 import shutil
-import struct
 import sys
 
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import exrgen as g  # noqa: E402
+import exrgen as g  # noqa: E402  (puts tests/support on sys.path)
+from bad_files import claim_huge_window, exr_header_end  # noqa: E402
 
 NAMES = ["bunny", "cube", "set", "ground", "ns:obj"]
 SECRET = "NAME_FROM_OUTSIDE_THE_FOLDER"  # the one name of the manifest sidecars must not reach
 W, H = 8, 6
-
-
-def exr_header_end(path):
-    """Byte offset just past the (single-part) header's terminating null byte."""
-    data = open(path, "rb").read()
-    pos = 8  # magic + version
-    while True:
-        end = data.index(b"\0", pos)
-        if end == pos:
-            return pos + 1
-        t_end = data.index(b"\0", end + 1)
-        size = struct.unpack_from("<i", data, t_end + 1)[0]
-        pos = t_end + 5 + size
 
 
 class Corpus:
@@ -200,15 +187,7 @@ def build(out):
     # that allocates before it reads is in trouble.
     g.write_simple(P("huge_window.exr"), names=NAMES[:2], width=1, height=1, depth=2,
                    part_kw=dict(compression="zip"))
-    small = open(P("huge_window.exr"), "rb").read()
-    end = exr_header_end(P("huge_window.exr"))
-    header, chunk = bytearray(small[:end]), small[end + 8:]
-    for attr in (b"dataWindow\0box2i\0", b"displayWindow\0box2i\0"):
-        at = header.index(attr) + len(attr) + 4
-        header[at:at + 16] = struct.pack("<iiii", 0, 0, 59999, 59999)
-    nchunks = (60000 + 15) // 16
-    where = len(header) + 8 * nchunks
-    open(P("huge_window.exr"), "wb").write(bytes(header) + struct.pack("<Q", where) * nchunks + chunk)
+    claim_huge_window(P("huge_window.exr"), 60000)
     c.error("huge_window", "huge_window.exr", [], timeout=60,
             note="must fail cleanly (exit 2, one line), not allocate 60000^2 pixels")
 

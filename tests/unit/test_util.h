@@ -46,33 +46,37 @@ inline void write_text(const std::string& path, const std::string& text)
     out << text;
 }
 
+// Run `stmt`; expect it to throw idmatte::Error and pass the error to `check`.
+template<class F, class Check> void expect_error(F&& stmt, const char* text, Check&& check)
+{
+    try {
+        stmt();
+    } catch (const idmatte::Error& e) {
+        check(e);
+        return;
+    }
+    ADD_FAILURE() << text << " did not throw idmatte::Error";
+}
+
 // Expect `stmt` to throw idmatte::Error whose message contains every one of `parts`.
 #define EXPECT_ERROR_WITH(stmt, ...)                                                            \
     do {                                                                                        \
-        bool thrown_ = false;                                                                   \
-        try {                                                                                   \
-            stmt;                                                                               \
-        } catch (const idmatte::Error& e_) {                                                    \
-            thrown_ = true;                                                                     \
+        SCOPED_TRACE(#stmt);                                                                    \
+        idtest::expect_error([&] { stmt; }, #stmt, [&](const idmatte::Error& e_) {              \
             for (const std::string& part_ : std::vector<std::string> { __VA_ARGS__ })           \
                 EXPECT_NE(std::string(e_.what()).find(part_), std::string::npos)                \
                     << "message: " << e_.what() << "\n  lacks: " << part_;                      \
-        }                                                                                       \
-        EXPECT_TRUE(thrown_) << #stmt " did not throw idmatte::Error";                          \
+        });                                                                                     \
     } while (0)
 
 // Expect `stmt` to throw idmatte::Error of `kind_` (an idmatte::ErrorKind) and context `ctx_`.
 #define EXPECT_ERROR_KIND(stmt, kind_, ctx_)                                                    \
     do {                                                                                        \
-        bool thrown_ = false;                                                                   \
-        try {                                                                                   \
-            stmt;                                                                               \
-        } catch (const idmatte::Error& e_) {                                                    \
-            thrown_ = true;                                                                     \
+        SCOPED_TRACE(#stmt);                                                                    \
+        idtest::expect_error([&] { stmt; }, #stmt, [&](const idmatte::Error& e_) {              \
             EXPECT_EQ(e_.kind(), kind_) << "message: " << e_.what();                            \
             EXPECT_EQ(e_.context(), std::string(ctx_)) << "message: " << e_.what();             \
-        }                                                                                       \
-        EXPECT_TRUE(thrown_) << #stmt " did not throw idmatte::Error";                          \
+        });                                                                                     \
     } while (0)
 
 inline bool contains(const std::string& s, const std::string& part)
