@@ -1,12 +1,14 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Running the chain over frames: the frame list, parallel frames on OIIO's pool, ordered
-// stdout, progress on a terminal, the summary and the exit code.
+// Running the chain over frames: the frame list, missing frames, parallel frames on OIIO's pool
+// (in order, one at a time, with --strict), ordered stdout, progress on a terminal, the summary
+// and the exit code.
 #include "cli.h"
 
 #include <OpenImageIO/parallel.h>
 #include <OpenImageIO/strutil.h>
 #include <OpenImageIO/timer.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -164,16 +166,124 @@ void print_dry_run(const CommandLine& cl, const std::vector<int>& frames, bool b
     std::fputs(text.c_str(), stdout);
 }
 
+// Frames whose input is not on disk, in the order of the frame list, kept as compact runs:
+// "4-2000000", "1, 5-7, 9-21x2". Only the first few runs are kept as text, so two million
+// missing frames cost a few counters, not a message each.
+class MissingFrames {
+public:
+    void add(int frame)
+    {
+        ++m_count;
+        if (m_open) {
+            if (m_run.n == 1 && frame > m_run.first) {
+                m_run.step = frame - m_run.first, m_run.last = frame, m_run.n = 2;
+                return;
+            }
+            if (m_run.n == 2 && m_run.step != 1 && frame == m_run.last + 1) {
+                // "1, 5, 6, 7" is "1, 5-7", not "1-5x4, 6-7".
+                const Run single { m_run.first, m_run.first, 1, 1 };
+                close(single);
+                m_run = { m_run.last, frame, 1, 2 };
+                return;
+            }
+            if (m_run.n >= 2 && int64_t(frame) == int64_t(m_run.last) + m_run.step) {
+                m_run.last = frame, ++m_run.n;
+                return;
+            }
+            close(m_run);
+        }
+        m_run = { frame, frame, 1, 1 };
+        m_open = true;
+    }
+
+    size_t count() const { return m_count; }
+    int first() const { return m_first; }
+
+    /// "missing frames 4-2000000 (1999997 frames)", "missing frame 3".
+    std::string text()
+    {
+        if (m_open)
+            close(m_run), m_open = false;
+        if (m_count == 1)
+            return "missing frame " + m_shown;
+        std::string t = "missing frames " + m_shown;
+        if (m_runs > max_shown)
+            t += OIIO::Strutil::fmt::format(", ... ({} ranges in all)", m_runs);
+        return t + OIIO::Strutil::fmt::format(" ({} frames)", m_count);
+    }
+
+private:
+    struct Run {
+        int first, last, step;
+        size_t n;
+    };
+    static constexpr size_t max_shown = 20;
+
+    void close(const Run& r)
+    {
+        if (m_runs == 0)
+            m_first = r.first;
+        if (++m_runs > max_shown)
+            return;
+        if (!m_shown.empty())
+            m_shown += ", ";
+        if (r.n == 1)
+            m_shown += std::to_string(r.first);
+        else if (r.n == 2 && r.step != 1)
+            m_shown += std::to_string(r.first) + ", " + std::to_string(r.last);
+        else if (r.step == 1)
+            m_shown += std::to_string(r.first) + "-" + std::to_string(r.last);
+        else
+            m_shown += OIIO::Strutil::fmt::format("{}-{}x{}", r.first, r.last, r.step);
+    }
+
+    Run m_run { 0, 0, 1, 0 };
+    bool m_open = false;
+    size_t m_count = 0, m_runs = 0;
+    int m_first = 0;
+    std::string m_shown;
+};
+
+// Whether a frame's file of a sequence exists: one listing of its folder when the token is in
+// the file name, else a stat per frame.
+class OnDisk {
+public:
+    explicit OnDisk(const PathPattern& p) : m_pattern(p)
+    {
+        try {
+            m_frames = p.frames_on_disk();
+            m_listed = true;
+        } catch (const Error&) {
+            // The token is in a folder name: no listing to take.
+        }
+    }
+    bool has(int frame) const
+    {
+        if (m_listed)
+            return std::binary_search(m_frames.begin(), m_frames.end(), frame);
+        std::error_code ec;
+        return fs::exists(m_pattern.at(frame), ec);
+    }
+
+private:
+    const PathPattern& m_pattern;
+    std::vector<int> m_frames;
+    bool m_listed = false;
+};
+
+const Step* first_sequence_step(const CommandLine& cl)
+{
+    for (const Step& s : cl.chain)
+        if ((s.name == "input" || s.name == "--render" || s.name == "--graph")
+            && s.path.has_frame())
+            return &s;
+    return nullptr;
+}
+
 std::vector<int> frame_list(const CommandLine& cl, bool& batch)
 {
     const Options& o = cl.options;
-    const Step* first_sequence = nullptr;
-    for (const Step& s : cl.chain)
-        if ((s.name == "input" || s.name == "--render" || s.name == "--graph")
-            && s.path.has_frame()) {
-            first_sequence = &s;
-            break;
-        }
+    const Step* first_sequence = first_sequence_step(cl);
     batch = first_sequence || !o.frames_text.empty();
     if (!o.frames_text.empty() && !first_sequence)
         throw Error(ErrorKind::Usage, "--frames", "no input has a frame token (####, %04d or @@@@)");
@@ -228,22 +338,44 @@ int run_batch(const CommandLine& cl)
         return 0;
     }
 
-    Reporter reporter(o, frames.size(), batch);
-    std::atomic<bool> stop { false };
+    // Frames whose first sequence input is not on disk never run: one line reports them all.
+    // With --strict, the first of them is the first failure: the frames before it run, none
+    // after it.
+    const Step* sequence = batch ? first_sequence_step(cl) : nullptr;
+    std::vector<int> to_run;
+    MissingFrames missing;
+    size_t first_missing = frames.size();  // --strict: where the frame list is cut
+    if (sequence) {
+        const OnDisk on_disk(sequence->path);
+        for (size_t i = 0; i < frames.size(); ++i) {
+            if (on_disk.has(frames[i])) {
+                to_run.push_back(frames[i]);
+                continue;
+            }
+            if (o.strict) {
+                first_missing = i;
+                break;
+            }
+            missing.add(frames[i]);
+        }
+    } else {
+        to_run = frames;
+    }
+
+    Reporter reporter(o, to_run.size(), batch);
+    if (missing.count())
+        reporter.error(Error(ErrorKind::Input, sequence->arg, missing.text()).what());
+    // Runs frame `i` of to_run; false when it failed.
     auto run_frame = [&](size_t i) {
         FrameRecord rec;
         FrameState st;
         st.options = &o;
-        st.frame = frames[i];
+        st.frame = to_run[i];
         st.batch = batch;
-        if (stop.load()) {
-            reporter.finish(i, std::move(rec), st);
-            return;
-        }
         if (o.skip_existing && batch && outputs_exist(cl.chain, st.frame)) {
             rec.outcome = Outcome::Skipped;
             reporter.finish(i, std::move(rec), st);
-            return;
+            return true;
         }
         // No exception may leave a pool task: each is caught here and becomes the outcome.
         // Every error line names the file: an error without a context of its own (an
@@ -266,17 +398,32 @@ int run_batch(const CommandLine& cl)
         } catch (const std::exception& e) {
             fail(Error(ErrorKind::Input, st.input, e.what()));
         }
-        if (rec.outcome != Outcome::Ok && o.strict)
-            stop = true;
+        const bool ok = rec.outcome == Outcome::Ok;
         rec.status = st.status;
         rec.out = std::move(st.out);
         reporter.finish(i, std::move(rec), st);
+        return ok;
     };
-    if (frames.size() == 1) {
+    size_t not_started = 0;  // --strict: frames after the first failure
+    if (o.strict) {
+        // In order and one at a time (each with the whole pool for its kernels): a frame starts
+        // only when every frame before it is written, so none starts after a failure.
+        size_t i = 0;
+        while (i < to_run.size() && run_frame(i))
+            ++i;
+        // to_run is frames[0, first_missing): the same indices.
+        if (i < to_run.size()) {
+            not_started = frames.size() - i - 1;
+        } else if (first_missing < frames.size()) {
+            missing.add(frames[first_missing]);
+            reporter.error(Error(ErrorKind::Input, sequence->arg, missing.text()).what());
+            not_started = frames.size() - first_missing - 1;
+        }
+    } else if (to_run.size() == 1) {
         run_frame(0);  // one frame: the kernels get the whole pool
     } else {
         OIIO::parallel_for_chunked(
-            0, int64_t(frames.size()), 1,
+            0, int64_t(to_run.size()), 1,
             [&](int64_t b, int64_t e) {
                 for (int64_t i = b; i < e; ++i)
                     run_frame(size_t(i));
@@ -285,12 +432,11 @@ int run_batch(const CommandLine& cl)
     }
     reporter.end();
 
-    size_t ok = 0, skipped = 0, failed = 0, not_run = 0;
-    int status = 0;
+    size_t ok = 0, skipped = 0, failed = missing.count(), not_run = not_started;
+    int status = missing.count() ? exit_code(ErrorKind::Input, batch) : 0;
     for (const FrameRecord& r : reporter.records()) {
         ok += r.outcome == Outcome::Ok;
         skipped += r.outcome == Outcome::Skipped;
-        not_run += r.outcome == Outcome::NotRun;
         failed += r.outcome == Outcome::Failed;
         if (r.outcome == Outcome::Failed)
             status = std::max(status, exit_code(r.error, batch));
@@ -310,8 +456,6 @@ int run_batch(const CommandLine& cl)
     } else if (o.verbosity > 1) {
         std::fprintf(stderr, "idmatte: done in %.3f s\n", t);
     }
-    if (not_run)
-        status = std::max(status, 1);
     return status;
 }
 

@@ -114,7 +114,7 @@ void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const cha
 void warn(FrameState& st, const std::string& message)
 {
     if (st.options && st.options->strict)
-        throw Error(ErrorKind::Usage, message + " (--strict)");
+        throw Error(ErrorKind::Usage, {}, message + " (--strict)");
     st.warnings.push_back(message);
 }
 

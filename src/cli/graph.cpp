@@ -27,7 +27,7 @@ void plan_graph(PlanState& ps, Step& step)
         // A CryptoSource file with a frame token makes the run a sequence over its frames.
         step.path = PathPattern(g.frame_pattern());
     } catch (const Error& e) {
-        throw UsageError(e.what());
+        throw Error(ErrorKind::Usage, {}, e.what());
     }
     ps.graph = &step;
     ps.has_input = false;
@@ -39,12 +39,12 @@ void plan_graph(PlanState& ps, Step& step)
 void plan_set(PlanState& ps, Step& step)
 {
     if (!ps.graph)
-        throw UsageError(step.name, "needs --graph before it");
+        throw Error(ErrorKind::Usage, step.name, "needs --graph before it");
     ps.graph->entries.push_back(step.arg);
     try {
         load_graph(*ps.graph, 1);  // check the assignments now, before any work
     } catch (const Error& e) {
-        throw UsageError(e.what());
+        throw Error(ErrorKind::Usage, {}, e.what());
     }
 }
 
@@ -56,7 +56,7 @@ void run_graph(FrameState& st, const Step& step)
             st.inputs_seen.push_back(src->resolved_path());
     OIIO::ImageBuf out = g.evaluate({}, {}, st.options->threads);
     if (out.has_error())
-        throw InputError(step.arg, out.geterror());
+        throw Error(ErrorKind::Input, step.arg, out.geterror());
     Result r;
     r.kind = ResultKind::Color;
     r.image = std::move(out);

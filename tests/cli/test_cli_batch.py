@@ -8,6 +8,7 @@ import re
 import shutil
 import signal
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -128,25 +129,120 @@ def test_pick_in_batch_prints_in_frame_order(run, sequence):
     assert all(l.endswith(": ground") for l in lines)
 
 
+def error_lines(p):
+    return [l for l in p.stderr.splitlines() if l.startswith("idmatte: error: ")]
+
+
 def test_missing_frames_reported_and_run_goes_on(run, sequence, tmp_path):
-    p = run(sequence / "shot.####.exr", "--frames", "6-10", "--layer", "CryptoObject", "--matte",
-            "hero", "-o", tmp_path / "m.####.exr")
+    p = run(sequence / "shot.####.exr", "--frames", "6-10,12,14,16", "--layer", "CryptoObject",
+            "--matte", "hero", "-o", tmp_path / "m.####.exr")
     assert p.returncode == 1
-    errors = [l for l in p.stderr.splitlines() if "error" in l]
-    assert len(errors) == 2
-    assert any("shot.0009.exr: no such file" in l for l in errors)
-    assert any("shot.0010.exr: no such file" in l for l in errors)
+    assert error_lines(p) == [
+        f"idmatte: error: {sequence / 'shot.####.exr'}: missing frames 9-10, 12-16x2 (5 frames)"]
     assert sorted(x.name for x in tmp_path.iterdir()) == ["m.0006.exr", "m.0007.exr", "m.0008.exr"]
-    assert "5 frames: 3 done, 2 failed" in p.stderr
+    assert "8 frames: 3 done, 5 failed" in p.stderr
+    check_mattes(lambda f: tmp_path / f"m.{f:04d}.exr", [6, 7, 8], sequence)
+
+
+def three_frames(sequence, folder):
+    folder.mkdir()
+    for f in (1, 2, 3):
+        (folder / f"shot.{f:04d}.exr").symlink_to(sequence / f"shot.{f:04d}.exr")
+    return folder / "shot.####.exr"
+
+
+def test_two_million_missing_frames_are_one_line(run, sequence, tmp_path):
+    # Issue 12: one line per missing frame was two million lines, 375 MB and 18 s. Missing
+    # frames never get per-frame state: one summary line, memory of a few ints per frame.
+    pattern = three_frames(sequence, tmp_path / "in")
+    out = tmp_path / "out"
+    out.mkdir()
+    probe = ("import resource, subprocess, sys\n"
+             "p = subprocess.run(sys.argv[1:], capture_output=True, text=True, timeout=120)\n"
+             "sys.stdout.write(repr((p.returncode, p.stderr, "
+             "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)))\n")
+    args = [str(run.binary), str(pattern), "--frames", "1-2000000", "--layer", "CryptoObject",
+            "--matte", "hero", "-o", str(out / "m.####.exr")]
+    res = subprocess.run([sys.executable, "-c", probe] + args, capture_output=True, text=True,
+                         timeout=180)
+    code, stderr, max_rss_kb = eval(res.stdout)
+    assert code == 1, stderr
+    lines = stderr.splitlines()
+    assert [l for l in lines if l.startswith("idmatte: error: ")] == [
+        f"idmatte: error: {pattern}: missing frames 4-2000000 (1999997 frames)"]
+    assert len(lines) == 2 and "2000000 frames: 3 done, 1999997 failed" in lines[1], stderr
+    assert sorted(x.name for x in out.iterdir()) == ["m.0001.exr", "m.0002.exr", "m.0003.exr"]
+    check_mattes(lambda f: out / f"m.{f:04d}.exr", [1, 2, 3], sequence)
+    assert max_rss_kb < 200 * 1024, f"peak memory {max_rss_kb / 1024:.0f} MB"
+
+
+def test_many_missing_runs_stay_one_short_line(run, sequence, tmp_path):
+    pattern = three_frames(sequence, tmp_path / "in")
+    frames = ",".join(str(f) for f in range(1, 200, 3))  # 1 (present), 4, 7, ... 199 missing
+    frames += ",2,5,6,9"
+    p = run(pattern, "--frames", frames, "--info")
+    assert p.returncode == 1
+    (line,) = error_lines(p)
+    assert line == f"idmatte: error: {pattern}: missing frames 4-199x3, 5-6, 9 (69 frames)"
+    p = run(pattern, "--frames", ",".join(str(f) for f in range(10, 100, 2)) + ",2", "--info")
+    (line,) = error_lines(p)
+    assert line == f"idmatte: error: {pattern}: missing frames 10-98x2 (45 frames)"
+    # Alternating runs: only the first 20 are spelt out.
+    alternating = ",".join(f"{f}-{f + 1}" for f in range(10, 410, 4))
+    p = run(pattern, "--frames", alternating, "--info")
+    (line,) = error_lines(p)
+    assert line.endswith(", ... (100 ranges in all) (200 frames)"), line
+    shown = line.split(": missing frames ")[1].split(", ... ")[0].split(", ")
+    assert shown == [f"{f}-{f + 1}" for f in range(10, 90, 4)]
 
 
 def test_strict_stops_at_first_failure(run, sequence, tmp_path):
     p = run(sequence / "shot.####.exr", "--frames", "9,1-8", "--strict", "--threads", "1",
             "--layer", "CryptoObject", "--matte", "hero", "-o", tmp_path / "m.####.exr")
     assert p.returncode == 1
-    assert "shot.0009.exr: no such file" in p.stderr
-    assert "not run (--strict)" in p.stderr
-    assert len(list(tmp_path.iterdir())) < NFRAMES
+    assert error_lines(p) == [f"idmatte: error: {sequence / 'shot.####.exr'}: missing frame 9"]
+    assert "9 frames: 0 done, 1 failed, 8 not run (--strict)" in p.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_strict_with_frame_3_missing_writes_1_and_2_only(run, sequence, tmp_path):
+    # Issue 12: --strict with frame 3 missing of 1-8 wrote frames 1, 2, 4, 6 and 8.
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for f in (1, 2, 4, 5, 6, 7, 8):
+        (folder / f"shot.{f:04d}.exr").symlink_to(sequence / f"shot.{f:04d}.exr")
+    out = tmp_path / "out"
+    out.mkdir()
+    p = run(folder / "shot.####.exr", "--frames", "1-8", "--strict", "--threads", "4", "-v",
+            "--layer", "CryptoObject", "--matte", "hero", "-o", out / "m.####.exr")
+    assert p.returncode == 1
+    assert sorted(x.name for x in out.iterdir()) == ["m.0001.exr", "m.0002.exr"]
+    wrote = [l for l in p.stderr.splitlines() if l.startswith("idmatte: wrote ")]
+    assert wrote == [f"idmatte: wrote {out / 'm.0001.exr'}", f"idmatte: wrote {out / 'm.0002.exr'}"]
+    assert error_lines(p) == [f"idmatte: error: {folder / 'shot.####.exr'}: missing frame 3"]
+    assert "8 frames: 2 done, 1 failed, 5 not run (--strict)" in p.stderr
+    check_mattes(lambda f: out / f"m.{f:04d}.exr", [1, 2], sequence)
+
+
+def test_strict_stops_at_a_corrupt_frame(run, sequence, tmp_path):
+    # A failure found while running (frame 3 truncated), not up front: frames still start in
+    # order and none after it.
+    folder = tmp_path / "in"
+    folder.mkdir()
+    for f in range(1, NFRAMES + 1):
+        (folder / f"shot.{f:04d}.exr").symlink_to(sequence / f"shot.{f:04d}.exr")
+    (folder / "shot.0003.exr").unlink()
+    data = (sequence / "shot.0003.exr").read_bytes()
+    (folder / "shot.0003.exr").write_bytes(data[: len(data) // 3])
+    out = tmp_path / "out"
+    out.mkdir()
+    p = run(folder / "shot.####.exr", "--frames", "1-8", "--strict", "--threads", "4",
+            "--layer", "CryptoObject", "--matte", "hero", "-o", out / "m.####.exr")
+    assert p.returncode == 1
+    assert sorted(x.name for x in out.iterdir()) == ["m.0001.exr", "m.0002.exr"]
+    (line,) = error_lines(p)
+    assert line.startswith(f"idmatte: error: {folder / 'shot.0003.exr'}")
+    assert "8 frames: 2 done, 1 failed, 5 not run (--strict)" in p.stderr
 
 
 def test_skip_existing(run, sequence, tmp_path):

@@ -111,7 +111,7 @@ def test_failed_frame_of_a_batch_is_1(run, tmp_path):
     assert (tmp_path / "m.0001.exr").exists() and (tmp_path / "m.0003.exr").exists()
     assert not (tmp_path / "m.0002.exr").exists()
     errors = [l for l in p.stderr.splitlines() if l.startswith("idmatte: error: ")]
-    assert len(errors) == 1 and str(tmp_path / "in.0002.exr") in errors[0], p.stderr
+    assert errors == [f"idmatte: error: {tmp_path / 'in.####.exr'}: missing frame 2"], p.stderr
 
 
 def test_check_finding_problems_is_1(run, tmp_path):
