@@ -9,14 +9,11 @@ idmatte_add_unit_test(test_id_set test_id_set.cpp)
 idmatte_add_unit_test(test_fast_exr test_fast_exr.cpp)
 idmatte_add_unit_test(test_validate test_validate.cpp)
 idmatte_add_unit_test(test_output test_output.cpp)
-<<<<<<< HEAD
 idmatte_add_unit_test(test_cache test_cache.cpp)
 idmatte_add_unit_test(test_layer test_layer.cpp)
 idmatte_add_unit_test(test_rank_decode test_rank_decode.cpp)
-=======
 idmatte_add_unit_test(test_sequence test_sequence.cpp)
 idmatte_add_unit_test(test_error test_error.cpp)
->>>>>>> c0fe2fc (Errors: ErrorKind (usage, input, output, format, resource) and context on idmatte::Error; CLI exit codes and Python exception classes from the kind; kernels name their layer; FirstException keeps worker exceptions; the frame-sequence grammar moves to the core (sequence.h) and is bound to Python, idmatte.jobs uses it)
 # The reference sampler: scene parsing, rendering, the EXR writer.
 idmatte_add_unit_test(test_scene test_scene.cpp)
 idmatte_add_unit_test(test_sampler test_sampler.cpp)

@@ -240,10 +240,5 @@ TEST(ValidatePixels, RoiAndEmptyManifest)
     EXPECT_EQ(validate_pixels(ranks, Manifest(), "c"),
               Strings { "c: 1 coverage samples are NaN or infinite (e.g. (3,3))" });
     EXPECT_EQ(validate_pixels(ranks, Manifest(), "c", OIIO::ROI(0, 3, 0, 4)), Strings {});
-<<<<<<< HEAD
     EXPECT_ERROR_WITH(validate_pixels(ranks, kManifest, "c", OIIO::ROI(10, 12, 10, 12)), "does not overlap", "[10,12)");
-=======
-    EXPECT_ERROR_WITH(validate_pixels(ranks, kManifest, "c", OIIO::ROI(10, 12, 10, 12)),
-                      "does not overlap");
->>>>>>> c0fe2fc (Errors: ErrorKind (usage, input, output, format, resource) and context on idmatte::Error; CLI exit codes and Python exception classes from the kind; kernels name their layer; FirstException keeps worker exceptions; the frame-sequence grammar moves to the core (sequence.h) and is bound to Python, idmatte.jobs uses it)
 }

@@ -92,31 +92,34 @@ void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, 
     const int depth = ranks.depth();
     const OIIO::ROI& held = ranks.roi();
     const bool direct = dst.localpixels() && dst.spec().format == OIIO::TypeDesc::FLOAT;
+    FirstException first;
     OIIO::ImageBufAlgo::parallel_image(roi, OIIO::paropt(nthreads), [&](OIIO::ROI r) {
-        std::vector<float> row;
-        if (!direct)
-            row.resize(size_t(r.width()) * size_t(nch));
-        const int x0 = std::clamp(held.xbegin, r.xbegin, r.xend);
-        const int x1 = std::clamp(held.xend, r.xbegin, r.xend);
-        const size_t step = direct ? size_t(dst.pixel_stride()) / sizeof(float) : size_t(nch);
-        for (int y = r.ybegin; y < r.yend; ++y) {
-            float* out = direct ? static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin))
-                                : row.data();
-            const bool inside = y >= held.ybegin && y < held.yend;
-            int x = r.xbegin;
-            for (; x < (inside ? x0 : r.xend); ++x, out += step)
-                std::fill(out, out + nch, 0.f);
-            if (inside) {
-                const RankSample* px = ranks.pixel(x0, y);
-                for (; x < x1; ++x, out += step, px += depth)
-                    f(px, out);
-                for (; x < r.xend; ++x, out += step)
-                    std::fill(out, out + nch, 0.f);
-            }
+        first.run([&] {
+            std::vector<float> row;
             if (!direct)
-                dst.set_pixels(OIIO::ROI(r.xbegin, r.xend, y, y + 1, roi.zbegin, roi.zend, 0, nch),
-                               OIIO::TypeDesc::FLOAT, row.data());
-        }
+                row.resize(size_t(r.width()) * size_t(nch));
+            const int x0 = std::clamp(held.xbegin, r.xbegin, r.xend);
+            const int x1 = std::clamp(held.xend, r.xbegin, r.xend);
+            const size_t step = direct ? size_t(dst.pixel_stride()) / sizeof(float) : size_t(nch);
+            for (int y = r.ybegin; y < r.yend; ++y) {
+                float* out = direct ? static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin))
+                                    : row.data();
+                const bool inside = y >= held.ybegin && y < held.yend;
+                int x = r.xbegin;
+                for (; x < (inside ? x0 : r.xend); ++x, out += step)
+                    std::fill(out, out + nch, 0.f);
+                if (inside) {
+                    const RankSample* px = ranks.pixel(x0, y);
+                    for (; x < x1; ++x, out += step, px += depth)
+                        f(px, out);
+                    for (; x < r.xend; ++x, out += step)
+                        std::fill(out, out + nch, 0.f);
+                }
+                if (!direct)
+                    dst.set_pixels(OIIO::ROI(r.xbegin, r.xend, y, y + 1, roi.zbegin, roi.zend, 0, nch),
+                                   OIIO::TypeDesc::FLOAT, row.data());
+            }
+        });
     });
     first.rethrow();
 }
@@ -142,7 +145,7 @@ template<class F> OIIO::ImageBuf returned(const RankImage& ranks, OIIO::ROI roi,
     roi = resolve_roi(ranks, roi);
     OIIO::ImageBuf dst;
     if (!into(dst, roi))
-        throw Error(ErrorKind::Output, ranks.context(), dst.geterror());
+        throw Error(ErrorKind::Usage, ranks.context(), dst.geterror());
     return dst;
 }
 
