@@ -8,6 +8,11 @@
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfInputPart.h>
 #include <OpenEXR/ImfMultiPartInputFile.h>
+#include <OpenEXR/OpenEXRConfig.h>
+#if OPENEXR_VERSION_MAJOR > 3 || (OPENEXR_VERSION_MAJOR == 3 && OPENEXR_VERSION_MINOR >= 2)
+#    define IDMATTE_EXR_HAS_CONTEXT_INIT 1
+#    include <OpenEXR/ImfContextInit.h>
+#endif
 #include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfTiledInputPart.h>
@@ -100,6 +105,12 @@ void ensure_pool(int nthreads)
         Imf::setGlobalThreadCount(nthreads);
 }
 
+#if IDMATTE_EXR_HAS_CONTEXT_INIT
+// OpenEXRCore's default handler prints every error to stderr; ours arrive as exceptions that
+// the caller turns into one line naming the file, so a second, unprefixed line must not appear.
+void quiet_exr_errors(exr_const_context_t, exr_result_t, const char*) {}
+#endif
+
 }  // namespace
 
 void decode_ranks(int fd, const RankDecodeRequest& r)
@@ -109,7 +120,13 @@ void decode_ranks(int fd, const RankDecodeRequest& r)
     if (r.nthreads > 0)
         ensure_pool(r.nthreads);
     DescriptorStream stream(fd, r.name);
+#if IDMATTE_EXR_HAS_CONTEXT_INIT
+    Imf::ContextInitializer init;
+    init.setInputStream(&stream).setErrorHandler(quiet_exr_errors);
+    Imf::MultiPartInputFile file(r.name.c_str(), init, std::max(0, r.nthreads));
+#else
     Imf::MultiPartInputFile file(stream, std::max(0, r.nthreads));
+#endif
     if (r.part < 0 || r.part >= file.parts())
         throw std::runtime_error("the file has no part " + std::to_string(r.part));
     const Imf::Header& header = file.header(r.part);
