@@ -11,11 +11,12 @@ export IDMATTE_FIXTURES ?= $(abspath tests/data)
 # test, clang for the fuzz smoke run): tests that lack theirs say so loudly.
 DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools libopenexr-dev \
     libopencolorio-dev pybind11-dev nlohmann-json3-dev libgtest-dev python3-dev python3-numpy \
-    python3-pytest python3-openimageio python3-venv \
+    python3-pytest python3-openimageio python3-venv python3-aiohttp python3-pil \
     libdeflate-dev
 DEB_OPTIONAL :=
-# The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus.
-PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability
+# The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus, the browser
+# viewer (in headless Chromium).
+PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability tests/view
 
 include mk/fuzz.mk
 include mk/sanitize.mk
@@ -38,6 +39,9 @@ deps:
 
 # Target-specific values reach the prerequisites, so `make test` installs these in the same run.
 test: DEB_OPTIONAL += blender clang libclang-rt-14-dev
+# The viewer's browser tests need these: required, so `make test` stops if they cannot be had
+# (and tests/view fails, never skips, without them).
+test: DEB_PACKAGES += chromium chromium-driver python3-selenium
 
 $(BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)

@@ -50,6 +50,18 @@ foreach(_src ${IDMATTE_PY_FILES})
         COMMENT "Copying python/idmatte/${_name}")
     list(APPEND IDMATTE_PY_COPIES ${_dst})
 endforeach()
+# The browser viewer (idmatte.view): a subpackage with its page (static/), copied the same way.
+file(GLOB_RECURSE IDMATTE_VIEW_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${CMAKE_CURRENT_SOURCE_DIR}/idmatte/view/*.py
+    ${CMAKE_CURRENT_SOURCE_DIR}/idmatte/view/static/*)
+foreach(_rel ${IDMATTE_VIEW_FILES})
+    set(_dst ${PROJECT_BINARY_DIR}/python/${_rel})
+    add_custom_command(OUTPUT ${_dst}
+        COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/${_rel} ${_dst}
+        DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_rel}
+        COMMENT "Copying python/${_rel}")
+    list(APPEND IDMATTE_PY_COPIES ${_dst})
+endforeach()
 add_custom_target(idmatte_python_files ALL DEPENDS ${IDMATTE_PY_COPIES})
 add_dependencies(idmatte_python idmatte_python_files)
 
@@ -71,3 +83,11 @@ install(TARGETS idmatte_python
     LIBRARY DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR} COMPONENT python)
 install(FILES ${IDMATTE_PY_FILES}
     DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR} COMPONENT python)
+install(DIRECTORY idmatte/view DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR} COMPONENT python
+    FILES_MATCHING PATTERN "*.py" PATTERN "static/*" PATTERN "__pycache__" EXCLUDE)
+# `idmatte view` runs this interpreter on this package (build tree first, then the prefix).
+if(TARGET idmatte_cli)
+    target_compile_definitions(idmatte_cli PRIVATE
+        IDMATTE_PYTHON="${Python_EXECUTABLE}"
+        IDMATTE_PYTHON_INSTALL_DIR="${IDMATTE_PYTHON_INSTALL_DIR}")
+endif()

@@ -8,6 +8,7 @@ add_executable(idmatte_cli
     info.cpp
     batch.cpp
     graph.cpp
+    view.cpp
 )
 set_target_properties(idmatte_cli PROPERTIES OUTPUT_NAME idmatte)
 target_link_libraries(idmatte_cli PRIVATE idmatte idmatte_nodes idmatte_sampler idmatte::OpenColorIO nlohmann_json::nlohmann_json

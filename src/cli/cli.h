@@ -216,4 +216,11 @@ int describe_file(const File& file, bool json, bool check, std::string& out);
 
 int run_batch(const CommandLine& cl);
 
+// ---------------------------------------------------------------------------------------------
+// The browser viewer (view.cpp)
+
+/// `idmatte view ARGS...`: replaces the process with `python3 -m idmatte.view ARGS...`, the
+/// package found next to the binary (build tree or install prefix). Returns only on failure.
+int run_view(int argc, char** argv);
+
 }  // namespace idmatte::cli

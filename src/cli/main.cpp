@@ -7,10 +7,13 @@
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <cstdio>
+#include <string_view>
 
 int main(int argc, char** argv)
 {
     using namespace idmatte::cli;
+    if (argc >= 2 && std::string_view(argv[1]) == "view")
+        return run_view(argc - 1, argv + 1);  // the browser viewer lives in Python
     install_signal_handlers();
     try {
         CommandLine cl = parse_command_line(argc, argv);

@@ -1,0 +1,296 @@
+# Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+"""One viewer's state as a node graph: what the page shows is evaluated by idmatte.nodes.
+
+    CryptoSource(file of the frame, layer) -> Keyer (the matte list; pick / unpick)
+        -> Keyable, Preview(highlight=key)
+        -> MatteGrade(exposure) -> MatteGrade(CDL + saturation) -> ColorConvert (display)
+
+The server never computes an image itself: it sets node parameters and evaluates. The only
+thing the nodes do not offer, the ranked ids under the cursor, comes from the core's
+Layer.ranks() (the same decoded ranks the nodes share through the core's cache).
+
+All methods are called from worker threads; one lock serialises them, because nodes are
+mutable (their params) and one page drives one session.
+"""
+
+import math
+import os
+import threading
+
+import numpy as np
+
+import idmatte
+from idmatte import nodes
+
+#: The views the page toggles between.
+VIEWS = ("beauty", "keyable", "preview", "matte")
+
+#: Grade parameters: name -> (default, low, high). Anything outside is refused, not clamped, so
+#: a malformed request is an error the client sees.
+GRADE_LIMITS = {
+    "exposure": (0.0, -10.0, 10.0),
+    "saturation": (1.0, 0.0, 4.0),
+    "slope": ([1.0, 1.0, 1.0], 0.0, 10.0),
+    "offset": ([0.0, 0.0, 0.0], -1.0, 1.0),
+    "power": ([1.0, 1.0, 1.0], 0.1, 10.0),
+}
+
+#: Layers kept decoded for the cursor readout (a frame slider moves between a few at a time;
+#: a decoded 1080p layer of 6 ranks is ~100 MB).
+KEEP_LAYERS = 3
+
+#: The display transform of beauty and graded images (names in the shipped OCIO config).
+DISPLAY = {"src": "scene_linear", "display": "sRGB"}
+
+
+class UsageError(ValueError):
+    """A request the session refuses (unknown frame, layer, view, out-of-range parameter)."""
+
+
+def check_grade(grade):
+    """A complete, validated grade dict from a partial one; raises UsageError."""
+    if not isinstance(grade, dict):
+        raise UsageError("grade: expected an object")
+    unknown = sorted(set(grade) - set(GRADE_LIMITS))
+    if unknown:
+        raise UsageError(f"grade: unknown parameter {unknown[0]!r}")
+    out = {}
+    for key, (default, low, high) in GRADE_LIMITS.items():
+        value = grade.get(key, default)
+        if isinstance(default, list):
+            if not isinstance(value, list) or len(value) != 3:
+                raise UsageError(f"grade: {key} must be a list of 3 numbers")
+            out[key] = [_number(f"grade: {key}[{i}]", v, low, high) for i, v in enumerate(value)]
+        else:
+            out[key] = _number(f"grade: {key}", value, low, high)
+    return out
+
+
+def _number(what, value, low, high):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise UsageError(f"{what} must be a number")
+    value = float(value)
+    if not math.isfinite(value) or not low <= value <= high:
+        raise UsageError(f"{what} must be in [{low:g}, {high:g}]")
+    return value
+
+
+class Frames:
+    """The files a viewer may read: one path, or a sequence pattern and its frames.
+
+    Uses the core's sequence grammar (idmatte.PathPattern, idmatte.parse_frame_list), so
+    `'shot.####.exr' --frames 1-48` means here what it means to the idmatte command.
+    """
+
+    def __init__(self, path, frames=None):
+        pattern = idmatte.PathPattern(os.fspath(path))
+        if pattern.has_frame():
+            numbers = (idmatte.parse_frame_list(frames) if frames is not None
+                       else pattern.frames_on_disk())
+            if not numbers:
+                raise UsageError(f"{path}: no frames of this pattern on disk")
+            self.paths = {int(f): os.path.abspath(pattern.at(int(f))) for f in numbers}
+        else:
+            if frames is not None:
+                raise UsageError(f"--frames: {path} has no frame number pattern (####)")
+            self.paths = {0: os.path.abspath(os.fspath(path))}
+        missing = [p for p in self.paths.values() if not os.path.isfile(p)]
+        if missing:
+            more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
+            raise UsageError(f"{missing[0]}: no such file{more}")
+        self.numbers = sorted(self.paths)
+        self.sequence = pattern.has_frame()
+
+
+class Session:
+    """The node graph of one viewer and the state the page sees (frame, layer, list, grade)."""
+
+    def __init__(self, frames, layer=""):
+        self.frames = frames
+        self.frame = frames.numbers[0]
+        self._lock = threading.Lock()
+        self._open_layers = {}   # (path, layer, file identity) -> idmatte.Layer, LRU order
+        self.version = 0
+        first = idmatte.open(self.path)
+        self.layers = list(first.layers)
+        if not self.layers:
+            raise UsageError(f"{self.path}: no ID-coverage layers")
+        if not layer:  # objects are what one keys first; else the first layer by name
+            objects = [n for n in self.layers if n.lower().endswith("object")]
+            layer = (objects or self.layers)[0]
+        self.layer = first.layer(layer).name
+        self.grade = check_grade({})
+        self.before = False
+
+        self.source = nodes.CryptoSource(file=self.path, layer=self.layer)
+        self.keyer = nodes.Keyer(self.source, matte_list="")
+        self.keyable = nodes.Keyable(self.source)
+        self.preview = nodes.Preview(self.source, mode="colors", highlight=self.keyer)
+        self.exposure = nodes.MatteGrade(self.source, self.keyer,
+                                         transform=self._exposure_transform())
+        self.cdl = nodes.MatteGrade(self.exposure, self.keyer, transform=self._cdl_transform())
+        self.graded_display = nodes.ColorConvert(self.cdl, **DISPLAY)
+        self.beauty_display = nodes.ColorConvert(self.source, **DISPLAY)
+
+    # ---- state ---------------------------------------------------------------------------
+
+    @property
+    def path(self):
+        return self.frames.paths[self.frame]
+
+    def _layer(self):
+        """The core's view of the current layer, kept open (its decoded ranks with it) for
+        the next request; reopened when the file changes on disk."""
+        st = os.stat(self.path)
+        key = (self.path, self.layer, st.st_size, st.st_mtime_ns, st.st_ino)
+        layer = self._open_layers.pop(key, None)
+        if layer is None:
+            layer = idmatte.open(self.path).layer(self.layer)
+        self._open_layers[key] = layer          # most recent last
+        while len(self._open_layers) > KEEP_LAYERS:
+            del self._open_layers[next(iter(self._open_layers))]
+        return layer
+
+    def state(self):
+        with self._lock:
+            L = self._layer()
+            return {
+                "version": self.version,
+                "file": os.path.basename(self.path),
+                "frames": self.frames.numbers if self.frames.sequence else [],
+                "frame": self.frame,
+                "layers": self.layers,
+                "layer": self.layer,
+                "list": self.keyer.params["matte_list"],
+                "unmatched": list(L.select(self.keyer.params["matte_list"]).unmatched),
+                "grade": self.grade,
+                "before": self.before,
+                "data_window": list(L.data_window),
+                "views": list(VIEWS),
+            }
+
+    def _changed(self):
+        self.version += 1
+
+    def set_frame(self, frame):
+        with self._lock:
+            if frame not in self.frames.paths:
+                raise UsageError(f"frame {frame} is not one of the viewer's frames")
+            path = self.frames.paths[frame]
+            names = idmatte.open(path).layers
+            if self.layer not in names:
+                raise UsageError(f"frame {frame}: {os.path.basename(path)} has no layer "
+                                 f"{self.layer!r}")
+            self.frame = frame
+            self.source.params["file"] = path
+            self._changed()
+
+    def set_layer(self, name):
+        with self._lock:
+            if name not in self.layers:
+                raise UsageError(f"no layer {name!r} (layers: {', '.join(self.layers)})")
+            self.layer = name
+            self.source.params["layer"] = name
+            self._changed()
+
+    def set_list(self, text):
+        with self._lock:
+            idmatte.parse_list(text)  # raises idmatte.Error on bad list text, before any change
+            self.keyer.params["matte_list"] = text
+            self._changed()
+            return self.keyer.params["matte_list"]
+
+    def pick(self, x, y, remove=False):
+        """The Keyer's eyedropper at image pixel (x, y); returns the new list text."""
+        with self._lock:
+            if remove:
+                self.keyer.unpick(x, y)
+            else:
+                self.keyer.pick(x, y)
+            self._changed()
+            return self.keyer.params["matte_list"]
+
+    def set_grade(self, grade, before):
+        with self._lock:
+            self.grade = check_grade(grade)
+            self.before = bool(before)
+            self.exposure.params["transform"] = self._exposure_transform()
+            self.cdl.params["transform"] = self._cdl_transform()
+            self._changed()
+
+    def _exposure_transform(self):
+        return {"type": "exposure_contrast", "exposure": self.grade["exposure"]}
+
+    def _cdl_transform(self):
+        g = self.grade
+        return {"type": "cdl", "slope": g["slope"], "offset": g["offset"], "power": g["power"],
+                "sat": g["saturation"]}
+
+    # ---- pixels --------------------------------------------------------------------------
+
+    def hover(self, x, y):
+        """The ranked ids at image pixel (x, y): [{id, name, entry, coverage, selected}]."""
+        with self._lock:
+            L = self._layer()
+            x0, y0, x1, y1 = L.data_window
+            if not (x0 <= x < x1 and y0 <= y < y1):
+                return []
+            ids, coverage = L.ranks()
+            names = _names_by_id(L)
+            selected = L.select(self.keyer.params["matte_list"])
+            out = []
+            for rank in range(ids.shape[2]):
+                bits = int(ids[y - y0, x - x0, rank])
+                cov = float(coverage[y - y0, x - x0, rank])
+                if bits == 0 and cov == 0.0:
+                    continue
+                hex_id = f"{bits:08x}"
+                fid = np.uint32(bits).view(np.float32)
+                name = names.get(hex_id)
+                out.append({
+                    "rank": rank, "id": hex_id, "name": name, "coverage": cov,
+                    "entry": idmatte.escape_name(name) if name is not None
+                    else idmatte.raw_id_entry(fid),
+                    "selected": hex_id in selected,
+                })
+            return out
+
+    def image(self, view):
+        """The float image of a view: (h, w) for the matte, (h, w, 3) display-ready otherwise."""
+        if view not in VIEWS:
+            raise UsageError(f"view must be one of {', '.join(VIEWS)}")
+        with self._lock:
+            if view == "matte":
+                return self.keyer.evaluate()[..., 3]
+            if view == "keyable":
+                return self.keyable.evaluate()[..., :3]
+            if view == "preview":
+                return self.preview.evaluate()[..., :3]
+            node = self.beauty_display if self.before else self.graded_display
+            return node.evaluate()[..., :3]
+
+    def graded_display_image(self):
+        """The graded beauty through the display transform (what "save graded" writes)."""
+        with self._lock:
+            return self.graded_display.evaluate()[..., :3]
+
+    def save_matte(self, path):
+        """Writes the current matte as an EXR (the core writer: matte header, atomic)."""
+        with self._lock:
+            self._layer().save_matte(self.keyer.params["matte_list"], path)
+
+
+_NAMES_CACHE = {}
+
+
+def _names_by_id(layer):
+    """id hex -> manifest name for a layer, built once per (file, layer) identity."""
+    key = (layer.path, layer.name, os.stat(layer.path).st_mtime_ns)
+    names = _NAMES_CACHE.get(key)
+    if names is None:
+        names = {}
+        for name, hex_id in layer.manifest.items():  # values have the exponent fix applied
+            names.setdefault(hex_id, name)
+        _NAMES_CACHE.clear()
+        _NAMES_CACHE[key] = names
+    return names

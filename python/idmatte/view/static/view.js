@@ -1,0 +1,277 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// idmatte view: the page's logic. A thin client: every image and every list edit comes from
+// the server's nodes; this file only maps the cursor to image pixels and keeps the controls in
+// step. No external requests: everything goes to the origin that served the page.
+"use strict";
+
+const token = new URLSearchParams(location.search).get("token") || "";
+const $ = (id) => document.getElementById(id);
+const img = $("image");
+
+let state = null;          // the server's /api/state
+let view = "beauty";
+let busy = 0;              // requests in flight (body[data-busy] lets tests wait for quiet)
+
+function setBusy(delta) {
+  busy += delta;
+  document.body.dataset.busy = String(busy);
+}
+
+function status(text, bad) {
+  $("status").textContent = text || "";
+  $("status").classList.toggle("bad", !!bad);
+}
+
+async function api(path, body) {
+  setBusy(1);
+  try {
+    const init = { headers: { "X-Idmatte-Token": token } };
+    if (body !== undefined) {
+      init.method = "POST";
+      init.headers["Content-Type"] = "application/json";
+      init.body = JSON.stringify(body);
+    }
+    const r = await fetch(path, init);
+    const data = await r.json();
+    if (!r.ok) throw new Error(data.error || r.statusText);
+    return data;
+  } finally {
+    setBusy(-1);
+  }
+}
+
+// ---- the image ----------------------------------------------------------------------------
+
+const size = () => [state.data_window[2] - state.data_window[0],
+                    state.data_window[3] - state.data_window[1]];
+
+// One image request at a time; a newer wish replaces a queued one, so dragging a slider never
+// piles up renders.
+let loading = false, queued = false;
+function refresh() {
+  if (!state) return;
+  if (loading) { queued = true; return; }
+  loading = true;
+  setBusy(1);
+  const [w] = size();
+  const screen = Math.round(img.clientWidth * (window.devicePixelRatio || 1));
+  const want = Math.max(1, Math.min(w, screen || w));
+  const fmt = view === "beauty" ? "jpeg" : "png";
+  const version = state.version, shown = view;
+  const url = `/api/image?view=${shown}&w=${want}&format=${fmt}&v=${version}` +
+              `&token=${encodeURIComponent(token)}`;
+  const next = new Image();
+  const done = (ok) => {
+    loading = false;
+    setBusy(-1);
+    if (ok) {
+      img.src = next.src;
+      img.dataset.version = String(version);
+      img.dataset.view = shown;
+    }
+    if (queued) { queued = false; refresh(); }
+  };
+  next.onload = () => done(true);
+  next.onerror = () => {
+    status(`could not load the ${shown} image`, true);
+    done(false);
+  };
+  next.src = url;
+}
+
+function pixelAt(ev) {
+  const r = img.getBoundingClientRect();
+  const [w, h] = size();
+  const x = Math.floor((ev.clientX - r.left) / r.width * w);
+  const y = Math.floor((ev.clientY - r.top) / r.height * h);
+  if (x < 0 || y < 0 || x >= w || y >= h) return null;
+  return [state.data_window[0] + x, state.data_window[1] + y];
+}
+
+// ---- state -> controls --------------------------------------------------------------------
+
+function apply(s) {
+  const first = state === null;
+  state = s;
+  document.body.dataset.version = String(s.version);
+  $("file").textContent = s.file;
+  $("save-dir").textContent = "into " + s.save_dir;
+  const layer = $("layer");
+  if (layer.options.length !== s.layers.length) {
+    layer.replaceChildren(...s.layers.map((n) => new Option(n, n)));
+  }
+  layer.value = s.layer;
+  if (document.activeElement !== $("list") || first) $("list").value = s.list;
+  $("list").classList.remove("bad");
+  $("unmatched").textContent = s.unmatched.length
+    ? "matches nothing: " + s.unmatched.join(", ") : "";
+  if (s.frames.length) {
+    $("frame-box").hidden = false;
+    const f = $("frame");
+    f.min = 0;
+    f.max = s.frames.length - 1;
+    if (document.activeElement !== f) f.value = s.frames.indexOf(s.frame);
+    $("frame-number").textContent = s.frame;
+  }
+  if (first) buildSliders(s.grade);
+  $("before").checked = s.before;
+  refresh();
+}
+
+function applyList(text) {
+  // A pick answers with the list only: keep the rest of the state, bump its version.
+  $("list").value = text;
+  return api("/api/state").then(apply);
+}
+
+// ---- cursor readout -----------------------------------------------------------------------
+
+let hoverBusy = false, hoverNext = null;
+function hover(px) {
+  if (hoverBusy) { hoverNext = px; return; }
+  hoverBusy = true;
+  api(`/api/hover?x=${px[0]}&y=${px[1]}`).then(showHover).catch((e) => status(e.message, true))
+    .finally(() => {
+      hoverBusy = false;
+      if (hoverNext) { const p = hoverNext; hoverNext = null; hover(p); }
+    });
+}
+
+function showHover(h) {
+  $("pixel").textContent = `(${h.x}, ${h.y})`;
+  const rows = h.ids.map((e) => {
+    const tr = document.createElement("tr");
+    if (e.selected) tr.className = "sel";
+    const name = document.createElement("td");
+    name.className = "name";
+    name.textContent = e.id === "00000000" ? "(background)" : (e.name ?? `<${e.id}>`);
+    name.title = `id ${e.id}, rank ${e.rank}, entry ${e.entry}`;
+    const cov = document.createElement("td");
+    cov.className = "cov";
+    cov.textContent = e.coverage.toFixed(3);
+    tr.append(name, cov);
+    return tr;
+  });
+  $("hover").tBodies[0].replaceChildren(...rows);
+}
+
+// ---- grading ------------------------------------------------------------------------------
+
+const SLIDERS = [
+  ["exposure", null, -5, 5, 0.05], ["saturation", null, 0, 2, 0.01],
+  ["slope", 0, 0, 4, 0.01], ["slope", 1, 0, 4, 0.01], ["slope", 2, 0, 4, 0.01],
+  ["offset", 0, -0.5, 0.5, 0.005], ["offset", 1, -0.5, 0.5, 0.005],
+  ["offset", 2, -0.5, 0.5, 0.005],
+  ["power", 0, 0.2, 4, 0.01], ["power", 1, 0.2, 4, 0.01], ["power", 2, 0.2, 4, 0.01],
+];
+let grade = null;
+
+function buildSliders(g) {
+  grade = structuredClone(g);
+  const box = $("sliders");
+  box.replaceChildren();
+  for (const [key, i, lo, hi, step] of SLIDERS) {
+    const label = document.createElement("label");
+    const text = document.createElement("span");
+    text.textContent = i === null ? key : `${key} ${"RGB"[i]}`;
+    const input = Object.assign(document.createElement("input"),
+                                { type: "range", min: lo, max: hi, step });
+    input.id = i === null ? `g-${key}` : `g-${key}-${i}`;
+    const out = document.createElement("output");
+    const get = () => (i === null ? grade[key] : grade[key][i]);
+    const show = () => { input.value = get(); out.textContent = Number(get()).toFixed(2); };
+    input.addEventListener("input", () => {
+      if (i === null) grade[key] = Number(input.value); else grade[key][i] = Number(input.value);
+      out.textContent = Number(input.value).toFixed(2);
+      sendGrade();
+    });
+    input.show = show;
+    show();
+    label.append(text, input, out);
+    box.append(label);
+  }
+}
+
+let gradeBusy = false, gradeAgain = false;
+function sendGrade() {
+  if (gradeBusy) { gradeAgain = true; return; }
+  gradeBusy = true;
+  api("/api/grade", { grade, before: $("before").checked }).then(apply)
+    .catch((e) => status(e.message, true))
+    .finally(() => { gradeBusy = false; if (gradeAgain) { gradeAgain = false; sendGrade(); } });
+}
+
+// ---- wiring -------------------------------------------------------------------------------
+
+function setView(v) {
+  view = v;
+  for (const b of document.querySelectorAll("#views button")) {
+    b.classList.toggle("on", b.dataset.view === v);
+  }
+  refresh();
+}
+
+function removing(ev) {
+  return $("remove-mode").checked !== ev.shiftKey;   // Shift inverts the mode
+}
+
+function wire() {
+  for (const b of document.querySelectorAll("#views button")) {
+    b.addEventListener("click", () => setView(b.dataset.view));
+  }
+  document.addEventListener("keydown", (ev) => {
+    if (ev.target.closest("textarea, input, select")) return;
+    const i = "1234".indexOf(ev.key);
+    if (i >= 0) setView(state.views[i]);
+  });
+  img.addEventListener("mousemove", (ev) => { const p = pixelAt(ev); if (p) hover(p); });
+  img.addEventListener("click", (ev) => {
+    const p = pixelAt(ev);
+    if (!p) return;
+    const mode = removing(ev) ? "remove" : "add";
+    api("/api/pick", { x: p[0], y: p[1], mode })
+      .then((r) => { status(""); return applyList(r.list); })
+      .then(() => hover(p))
+      .catch((e) => status(e.message, true));
+  });
+  $("remove-mode").addEventListener("change", (ev) => {
+    document.body.classList.toggle("remove", ev.target.checked);
+  });
+  let typing = null;
+  const sendList = () => {
+    clearTimeout(typing);
+    api("/api/list", { list: $("list").value })
+      .then((s) => { status(""); apply(s); })
+      .catch((e) => { $("list").classList.add("bad"); status(e.message, true); });
+  };
+  $("list").addEventListener("input", () => { clearTimeout(typing); typing = setTimeout(sendList, 250); });
+  $("list").addEventListener("change", sendList);
+  $("clear").addEventListener("click", () => { $("list").value = ""; sendList(); });
+  $("layer").addEventListener("change", (ev) => {
+    api("/api/layer", { layer: ev.target.value }).then(apply).catch((e) => status(e.message, true));
+  });
+  $("frame").addEventListener("input", (ev) => {
+    const frame = state.frames[Number(ev.target.value)];
+    $("frame-number").textContent = frame;
+    api("/api/frame", { frame }).then(apply).catch((e) => status(e.message, true));
+  });
+  $("before").addEventListener("change", sendGrade);
+  $("reset-grade").addEventListener("click", () => {
+    grade = { exposure: 0, saturation: 1, slope: [1, 1, 1], offset: [0, 0, 0], power: [1, 1, 1] };
+    for (const input of document.querySelectorAll("#sliders input")) input.show();
+    sendGrade();
+  });
+  const save = (kind, field) => () => {
+    api("/api/save", { kind, name: $(field).value.trim() })
+      .then((r) => status(`saved ${r.path}`))
+      .catch((e) => status(e.message, true));
+  };
+  $("save-matte").addEventListener("click", save("matte", "matte-name"));
+  $("save-graded").addEventListener("click", save("graded", "graded-name"));
+  let resizing = null;
+  window.addEventListener("resize", () => { clearTimeout(resizing); resizing = setTimeout(refresh, 150); });
+}
+
+wire();
+setView(view);
+api("/api/state").then(apply).catch((e) => status(e.message, true));

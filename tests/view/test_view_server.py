@@ -1,0 +1,223 @@
+# Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+"""The viewer's server without a browser: refusals (4xx, and the server lives on), the start-up
+errors of the command line, `idmatte view` from the C++ command, and Ctrl-C."""
+
+import http.client
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import BUILD, PYTHONPATH, Truth, to_8bit
+
+import idmatte_reference as ref
+
+
+@pytest.fixture
+def server(start_server, demo_exr):
+    return start_server(demo_exr)
+
+
+def raw_request(server, method, path, host=None, body=None, headers=None):
+    """A request with a Host header of our choosing (urllib always sends the real one)."""
+    conn = http.client.HTTPConnection("127.0.0.1", server.port, timeout=30)
+    conn.putrequest(method, path, skip_host=True)
+    conn.putheader("Host", host if host is not None else f"127.0.0.1:{server.port}")
+    for k, v in (headers or {}).items():
+        conn.putheader(k, v)
+    if body is not None:
+        conn.putheader("Content-Length", str(len(body)))
+    conn.endheaders(body)
+    r = conn.getresponse()
+    data = r.read()
+    conn.close()
+    return r.status, data
+
+
+def assert_alive(server):
+    status, _, data = server.request("/api/state")
+    assert status == 200, data
+    assert server.proc.poll() is None
+
+
+def test_token_is_required_everywhere(server):
+    for path in ("/", "/static/view.js", "/api/state", "/api/image?view=matte",
+                 "/api/hover?x=1&y=1"):
+        status, _, data = server.request(path, token=False)
+        assert status == 403, (path, status)
+        assert b"token" in data
+    status, _, _ = server.request("/api/state?token=wrong" + "x" * 20, token=False)
+    assert status == 403
+    status, _, _ = server.request("/api/pick", body={"x": 10, "y": 10}, token=False)
+    assert status == 403
+    assert server.json("/api/state")["list"] == ""      # the refused pick did nothing
+    status, _, _ = server.request("/api/state", token=False,
+                                  headers={"X-Idmatte-Token": server.token})
+    assert status == 200
+    assert_alive(server)
+
+
+def test_host_header_must_be_loopback(server):
+    path = f"/api/state?token={server.token}"
+    for host in (f"127.0.0.1:{server.port}", f"localhost:{server.port}",
+                 f"[::1]:{server.port}", f"LOCALHOST:{server.port}"):
+        assert raw_request(server, "GET", path, host)[0] == 200, host
+    for host in ("evil.example:%d" % server.port, f"127.0.0.1:{server.port + 1}", "127.0.0.1",
+                 "", f"127.0.0.1.evil.example:{server.port}", f"localhost:{server.port}@x"):
+        status, data = raw_request(server, "GET", path, host)
+        assert status == 403, (host, status)
+        assert b"Host" in data
+    assert_alive(server)
+
+
+def test_nothing_outside_the_given_files(server, demo_exr):
+    for path in ("/etc/passwd", "/static/../server.py", "/static/server.py",
+                 "/static/%2e%2e/session.py", "/static/", "/api/file?path=/etc/passwd",
+                 "/" + str(demo_exr), "/api/image/../../etc/passwd"):
+        status, _, data = server.request(path)
+        assert status == 404, (path, status, data[:100])
+    # Frames and layers are chosen among those given, never by path.
+    for body in ({"frame": 1}, {"frame": "/etc/passwd"}):
+        assert server.request("/api/frame", body)[0] == 400
+    assert server.request("/api/layer", {"layer": "/etc/passwd"})[0] == 400
+    assert_alive(server)
+
+
+@pytest.mark.parametrize("path", [
+    "/api/hover?x=abc&y=1", "/api/hover?x=1", "/api/hover?x=1e3&y=2", "/api/hover?x=1&y=" + "9" * 40,
+    "/api/image?view=bogus", "/api/image?view=matte&w=-1", "/api/image?view=matte&w=99999",
+    "/api/image?view=matte&format=exr", "/api/image",
+])
+def test_malformed_queries(server, path):
+    status, _, data = server.request(path)
+    assert 400 <= status < 500, (path, status)
+    assert json.loads(data)["error"]
+    assert_alive(server)
+
+
+@pytest.mark.parametrize("path,body", [
+    ("/api/pick", b"not json"),
+    ("/api/pick", b"[1, 2]"),
+    ("/api/pick", b'{"x": 1.5, "y": 2}'),
+    ("/api/pick", b'{"x": "1", "y": 2}'),
+    ("/api/pick", b'{"x": 1, "y": 2, "mode": "smash"}'),
+    ("/api/pick", b'{"x": 1, "y": 2, "extra": 1}'),
+    ("/api/pick", b'{"x": true, "y": 2}'),
+    ("/api/list", b'{"list": 5}'),
+    ("/api/list", b'{"list": "\\"unclosed"}'),
+    ("/api/grade", b'{"grade": {"exposure": 1e9}}'),
+    ("/api/grade", b'{"grade": {"exposure": NaN}}'),
+    ("/api/grade", b'{"grade": {"slope": [1, 1]}}'),
+    ("/api/grade", b'{"grade": {"gamma": 2}}'),
+    ("/api/grade", b'{"before": "yes"}'),
+    ("/api/layer", b'{"layer": ["CryptoObject"]}'),
+    ("/api/save", b'{"kind": "matte", "name": "../x.exr"}'),
+    ("/api/save", b'{"kind": "matte", "name": "/tmp/x.exr"}'),
+    ("/api/save", b'{"kind": "matte", "name": ".hidden.exr"}'),
+    ("/api/save", b'{"kind": "matte", "name": "a/b.exr"}'),
+    ("/api/save", b'{"kind": "script", "name": "x.sh"}'),
+    ("/api/save", b'{"kind": "matte", "name": "' + b"x" * 300 + b'"}'),
+])
+def test_malformed_bodies(server, path, body):
+    status, _, data = server.request(path, raw=body)
+    assert 400 <= status < 500, (path, body, status, data)
+    assert json.loads(data)["error"]
+    assert sorted(server.save_dir.iterdir()) == []
+    assert_alive(server)
+
+
+def test_bodies_are_bounded(server):
+    status, _, _ = server.request("/api/list", raw=json.dumps({"list": "a" * 400_000}).encode())
+    assert status == 413
+    status, _, _ = server.request("/api/list", raw=json.dumps({"list": "a," * 70_000}).encode())
+    assert status == 400
+    assert_alive(server)
+
+
+def test_wrong_methods_and_content_type(server):
+    assert server.request("/api/pick")[0] == 405
+    status, _, _ = server.request("/api/pick", raw=b'{"x": 1, "y": 1}',
+                                  headers={"Content-Type": "text/plain"})
+    assert status == 400
+    assert_alive(server)
+
+
+def test_api_pick_and_matte_follow_the_truth(server, demo_exr):
+    """The endpoints the page uses, without the page: pick, remove, matte pixels."""
+    truth = Truth(demo_exr)
+    assert server.json("/api/pick", {"x": 110, "y": 195})["list"] == "bunny1:body"
+    assert server.json("/api/pick", {"x": 110, "y": 195})["list"] == "bunny1:body"  # no repeat
+    m = server.matte()
+    assert (abs(m.astype(int) - to_8bit(truth.matte(["bunny1:body"]))) <= 1).all()
+    # At screen resolution: a smaller image of the same matte.
+    assert server.matte(width=240).shape == (135, 240)
+    assert server.json("/api/pick", {"x": 110, "y": 195, "mode": "remove"})["list"] == ""
+    assert server.matte().max() == 0
+    # Outside the image: nothing to pick, the list is unchanged.
+    assert server.json("/api/pick", {"x": -5, "y": 10_000})["list"] == ""
+    assert server.json("/api/hover?x=-5&y=3")["ids"] == []
+
+
+def test_responses_forbid_external_loads(server):
+    status, headers, page = server.request("/")
+    assert status == 200
+    csp = headers["Content-Security-Policy"]
+    assert "default-src 'none'" in csp and "script-src 'self'" in csp
+    assert headers["Referrer-Policy"] == "no-referrer"
+    # The page and its assets name no other origin.
+    for path in ("/", "/static/view.js", "/static/view.css"):
+        text = server.request(path)[2].decode()
+        assert "http://" not in text and "https://" not in text and "//cdn" not in text, path
+
+
+def run_view(*args):
+    env = {"PYTHONPATH": PYTHONPATH, "PATH": "/usr/bin:/bin"}
+    return subprocess.run([sys.executable, "-m", "idmatte.view", *args], capture_output=True,
+                          text=True, timeout=60, env=env)
+
+
+def test_start_up_errors_are_one_line(tmp_path, demo_exr):
+    cases = [
+        ([str(tmp_path / "missing.exr")], "missing.exr: no such file"),
+        ([str(demo_exr), "--frames", "1-3"], "no frame number pattern"),
+        ([str(demo_exr), "--layer", "Nope"], "Nope"),
+        ([str(demo_exr), "--save-dir", str(tmp_path / "nowhere")], "not a folder"),
+        ([str(tmp_path / "shot.####.exr"), "--frames", "1-2"], "no such file"),
+        ([str(demo_exr), "--port", "70000"], "--port"),
+    ]
+    for args, text in cases:
+        r = run_view(*args)
+        assert r.returncode == 2, (args, r.stderr)
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("idmatte view: error:"), (args, r.stderr)
+        assert text in lines[0], (args, lines)
+    (tmp_path / "bad.exr").write_bytes(b"not an exr at all")
+    r = run_view(str(tmp_path / "bad.exr"))
+    assert r.returncode == 2 and "bad.exr" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_idmatte_view_from_the_command_and_ctrl_c(start_server, demo_exr):
+    """`idmatte view FILE`: the C++ command hands over to the same server; Ctrl-C stops it."""
+    exe = BUILD / "bin" / "idmatte"
+    assert exe.is_file(), f"{exe} not built"
+    server = start_server(demo_exr, command=[str(exe), "view"])
+    assert server.json("/api/state")["layer"] == "CryptoObject"
+    assert server.json("/api/pick", {"x": 160, "y": 140})["list"] == "bunny1:head"
+    code, out = server.stop()
+    assert code == 0 and "stopped" in out
+
+
+def test_save_writes_only_into_save_dir(server, demo_exr):
+    server.json("/api/pick", {"x": 110, "y": 195})
+    r = server.json("/api/save", {"kind": "matte", "name": "m"})
+    assert r["name"] == "m.exr"
+    pixels, _ = ref.read_image(server.save_dir / "m.exr")
+    assert (pixels[..., 0] == Truth(demo_exr).matte(["bunny1:body"])).all()
+    r = server.json("/api/save", {"kind": "graded", "name": "g.png"})
+    assert (server.save_dir / "g.png").stat().st_size > 0
+    # A symlink planted in the save folder is not followed.
+    (server.save_dir / "link.exr").symlink_to(server.save_dir.parent / "target.exr")
+    status, _, _ = server.request("/api/save", {"kind": "matte", "name": "link.exr"})
+    assert status == 400
+    assert not (server.save_dir.parent / "target.exr").exists()
+    assert sorted(p.name for p in server.save_dir.iterdir()) == ["g.png", "link.exr", "m.exr"]
