@@ -84,7 +84,8 @@ install(TARGETS idmatte_python
 install(FILES ${IDMATTE_PY_FILES}
     DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR} COMPONENT python)
 install(DIRECTORY idmatte/view DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR} COMPONENT python
-    FILES_MATCHING PATTERN "*.py" PATTERN "static/*" PATTERN "__pycache__" EXCLUDE)
+    FILES_MATCHING PATTERN "*.py" PATTERN "*.html" PATTERN "*.js" PATTERN "*.css"
+    PATTERN "__pycache__" EXCLUDE)
 # `idmatte view` runs this interpreter on this package (build tree first, then the prefix).
 if(TARGET idmatte_cli)
     target_compile_definitions(idmatte_cli PRIVATE

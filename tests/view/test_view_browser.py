@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from conftest import ARTIFACTS, SEQUENCE_FRAMES, Truth, decode_png, to_8bit
 from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.actions.action_builder import ActionBuilder
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 
@@ -63,12 +64,12 @@ class Page:
         self.d.find_element(By.CSS_SELECTOR, f'#views button[data-view="{view}"]').click()
         self.wait_quiet(view)
 
-    def _offset(self, x, y):
-        """Offset from the image element's centre (Selenium 4) of image pixel (x, y)'s centre."""
+    def _at(self, x, y):
+        """The viewport point (integer CSS pixels) at the centre of image pixel (x, y)."""
         w, h = self.server_size
         r = self.image.rect
-        return (round((x + 0.5) * r["width"] / w - r["width"] / 2),
-                round((y + 0.5) * r["height"] / h - r["height"] / 2))
+        return (round(r["x"] + (x + 0.5) * r["width"] / w),
+                round(r["y"] + (y + 0.5) * r["height"] / h))
 
     @property
     def server_size(self):
@@ -76,8 +77,9 @@ class Page:
         return x1 - x0, y1 - y0
 
     def hover(self, x, y):
-        dx, dy = self._offset(x, y)
-        ActionChains(self.d).move_to_element_with_offset(self.image, dx, dy).perform()
+        chain = ActionBuilder(self.d)
+        chain.pointer_action.move_to_location(*self._at(x, y))
+        chain.perform()
         self.wait(lambda: self.d.find_element(By.ID, "pixel").text == f"({x}, {y})",
                   f"the readout of ({x}, {y})")
         self.wait_quiet()

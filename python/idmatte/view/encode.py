@@ -22,24 +22,28 @@ MAX_WIDTH = 8192
 
 def to_8bit(image):
     """float (h, w) or (h, w, 3) in [0, 1] -> uint8, rounded to nearest; NaN -> 0."""
-    out = np.nan_to_num(image, nan=0.0, posinf=1.0, neginf=0.0)
-    out = np.clip(out, 0.0, 1.0)
-    out *= 255.0
-    out += 0.5
-    return out.astype(np.uint8)
+    out = np.multiply(image, np.float32(255.0), dtype=np.float32)  # the only full-size copy
+    out += np.float32(0.5)
+    np.clip(out, 0.0, 255.0, out=out)
+    with np.errstate(invalid="ignore"):       # NaN (corrupt coverage) casts to 0
+        return out.astype(np.uint8)
 
 
 def scaled(image, width):
     """A PIL image of `image` (float) no wider than `width` (0: full size), aspect kept.
 
-    Only ever scales down (the browser scales up for free); the box filter averages the
-    pixels a screen pixel covers, so a downscaled matte still shows soft edges correctly.
+    Only ever scales down (the browser scales up for free), with a box filter, so a screen
+    pixel is the mean of the pixels it covers and a matte's soft edges stay soft. A matte is
+    scaled as float before the 8-bit conversion (less to convert, no double rounding).
     """
+    h, w = image.shape[:2]
+    size = (width, max(1, round(h * width / w))) if 0 < width < w else None
+    if image.ndim == 2 and size:
+        small = Image.fromarray(np.ascontiguousarray(image, dtype=np.float32), "F")
+        image = np.asarray(small.resize(size, Image.BOX))
+        size = None
     pil = Image.fromarray(to_8bit(image))
-    w, h = pil.size
-    if 0 < width < w:
-        pil = pil.resize((width, max(1, round(h * width / w))), Image.BOX)
-    return pil
+    return pil.resize(size, Image.BOX) if size else pil
 
 
 def encode(image, width=0, fmt="png", quality=90):
