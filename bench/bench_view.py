@@ -15,7 +15,7 @@ full-resolution matte (w=0).
 Usage:
   PYTHONPATH=build/python /usr/bin/python3 bench/bench_view.py [--clicks 200] [--width 1280]
       [--workdir /tmp/idmatte_bench_view] [--json out.json]
-The scene (1,536 objects over 1920x1080, as bench_python.py) is rendered once into --workdir.
+The scene (bench_python.py's: 1,536 objects over 1920x1080) is rendered once into --workdir.
 """
 
 import argparse
@@ -32,23 +32,8 @@ from pathlib import Path
 
 import idmatte
 
-WIDTH, HEIGHT = 1920, 1080
-COLUMNS, ROWS = 48, 32
-
-
-def bench_scene():
-    objects = []
-    cw, ch = WIDTH / COLUMNS, HEIGHT / ROWS
-    for i in range(COLUMNS * ROWS):
-        r, c = divmod(i, COLUMNS)
-        objects.append({
-            "name": f"asset{i % 24}:obj_{i:04d}", "material": f"mat{i % 96}",
-            "z": float((i * 7919) % 101), "color": [(i % 7) / 7, (i % 11) / 11, (i % 13) / 13],
-            "shape": {"type": "disc", "center": [(c + 0.5) * cw, (r + 0.5) * ch],
-                      "radius": 0.62 * max(cw, ch)},
-        })
-    return {"version": 1, "width": WIDTH, "height": HEIGHT, "samples": 4, "seed": 1,
-            "depth": 6, "objects": objects}
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_python import COLUMNS, HEIGHT, ROWS, WIDTH, bench_scene  # noqa: E402  (the same scene)
 
 
 class Viewer:
@@ -95,7 +80,7 @@ def main():
 
     work = Path(args.workdir)
     work.mkdir(parents=True, exist_ok=True)
-    exr = work / "bench_1080p.exr"
+    exr = work / "bench_1080p_1536.exr"
     if not exr.exists():
         print(f"rendering {exr} ...", flush=True)
         idmatte.render(bench_scene(), str(exr))
