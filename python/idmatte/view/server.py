@@ -162,8 +162,8 @@ async def _pick(request):
     mode = body.get("mode", "add")
     if mode not in ("add", "remove"):
         raise UsageError("mode must be add or remove")
-    text = await _run(request, request.app["session"].pick, x, y, mode == "remove")
-    return web.json_response({"list": text})
+    await _run(request, request.app["session"].pick, x, y, mode == "remove")
+    return await _state(request)   # the page needs the list and the new version at once
 
 
 async def _list(request):
@@ -171,7 +171,7 @@ async def _list(request):
     text = body.get("list")
     if not isinstance(text, str) or len(text) > MAX_LIST:
         raise UsageError(f"list must be a string of at most {MAX_LIST} characters")
-    text = await _run(request, request.app["session"].set_list, text)
+    await _run(request, request.app["session"].set_list, text)
     return await _state(request)
 
 

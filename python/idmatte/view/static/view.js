@@ -118,12 +118,6 @@ function apply(s) {
   refresh();
 }
 
-function applyList(text) {
-  // A pick answers with the list only: keep the rest of the state, bump its version.
-  $("list").value = text;
-  return api("/api/state").then(apply);
-}
-
 // ---- cursor readout -----------------------------------------------------------------------
 
 let hoverBusy = false, hoverNext = null;
@@ -230,7 +224,7 @@ function wire() {
     if (!p) return;
     const mode = removing(ev) ? "remove" : "add";
     api("/api/pick", { x: p[0], y: p[1], mode })
-      .then((r) => { status(""); return applyList(r.list); })
+      .then((s) => { status(""); $("list").value = s.list; apply(s); })
       .then(() => hover(p))
       .catch((e) => status(e.message, true));
   });
