@@ -846,7 +846,9 @@ std::string help_text()
          "Arguments are read left to right, as oiiotool does: an input, then commands that make\n"
          "a result, then -o to write it. Modifiers follow a colon and combine:\n"
          "--op:name=value:name2=value (for -o too: -o:type=half PATH). An input alone prints\n"
-         "its --info.\n\n"
+         "its --info.\n"
+         "idmatte view INPUT [--frames LIST] [--port N] [--save-dir DIR] keys and grades INPUT\n"
+         "in a browser (a local server; idmatte view --help for more).\n\n"
          "Commands:\n";
     auto option_line = [&](const Command& c) {
         std::string head = std::string("  ") + c.name + (c.alias ? std::string(", ") + c.alias : "")

@@ -205,6 +205,11 @@ def test_idmatte_view_from_the_command_and_ctrl_c(start_server, demo_exr):
     assert server.json("/api/pick", {"x": 160, "y": 140})["list"] == "bunny1:head"
     code, out = server.stop()
     assert code == 0 and "stopped" in out
+    help_text = subprocess.run([str(exe), "--help"], capture_output=True, text=True).stdout
+    assert "idmatte view INPUT" in help_text
+    r = subprocess.run([str(exe), "view", "--help"], capture_output=True, text=True, timeout=60,
+                       env={"PATH": "/usr/bin:/bin"})
+    assert r.returncode == 0 and "--save-dir" in r.stdout and "--frames" in r.stdout
 
 
 def test_save_writes_only_into_save_dir(server, demo_exr):
