@@ -153,8 +153,11 @@ def test_api_pick_and_matte_follow_the_truth(server, demo_exr):
     assert server.matte(width=240).shape == (135, 240)
     assert server.json("/api/pick", {"x": 110, "y": 195, "mode": "remove"})["list"] == ""
     assert server.matte().max() == 0
-    # Outside the image: nothing to pick, the list is unchanged.
-    assert server.json("/api/pick", {"x": -5, "y": 10_000})["list"] == ""
+    # Outside the image: refused with the image's size, the list unchanged.
+    server.json("/api/pick", {"x": 110, "y": 195})
+    status, _, data = server.request("/api/pick", {"x": -5, "y": 10_000})
+    assert status == 400 and "outside the image" in json.loads(data)["error"]
+    assert server.json("/api/state")["list"] == "bunny1:body"
     assert server.json("/api/hover?x=-5&y=3")["ids"] == []
 
 
