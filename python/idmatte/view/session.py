@@ -203,6 +203,10 @@ class Session:
     def pick(self, x, y, remove=False):
         """The Keyer's eyedropper at image pixel (x, y); returns the new list text."""
         with self._lock:
+            x0, y0, x1, y1 = self._layer().data_window
+            if not (x0 <= x < x1 and y0 <= y < y1):
+                raise UsageError(f"pick {x},{y}: outside the image (x {x0}..{x1 - 1}, "
+                                 f"y {y0}..{y1 - 1})")
             if remove:
                 self.keyer.unpick(x, y)
             else:
