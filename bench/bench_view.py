@@ -9,8 +9,10 @@ loopback HTTP, and reports the median and 95th percentile of the time from sendi
 having the whole PNG. The clicks walk over the frame's objects, adding and (every third one,
 as a Shift-click) removing, so the list grows and shrinks as in use.
 
-For scale, the same run measures a round trip that does no image work (GET /api/state) and the
-full-resolution matte (w=0).
+For scale, the same run measures a round trip that does no image work (GET /api/state), the
+full-resolution matte (w=0), and the core's matte kernel alone on the final list in this process
+(the floor any click pays): the ratio click / kernel is the viewer's own overhead, which holds
+on a busy machine where absolute times do not.
 
 Usage:
   PYTHONPATH=build/python /usr/bin/python3 bench/bench_view.py [--clicks 200] [--width 1280]
@@ -112,9 +114,18 @@ def main():
             t = time.perf_counter()
             viewer.get("/api/state")
             state.append(time.perf_counter() - t)
-        final_list = viewer.get("/api/state")
+        final_list = json.loads(viewer.get("/api/state"))["list"]
     finally:
         viewer.stop()
+    # The floor, in this process on the same machine now: the core's matte kernel alone for
+    # the final list on the decoded layer (what any click must pay at least).
+    layer = idmatte.open(str(exr)).layer("CryptoObject")
+    layer.matte(final_list)
+    kernel = []
+    for _ in range(20):
+        t = time.perf_counter()
+        layer.matte(final_list)
+        kernel.append(time.perf_counter() - t)
 
     ms = lambda v: round(v * 1000, 1)  # noqa: E731
     result = {
@@ -126,8 +137,12 @@ def main():
         "full_res_click_median_ms": ms(statistics.median(full)),
         "full_res_click_p95_ms": ms(percentile(full, 95)),
         "state_round_trip_median_ms": ms(statistics.median(state)),
-        "list_entries_at_end": len(json.loads(final_list)["list"].split(",")),
+        "list_entries_at_end": len(final_list.split(",")),
+        "matte_kernel_median_ms": ms(statistics.median(kernel)),
     }
+    result["click_over_kernel"] = round(statistics.median(clicks) / statistics.median(kernel), 2)
+    load = os.getloadavg()[0]
+    result["load_average"] = round(load, 1)
     print(f"click-to-matte over {len(clicks)} clicks, {WIDTH}x{HEIGHT} frame, "
           f"matte sent {args.width} wide:")
     print(f"  median {result['click_to_matte_median_ms']} ms, "
@@ -136,7 +151,10 @@ def main():
     print(f"  full resolution (w=0): median {result['full_res_click_median_ms']} ms, "
           f"p95 {result['full_res_click_p95_ms']} ms")
     print(f"  for scale: a request with no image work, median "
-          f"{result['state_round_trip_median_ms']} ms")
+          f"{result['state_round_trip_median_ms']} ms; the core's matte kernel alone for the "
+          f"final list ({result['list_entries_at_end']} entries), median "
+          f"{result['matte_kernel_median_ms']} ms: a click costs "
+          f"{result['click_over_kernel']}x the kernel (load average {result['load_average']})")
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
 
