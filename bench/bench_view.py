@@ -10,9 +10,9 @@ having the whole PNG. The clicks walk over the frame's objects, adding and (ever
 as a Shift-click) removing, so the list grows and shrinks as in use.
 
 For scale, the same run measures a round trip that does no image work (GET /api/state), the
-full-resolution matte (w=0), and the core's matte kernel alone on the final list in this process
-(the floor any click pays): the ratio click / kernel is the viewer's own overhead, which holds
-on a busy machine where absolute times do not.
+full-resolution matte (w=0), and the core's matte kernel alone for each click's list, in this
+process right after the click (the floor any click pays): the ratio click / kernel is the
+viewer's own overhead, which holds on a busy machine where absolute times do not.
 
 Usage:
   PYTHONPATH=build/python /usr/bin/python3 bench/bench_view.py [--clicks 200] [--width 1280]
@@ -95,18 +95,27 @@ def main():
         viewer.get(matte)            # the first image decodes the layer: not a click's cost
         viewer.get("/api/state")
 
+        # The floor, measured right after each click in this process (so that both see the
+        # same machine load): the core's matte kernel alone for the list the click made.
+        layer = idmatte.open(str(exr)).layer("CryptoObject")
+        layer.matte("")
+
         def click(i, x, y, image):
             mode = "remove" if i % 3 == 2 else "add"
             t = time.perf_counter()
-            viewer.post("/api/pick", {"x": x, "y": y, "mode": mode})
+            text = viewer.post("/api/pick", {"x": x, "y": y, "mode": mode})["list"]
             data = viewer.get(image)
-            return time.perf_counter() - t, len(data)
+            dt = time.perf_counter() - t
+            t = time.perf_counter()
+            layer.matte(text)
+            return dt, len(data), time.perf_counter() - t
 
-        clicks, sizes = [], []
+        clicks, sizes, kernel = [], [], []
         for i, (x, y) in enumerate(points):
-            dt, n = click(i, x, y, matte)
+            dt, n, k = click(i, x, y, matte)
             clicks.append(dt)
             sizes.append(n)
+            kernel.append(k)
         full = [click(i, x, y, "/api/image?view=matte&format=png&w=0")[0]
                 for i, (x, y) in enumerate(points[:40])]
         state = []
@@ -117,15 +126,6 @@ def main():
         final_list = json.loads(viewer.get("/api/state"))["list"]
     finally:
         viewer.stop()
-    # The floor, in this process on the same machine now: the core's matte kernel alone for
-    # the final list on the decoded layer (what any click must pay at least).
-    layer = idmatte.open(str(exr)).layer("CryptoObject")
-    layer.matte(final_list)
-    kernel = []
-    for _ in range(20):
-        t = time.perf_counter()
-        layer.matte(final_list)
-        kernel.append(time.perf_counter() - t)
 
     ms = lambda v: round(v * 1000, 1)  # noqa: E731
     result = {
@@ -140,7 +140,8 @@ def main():
         "list_entries_at_end": len(final_list.split(",")),
         "matte_kernel_median_ms": ms(statistics.median(kernel)),
     }
-    result["click_over_kernel"] = round(statistics.median(clicks) / statistics.median(kernel), 2)
+    result["click_over_kernel"] = round(
+        statistics.median([c / k for c, k in zip(clicks, kernel)]), 2)
     load = os.getloadavg()[0]
     result["load_average"] = round(load, 1)
     print(f"click-to-matte over {len(clicks)} clicks, {WIDTH}x{HEIGHT} frame, "
@@ -151,10 +152,10 @@ def main():
     print(f"  full resolution (w=0): median {result['full_res_click_median_ms']} ms, "
           f"p95 {result['full_res_click_p95_ms']} ms")
     print(f"  for scale: a request with no image work, median "
-          f"{result['state_round_trip_median_ms']} ms; the core's matte kernel alone for the "
-          f"final list ({result['list_entries_at_end']} entries), median "
-          f"{result['matte_kernel_median_ms']} ms: a click costs "
-          f"{result['click_over_kernel']}x the kernel (load average {result['load_average']})")
+          f"{result['state_round_trip_median_ms']} ms; the core's matte kernel alone for each "
+          f"click's list, median {result['matte_kernel_median_ms']} ms: a click costs "
+          f"{result['click_over_kernel']}x the kernel (median of per-click ratios; load "
+          f"average {result['load_average']})")
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
 
