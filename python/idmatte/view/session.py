@@ -83,13 +83,24 @@ class Frames:
     """
 
     def __init__(self, path, frames=None):
-        pattern = idmatte.PathPattern(os.fspath(path))
-        if pattern.has_frame():
-            numbers = (idmatte.parse_frame_list(frames) if frames is not None
-                       else pattern.frames_on_disk())
+        path = os.fspath(path)
+        core = hasattr(idmatte, "PathPattern")
+        if core:
+            pattern = idmatte.PathPattern(path)
+            has_frame, at = pattern.has_frame(), pattern.at
+        else:  # a core without the bound grammar: idmatte.jobs reads the same syntax
+            from idmatte import jobs
+            has_frame, at = jobs.frame_path(path, 1) != path, lambda f: jobs.frame_path(path, f)
+        if has_frame:
+            if frames is not None:
+                numbers = idmatte.parse_frame_list(frames) if core else jobs.parse_frames(frames)
+            elif core:
+                numbers = pattern.frames_on_disk()
+            else:
+                raise UsageError(f"{path}: give the frames with --frames")
             if not numbers:
                 raise UsageError(f"{path}: no frames of this pattern on disk")
-            self.paths = {int(f): os.path.abspath(pattern.at(int(f))) for f in numbers}
+            self.paths = {int(f): os.path.abspath(at(int(f))) for f in numbers}
         else:
             if frames is not None:
                 raise UsageError(f"--frames: {path} has no frame number pattern (####)")
@@ -99,7 +110,7 @@ class Frames:
             more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
             raise UsageError(f"{missing[0]}: no such file{more}")
         self.numbers = sorted(self.paths)
-        self.sequence = pattern.has_frame()
+        self.sequence = has_frame
 
 
 class Session:
