@@ -84,20 +84,13 @@ class Frames:
 
     def __init__(self, path, frames=None):
         path = os.fspath(path)
-        core = hasattr(idmatte, "PathPattern")
-        if core:
-            pattern = idmatte.PathPattern(path)
-            has_frame, at = pattern.has_frame(), pattern.at
-        else:  # a core without the bound grammar: idmatte.jobs reads the same syntax
-            from idmatte import jobs
-            has_frame, at = jobs.frame_path(path, 1) != path, lambda f: jobs.frame_path(path, f)
+        pattern = idmatte.PathPattern(path)
+        has_frame, at = pattern.has_frame(), pattern.at
         if has_frame:
             if frames is not None:
-                numbers = idmatte.parse_frame_list(frames) if core else jobs.parse_frames(frames)
-            elif core:
-                numbers = pattern.frames_on_disk()
+                numbers = idmatte.parse_frame_list(frames)
             else:
-                raise UsageError(f"{path}: give the frames with --frames")
+                numbers = pattern.frames_on_disk()
             if not numbers:
                 raise UsageError(f"{path}: no frames of this pattern on disk")
             self.paths = {int(f): os.path.abspath(at(int(f))) for f in numbers}
