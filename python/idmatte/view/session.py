@@ -85,7 +85,7 @@ class Frames:
     def __init__(self, path, frames=None):
         path = os.fspath(path)
         pattern = idmatte.PathPattern(path)
-        has_frame, at = pattern.has_frame(), pattern.at
+        has_frame, at = pattern.has_frame, pattern.at
         if has_frame:
             if frames is not None:
                 numbers = idmatte.parse_frame_list(frames)
