@@ -144,11 +144,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
                 expected.push_back(e.id);
         std::vector<std::string> unmatched;
         Selection sel;
-        fuzz::expect_ok_or_error("Selection::resolve", [&] {
+        // An entry that starts with an unescaped '<' is a raw id, and refused when malformed.
+        const bool raw = pattern.front() == '<';
+        const bool ok = fuzz::expect_ok_or_error("Selection::resolve", [&] {
             sel = Selection::resolve({ std::string(pattern) }, manifest, HashKind::Murmur3, &unmatched);
         });
-        FUZZ_CHECK(sel.ids() == Selection(expected).ids(), "resolve disagrees with match_entry");
-        FUZZ_CHECK(unmatched.empty() == !expected.empty(), "unmatched report is wrong");
+        FUZZ_CHECK(ok || raw, "a wildcard entry was refused: " + fuzz::printable(pattern));
+        if (ok && !raw) {
+            FUZZ_CHECK(sel.ids() == Selection(expected).ids(), "resolve disagrees with match_entry");
+            FUZZ_CHECK(unmatched.empty() == !expected.empty(), "unmatched report is wrong");
+        }
     }
     return 0;
 }

@@ -78,9 +78,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         std::memcpy(&id, data, 4);
         const std::string entry = raw_id_entry(id);
         uint32_t back = 0;
-        const bool parsed = parse_raw_id_entry(entry, back);
-        if (std::isfinite(id_to_float(id))) {
-            FUZZ_CHECK(parsed && back == id, "raw id entry does not round trip: " + entry);
+        bool parsed = false;
+        const bool ok = fuzz::expect_ok_or_error("parse_raw_id_entry",
+                                                 [&] { parsed = parse_raw_id_entry(entry, back); });
+        if (!std::isfinite(id_to_float(id))) {
+            // NaN and infinite ids print as <nan> / <inf>: refused as raw ids, with a message.
+            FUZZ_CHECK(!ok, "a non-finite raw id entry was accepted: " + entry);
+        } else {
+            FUZZ_CHECK(ok && parsed && back == id, "raw id entry does not round trip: " + entry);
             FUZZ_CHECK(format_list(parse_list(format_list({ entry }))) == format_list({ entry }),
                        "raw id entry does not survive the list grammar");
         }
