@@ -97,7 +97,8 @@ def main():
         "baseline_rgba_copy_ms": median_ms(lambda: rgba.copy(), args.repeat),
     }
 
-    key.params["matte_list"] = "set3:*"  # about a twelfth of the frame
+    # Object names lose their namespace in CryptoObject (strip_namespaces): a tenth of them.
+    key.params["matte_list"] = "obj_*0"
     grade = nodes.MatteGrade(src, key, name="grade",
                              transform={"type": "cdl", "slope": [1.1, 1.0, 0.9]})
     grade.evaluate()
