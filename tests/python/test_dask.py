@@ -101,7 +101,13 @@ def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir
     remote = [jobs.FrameResult(**r) for r in result["report"]]
     assert [r.frame for r in remote] == [1, 2, 3, 4, 5]
     assert [r.status for r in remote] == [r.status for r in local]
-    assert [r.message for r in remote] == [r.message for r in local]
+    # Our part of a message (file, layer, what failed) must agree; the decoder's own detail after
+    # "cannot read pixels:" depends on which of OpenEXR's threads meets the damaged block first.
+    def ours(message):
+        return message.split("cannot read pixels:")[0]
+
+    assert [ours(r.message) for r in remote] == [ours(r.message) for r in local]
+    assert all(r.message for r in remote if not r.ok)
     assert [r.frame for r in remote if r.ok] == [1, 2, 5]
 
     # The same files, byte for byte, and nothing else (no partial or temporary files).
