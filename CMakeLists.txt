@@ -39,7 +39,7 @@ add_subdirectory(src/lib)
 add_subdirectory(src/sampler)
 # The compositing nodes: depend on the core and OpenColorIO.
 add_subdirectory(nodes)
-# The command: depends on the core (and OpenColorIO for display transforms).
+# The command: argument handling over the core and the nodes.
 if(IDMATTE_BUILD_CLI)
     add_subdirectory(src/cli)
 endif()

@@ -16,9 +16,6 @@ target_include_directories(idmatte_nodes PUBLIC
 target_link_libraries(idmatte_nodes
     PUBLIC idmatte nlohmann_json::nlohmann_json
     PRIVATE idmatte::OpenColorIO)
-# The config the project ships, for builds run from the tree ($OCIO overrides it).
-target_compile_definitions(idmatte_nodes PRIVATE
-    IDMATTE_NODES_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/src/cli/ocio/config.ocio")
 target_compile_options(idmatte_nodes PRIVATE -Wall -Wextra)
 # Installed as idmatte::nodes with its headers (include/idmatte/nodes.h, include/idmatte/nodes/).
 idmatte_install_library(idmatte_nodes EXPORT_NAME nodes HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/include)

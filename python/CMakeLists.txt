@@ -92,3 +92,7 @@ if(TARGET idmatte_cli)
         IDMATTE_PYTHON="${Python_EXECUTABLE}"
         IDMATTE_PYTHON_INSTALL_DIR="${IDMATTE_PYTHON_INSTALL_DIR}")
 endif()
+# The shipped OCIO config beside the extension, where default_ocio_config() looks first (a
+# wheel has no share/ folder).
+install(FILES ${PROJECT_SOURCE_DIR}/src/ocio/config.ocio
+    DESTINATION ${IDMATTE_PYTHON_INSTALL_DIR}/ocio COMPONENT python)

@@ -1,6 +1,8 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 #include "py_common.h"
 
+#include <OpenImageIO/strutil.h>
+
 #include <cstdio>
 
 namespace idmatte::python {
@@ -92,6 +94,27 @@ std::string hex(uint32_t id) { return id_hex(id); }
 void make_read_only(py::array& array)
 {
     array.attr("setflags")(py::arg("write") = false);
+}
+
+}  // namespace idmatte::python
+
+namespace idmatte::python {
+
+void require_exr(const std::string& path)
+{
+    if (!OIIO::Strutil::iends_with(path, ".exr"))
+        throw Error(path, "output must be an .exr file");
+}
+
+OutputOptions exr_options(const std::string& compression, const std::string& protect,
+                          int nthreads)
+{
+    OutputOptions options;
+    options.compression = compression;
+    options.type = OIIO::TypeDesc::FLOAT;
+    options.protect = protect;
+    options.nthreads = nthreads;
+    return options;
 }
 
 }  // namespace idmatte::python

@@ -87,6 +87,15 @@ std::string hex(uint32_t id);
 /// Mark a numpy array read-only (views into immutable C++ data).
 void make_read_only(py::array& array);
 
+/// Python writes EXR only: its outputs are float data (mattes, ids) that other formats lose.
+/// Throws Error naming `path` for any other extension.
+void require_exr(const std::string& path);
+
+/// The options of Python's outputs: float EXR, `compression`, never replacing `protect` (the
+/// input the result was made from).
+OutputOptions exr_options(const std::string& compression, const std::string& protect,
+                          int nthreads);
+
 }  // namespace idmatte::python
 
 // One per area, called by the module definition (py_module.cpp).

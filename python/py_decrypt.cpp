@@ -16,6 +16,7 @@ struct SparseMattes {
     std::unordered_map<std::string, size_t> index;
     OIIO::ROI region;   // the data window decrypted
     OIIO::ROI display;  // the display window
+    LayerRef layer;     // the layer decrypted (the header of saved files names it)
 
     const SparseMatte& at(py::ssize_t i) const
     {
@@ -90,6 +91,17 @@ void declare_decrypt(py::module_& m)
                  }
                  return a;
              })
+        .def("save",
+             [](const SparseMattes& s, py::object path_obj, bool split,
+                const std::string& compression) {
+                 const std::string path = path_argument(path_obj, "save");
+                 require_exr(path);
+                 py::gil_scoped_release release;
+                 return write_decrypt(s.mattes, s.region, s.display, *s.layer, path, split,
+                                      exr_options(compression, s.layer->file_path(), 0));
+             },
+             py::arg("path"), py::arg("split") = false, py::arg("compression") = "zip",
+             "Write the mattes (internal; see idmatte.Mattes.save). GIL released.")
         .def_property_readonly("nbytes",
                                [](const SparseMattes& s) {
                                    size_t n = 0;
@@ -113,6 +125,7 @@ void declare_decrypt(py::module_& m)
                 out->mattes = idmatte::decrypt(*ranks, l.layer->manifest(), {}, nthreads);
                 out->region = ranks->roi();
                 out->display = ranks->display_window();
+                out->layer = l.layer;
                 out->index.reserve(out->mattes.size());
                 for (size_t i = 0; i < out->mattes.size(); ++i)
                     out->index.emplace(out->mattes[i].name, i);

@@ -356,6 +356,25 @@ the layer's decoded pixels (no copy). ``ids.view(numpy.float32)`` gives the floa
 ``window`` (xbegin, ybegin, xend, yend), clipped to the data window, decodes only the
 scanlines or tiles it touches and returns just that region. GIL released while reading.
 )doc")
+        .def(
+            "premult",
+            [](const PyLayer& l, py::object items, int nthreads) {
+                ListArg arg = list_argument(items, "premult");
+                OIIO::ImageBuf buf;
+                {
+                    py::gil_scoped_release release;
+                    const Selection sel = arg.resolve(*l.layer);
+                    const OIIO::ImageBuf m = idmatte::matte(*l.layer->ranks(nthreads), sel, {}, nthreads);
+                    buf = premultiply(read_beauty(*l.file, *l.layer, {}, nthreads), m, {}, nthreads);
+                }
+                return image_to_numpy(std::move(buf), false);
+            },
+            py::arg("items"), py::kw_only(), py::arg("nthreads") = 0,
+            R"doc(The beauty premultiplied by the matte of a list, as the CLI's ``--premult``.
+
+numpy float32 (height, width, 4): R G B A of the beauty (the layer's own part when it has R, G,
+B, else the first part that does) times the matte. ``items`` as for matte(). GIL released.
+)doc")
         .def("__repr__", [](const PyLayer& l) {
             const OIIO::ROI r = l.layer->data_window();
             return "<idmatte.Layer '" + l.layer->name() + "' of '" + l.layer->file_path() + "': "
@@ -402,10 +421,53 @@ Raises idmatte.Error listing the layers there are when none or several match.
             },
             py::arg("name") = "",
             "Like layer(), but returns None instead of raising when none or several match.")
+        .def(
+            "info",
+            [](const PyFile& f, bool check, int nthreads) {
+                std::string text;
+                {
+                    py::gil_scoped_release release;
+                    DescribeOptions options;
+                    options.check = check;
+                    options.nthreads = nthreads;
+                    text = to_json(describe(*f.file, options), -1);
+                }
+                return py::module_::import("json").attr("loads")(text);
+            },
+            py::arg("check") = false, py::kw_only(), py::arg("nthreads") = 0,
+            R"doc(What the file holds, as a dict: the model the CLI's ``--info:format=json`` prints.
+
+{"file", "subimages": [{"index", "name", "nchannels", "tiled", "data_window",
+"display_window"}], "layers": [{"name", "key", "subimage", "hash", "conversion", "depth",
+"channels", "id_channel_type", "manifest": {"source", "path", "names", "ids"}, "data_window",
+"display_window", "warnings"}], "warnings"}; windows are {"x", "y", "width", "height"}, absent
+values None. ``check=True`` validates every layer (as ``--info:check=1``; reads the pixels) and
+adds "problems", empty when the file is sound. GIL released.
+)doc")
+        .def(
+            "beauty",
+            [](const PyFile& f, int nthreads) {
+                OIIO::ImageBuf buf;
+                {
+                    py::gil_scoped_release release;
+                    buf = read_beauty(*f.file, {}, nthreads);
+                }
+                return image_to_numpy(std::move(buf), false);
+            },
+            py::kw_only(), py::arg("nthreads") = 0,
+            R"doc(The beauty: numpy float32 (height, width, 4), R G B A over its part's data window.
+
+From the first part with channels R, G and B (A is 1 where the part has none), read through the
+same checked EXR reader as the ranks. Raises idmatte.Error when no part has them. GIL released.
+)doc")
         .def("__repr__", [](const PyFile& f) {
             return "<idmatte.File '" + f.file->path()
                    + "': " + OIIO::Strutil::join(f.file->layer_names(), ", ") + ">";
         });
+
+    m.def("default_ocio_config", &default_ocio_config,
+          "The OCIO config display colour uses: $OCIO when set, else the one shipped with "
+          "idmatte (\"\" when neither is found).");
 
     m.def(
         "open",

@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Writing results as EXR through the core's atomic write (output.h): a temporary name in the
-// destination folder, renamed when complete, no DateTime stamp, the input never overwritten.
+// Writing arrays and mattes as EXR through the core (output.h, write.h): a temporary name in
+// the destination folder, renamed when complete, no DateTime stamp, the input never
+// overwritten, and the header every front end writes.
 #include "py_common.h"
 
 #include <OpenImageIO/imageio.h>
@@ -12,15 +13,6 @@ using namespace idmatte;
 using namespace idmatte::python;
 
 namespace {
-
-// Python writes EXR only: every output is float data (mattes, ids) that other formats lose.
-void write_exr(const OIIO::ImageBuf& image, const std::string& path, WriteImageOptions options)
-{
-    if (!OIIO::Strutil::iends_with(path, ".exr"))
-        throw Error(ErrorKind::Usage, path, "output must be an .exr file");
-    options.type = OIIO::TypeDesc::FLOAT;
-    write_image(image, path, options);
-}
 
 OIIO::ParamValueList string_attributes(py::handle attrs)
 {
@@ -73,8 +65,10 @@ void declare_io(py::module_& m)
             options.attributes = string_attributes(attrs);
             OIIO::ImageBuf buf(spec, OIIO::InitializePixels::No);
             std::memcpy(buf.localpixels(), arr.data(), size_t(w) * size_t(h) * size_t(c) * 4);
+            require_exr(path);
+            options.type = OIIO::TypeDesc::FLOAT;
             py::gil_scoped_release release;
-            write_exr(buf, path, std::move(options));
+            write_image(buf, path, options);
         },
         py::arg("path"), py::arg("array"), py::arg("origin"), py::arg("display_window"),
         py::arg("channels"), py::arg("attributes") = py::none(), py::arg("compression") = "zip",
@@ -87,14 +81,12 @@ void declare_io(py::module_& m)
            int nthreads) {
             ListArg arg = list_argument(items, "save_matte");
             const std::string path = path_argument(path_obj, "save_matte");
+            require_exr(path);
             py::gil_scoped_release release;
             const Selection sel = arg.resolve(*l.layer);
             OIIO::ImageBuf buf = idmatte::matte(*l.layer->ranks(nthreads), sel, {}, nthreads);
-            WriteImageOptions options;
-            options.compression = compression;
-            options.protect = l.layer->file_path();
-            set_matte_metadata(options.attributes, *l.layer, format_list(arg.entries));
-            write_exr(buf, path, std::move(options));
+            write_matte(buf, *l.layer, format_list(arg.entries), path,
+                        exr_options(compression, l.layer->file_path(), nthreads));
         },
         py::arg("items"), py::arg("path"), py::kw_only(), py::arg("compression") = "zip",
         py::arg("nthreads") = 0,

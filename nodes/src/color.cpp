@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Colour through OpenColorIO inside a matte: transforms from JSON, processors built once per
 // (transform, config), applied with the CPU processor on packed rows in parallel.
+#include <idmatte/color.h>
 #include <idmatte/error.h>
 #include <idmatte/nodes/color.h>
 
@@ -136,7 +137,9 @@ OCIO::ConstConfigRcPtr config_for(const std::string& path)
 
 OCIO::ConstCPUProcessorRcPtr processor_for(const Value& transform, const std::string& config)
 {
-    const std::string path = config.empty() ? default_config_path() : config;
+    const std::string path = config.empty() ? default_ocio_config() : config;
+    if (path.empty())
+        throw Error(ErrorKind::Usage, "OCIO", "no OCIO config: set $OCIO, or install idmatte with its shipped config");
     const std::string key = path + "\n" + transform.dump();
     static std::mutex mutex;
     static std::map<std::string, OCIO::ConstCPUProcessorRcPtr> processors;
@@ -305,14 +308,6 @@ OIIO::ImageBuf matte_plane(const OIIO::ImageBuf& matte, OIIO::ROI roi, int nthre
     if (plane.has_error())
         throw Error("matte", plane.geterror());
     return plane;
-}
-
-std::string default_config_path()
-{
-    const char* env = std::getenv("OCIO");
-    if (env && *env)
-        return env;
-    return IDMATTE_NODES_OCIO_CONFIG;
 }
 
 // ---------------------------------------------------------------------------------------------

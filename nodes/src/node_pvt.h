@@ -38,7 +38,4 @@ int matte_channel(const OIIO::ImageBuf& matte);
 /// A float one-channel copy of the matte over `roi` (0 outside its data window).
 OIIO::ImageBuf matte_plane(const OIIO::ImageBuf& matte, OIIO::ROI roi, int nthreads);
 
-/// The config nodes use when none is named: $OCIO, else the one idmatte ships.
-std::string default_config_path();
-
 }  // namespace idmatte::nodes

@@ -62,6 +62,19 @@ class Mattes(Mapping):
         """The id of ``name`` as its "%08x" manifest spelling."""
         return self._sparse.id(self._index(name))
 
+    def save(self, path, *, split=False, compression="zip"):
+        """Write the mattes as EXR, as the CLI's ``--decrypt -o`` does; returns the paths written.
+
+        One file (default): one float channel per name (a safe, unique channel name; the real
+        names in the header attribute ``idmatte/channel_names``, JSON channel -> name) and the
+        decrypted names' manifest in ``idmatte/manifest``. ``split=True``: one matte file per
+        name, at ``path`` with ``{name}`` replaced by the safe name, or else ``.<name>`` put
+        before the extension; each has the matte header of the entry selecting that name
+        (``idmatte/matte_list``). The same headers, byte for byte, as the CLI writes. Written
+        to temporary names and renamed; the input is never overwritten. GIL released.
+        """
+        return self._sparse.save(path, split, compression)
+
     @property
     def nbytes(self):
         """Bytes held by the cropped mattes (what the whole mapping costs)."""

@@ -153,7 +153,7 @@ struct Command {
 
 const std::vector<Command>& command_table();
 const Command* find_command(const std::string& name);
-/// Check and pre-parse the chain before any work (usage errors throw UsageError). An input
+/// Check and pre-parse the chain before any work (usage errors throw an Error of kind Usage). An input
 /// alone gets --info. Returns warnings found while planning (an empty list); with --strict they
 /// are errors instead.
 std::vector<std::string> plan_chain(CommandLine& cl);
@@ -166,8 +166,6 @@ std::string help_text();
 /// Throws a Usage error when `path` cannot be written as `kind` (unknown extension, a format that
 /// cannot hold the result, a missing or read-only folder when the folder is known up front).
 void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known);
-/// OIIO's format name for writing `path` ("openexr", "png", ...), or "" when it cannot.
-std::string output_format(const std::string& path);
 /// Throws when the OCIO config has no such colour space ("none" is always fine).
 void check_colorspace(const std::string& name);
 
@@ -189,10 +187,6 @@ std::vector<std::string> write_result(const Result& result, const std::string& p
 std::vector<std::string> write_render_output(const Scene& scene, const std::string& path,
                                              int nthreads);
 
-/// A name usable as an EXR channel or file name: [A-Za-z0-9_-] kept, the rest '_'; `used`
-/// makes it unique.
-std::string safe_name(const std::string& name, std::map<std::string, int>& used);
-
 /// Install the SIGINT/SIGTERM handler that removes in-flight temporary files.
 void install_signal_handlers();
 
@@ -204,14 +198,6 @@ void run_graph(FrameState& st, const Step& step);
 /// --set NODE.PARAM=VALUE: recorded on the --graph step before it, applied on every frame.
 void plan_set(PlanState& ps, Step& step);
 
-// ---------------------------------------------------------------------------------------------
-// Info and check (info.cpp)
-
-/// Human or JSON description of a file; `check` adds the FORMAT.md validation.
-/// Returns the number of problems found (0 without check).
-int describe_file(const File& file, bool json, bool check, std::string& out);
-
-// ---------------------------------------------------------------------------------------------
 // Running (batch.cpp)
 
 int run_batch(const CommandLine& cl);

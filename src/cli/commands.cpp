@@ -186,10 +186,13 @@ void plan_info(PlanState& ps, Step& step)
 }
 void run_info(FrameState& st, const Step& step)
 {
-    std::string text;
-    if (describe_file(st.open_file(), step.text_value == "json", step.int_value != 0, text) > 0)
+    DescribeOptions options;
+    options.check = step.int_value != 0;
+    options.nthreads = st.options->threads;
+    const FileInfo info = describe(st.open_file(), options);
+    if (!info.problems.empty())
         st.status = 1;
-    st.out += text;
+    st.out += step.text_value == "json" ? to_json(info) + "\n" : to_text(info);
 }
 
 void plan_layer(PlanState&, Step& step)
@@ -261,40 +264,15 @@ void plan_premult(PlanState& ps, Step& step)
     need_kind(ps, step, ResultKind::Matte, "a matte");
     ps.kind = ResultKind::Rgba;
 }
-// The input's beauty RGBA: the layer's own part if it has R, G, B, else the first part that does.
-OIIO::ImageBuf read_beauty(const File& file, int prefer)
-{
-    std::vector<int> order = { prefer };
-    for (int s = 0; s < int(file.specs().size()); ++s)
-        if (s != prefer)
-            order.push_back(s);
-    for (int s : order) {
-        const OIIO::ImageSpec& spec = file.specs()[size_t(s)];
-        const int r = spec.channelindex("R"), g = spec.channelindex("G"),
-                  b = spec.channelindex("B"), a = spec.channelindex("A");
-        if (r < 0 || g < 0 || b < 0)
-            continue;
-        const int lo = std::min({ r, g, b, a < 0 ? r : a });
-        const int hi = std::max({ r, g, b, a }) + 1;
-        OIIO::ImageBuf buf(file.path(), s, 0);
-        if (!buf.read(s, 0, lo, hi, true, OIIO::TypeDesc::FLOAT))
-            throw Error(ErrorKind::Input, file.path(), "cannot read the beauty RGBA: " + buf.geterror());
-        const int order4[4] = { r - lo, g - lo, b - lo, a < 0 ? -1 : a - lo };
-        const float fill[4] = { 0.f, 0.f, 0.f, 1.f };
-        const std::string names[4] = { "R", "G", "B", "A" };
-        return OIIO::ImageBufAlgo::channels(buf, 4, order4, fill, names);
-    }
-    throw Error(ErrorKind::Input, file.path(), "--premult needs beauty channels R, G, B (none in any part)");
-}
 void run_premult(FrameState& st, const Step&)
 {
-    const OIIO::ImageBuf rgba = read_beauty(st.open_file(), st.result.layer->subimage());
-    const int spread[4] = { 0, 0, 0, 0 };
-    const OIIO::ImageBuf m4 = OIIO::ImageBufAlgo::channels(st.result.image, 4, spread);
-    OIIO::ImageBuf out = OIIO::ImageBufAlgo::mul(rgba, m4);
-    if (out.has_error())
-        throw Error(ErrorKind::Input, st.input, "--premult: " + out.geterror());
-    st.result.image = std::move(out);
+    OIIO::ImageBuf rgba;
+    try {
+        rgba = read_beauty(st.open_file(), *st.result.layer, {}, st.options->threads);
+    } catch (const Error& e) {
+        throw Error(e.kind(), e.context(), e.message() + " (--premult needs the beauty R, G, B)");
+    }
+    st.result.image = premultiply(rgba, st.result.image, {}, st.options->threads);
     st.result.kind = ResultKind::Rgba;
 }
 

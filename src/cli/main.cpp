@@ -2,9 +2,8 @@
 // idmatte: the command. Parse, plan (all usage errors before any work), run, exit code.
 #include "cli.h"
 
+#include <OpenImageIO/imageio.h>
 #include <OpenImageIO/oiioversion.h>
-
-#include <OpenColorIO/OpenColorIO.h>
 
 #include <cstdio>
 #include <string_view>
@@ -22,8 +21,10 @@ int main(int argc, char** argv)
             return 0;
         }
         if (cl.options.version) {
+            // OpenColorIO is used through OpenImageIO: report the version it was built with.
+            const std::string ocio(OIIO::get_string_attribute("opencolorio_version"));
             std::printf("idmatte %s (OpenImageIO %s, OpenColorIO %s)\n", idmatte::version(),
-                        OIIO_VERSION_STRING, OCIO_NAMESPACE::GetVersion());
+                        OIIO_VERSION_STRING, ocio.c_str());
             return 0;
         }
         if (cl.chain.empty()) {

@@ -1,25 +1,18 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Writing results: format checks, metadata, the display transform, and the registry of the
-// temporary files the core's atomic writes (output.h) create, which a signal handler removes.
+// Writing results through the core (write.h), the checks of output paths made while planning,
+// and the registry of the temporary files the core's atomic writes (output.h) create, which a
+// signal handler removes.
 #include "cli.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/strutil.h>
-#include <OpenImageIO/sysutil.h>
-
-#include <OpenColorIO/OpenColorIO.h>
-#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
-#include <mutex>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
-namespace OCIO = OCIO_NAMESPACE;
 
 namespace idmatte::cli {
 
@@ -72,189 +65,6 @@ extern "C" void on_fatal_signal(int sig)
 // Every temporary file the core writes for us goes through the registry.
 TemporaryFileHooks registry_hooks() { return { register_temp, unregister_temp }; }
 
-// ---------------------------------------------------------------------------------------------
-// Formats
-
-std::string extension_of(const std::string& path)
-{
-    return OIIO::Strutil::lower(fs::path(path).extension().string());
-}
-
-// OIIO's format name for a path ("openexr", "png", ...), or "" when it cannot write it.
-std::string format_for(const std::string& path)
-{
-    auto out = OIIO::ImageOutput::create(path);
-    OIIO::geterror();  // clear the error a failed create leaves behind
-    return out ? std::string(out->format_name()) : std::string();
-}
-
-OIIO::TypeDesc output_type(const std::string& format, const std::string& requested)
-{
-    if (requested == "float")
-        return OIIO::TypeDesc::FLOAT;
-    if (requested == "half")
-        return OIIO::TypeDesc::HALF;
-    if (requested == "uint8")
-        return OIIO::TypeDesc::UINT8;
-    if (requested == "uint16")
-        return OIIO::TypeDesc::UINT16;
-    if (format == "openexr")
-        return OIIO::TypeDesc::FLOAT;
-    if (format == "png" || format == "tiff")
-        return OIIO::TypeDesc::UINT16;
-    return OIIO::TypeDesc::UINT8;
-}
-
-// ---------------------------------------------------------------------------------------------
-// OpenColorIO
-
-std::string shipped_config()
-{
-    const fs::path exe_dir = fs::path(OIIO::Sysutil::this_program_path()).parent_path();
-    const fs::path candidates[] = {
-        exe_dir / "ocio" / "config.ocio",
-        exe_dir / ".." / "share" / "idmatte" / "ocio" / "config.ocio",
-        fs::path(IDMATTE_SOURCE_OCIO_CONFIG),
-    };
-    for (const fs::path& c : candidates)
-        if (fs::exists(c))
-            return c.string();
-    return {};
-}
-
-OCIO::ConstConfigRcPtr ocio_config()
-{
-    static std::once_flag once;
-    static OCIO::ConstConfigRcPtr config;
-    static std::string error;
-    std::call_once(once, [] {
-        try {
-            const char* env = std::getenv("OCIO");
-            if (env && *env) {
-                config = OCIO::Config::CreateFromEnv();
-            } else {
-                const std::string path = shipped_config();
-                if (path.empty())
-                    error = "no OCIO config: set $OCIO (the shipped config ocio/config.ocio is "
-                            "not next to the binary)";
-                else
-                    config = OCIO::Config::CreateFromFile(path.c_str());
-            }
-        } catch (const OCIO::Exception& e) {
-            error = std::string("cannot load the OCIO config: ") + e.what();
-        }
-    });
-    if (!config)
-        throw Error(ErrorKind::Output, "OCIO", error);
-    return config;
-}
-
-// Processors are immutable and thread-safe: one per target, shared by every frame.
-OCIO::ConstCPUProcessorRcPtr display_processor(const std::string& colorspace)
-{
-    static std::mutex mutex;
-    static std::map<std::string, OCIO::ConstCPUProcessorRcPtr> cache;
-    std::lock_guard<std::mutex> lock(mutex);
-    auto it = cache.find(colorspace);
-    if (it != cache.end())
-        return it->second;
-    OCIO::ConstConfigRcPtr config = ocio_config();
-    try {
-        OCIO::ConstProcessorRcPtr proc;
-        if (colorspace.empty()) {
-            const char* display = config->getDefaultDisplay();
-            const char* view = config->getDefaultView(display);
-            OCIO::DisplayViewTransformRcPtr t = OCIO::DisplayViewTransform::Create();
-            t->setSrc(OCIO::ROLE_SCENE_LINEAR);
-            t->setDisplay(display);
-            t->setView(view);
-            proc = config->getProcessor(t);
-        } else {
-            proc = config->getProcessor(OCIO::ROLE_SCENE_LINEAR, colorspace.c_str());
-        }
-        return cache[colorspace] = proc->getDefaultCPUProcessor();
-    } catch (const OCIO::Exception& e) {
-        throw Error(ErrorKind::Output, "OCIO", std::string("colour space '") + colorspace + "': " + e.what());
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Writing one image
-
-// The layer's cryptomatte/<key>/* attributes; a sidecar manifest becomes inline, because the
-// sidecar's relative path would not resolve next to the output.
-void add_crypto_metadata(OIIO::ParamValueList& attributes, const Layer& layer)
-{
-    const LayerInfo& info = layer.info();
-    const std::string prefix = "cryptomatte/" + info.key + "/";
-    attributes.attribute(prefix + "name", info.name);
-    if (!info.hash_name.empty())
-        attributes.attribute(prefix + "hash", info.hash_name);
-    if (!info.conversion.empty())
-        attributes.attribute(prefix + "conversion", info.conversion);
-    const Manifest& manifest = layer.manifest();
-    if (!manifest.empty())
-        attributes.attribute(prefix + "manifest", manifest.to_json());
-}
-
-// The display transform and layout a picture format needs, then the core's atomic write.
-bool write_image(const OIIO::ImageBuf& image, const std::string& path, bool colour,
-                 const WriteSettings& settings, const OIIO::ParamValueList& attributes,
-                 int nthreads)
-{
-    std::error_code ec;
-    if (settings.kept && fs::exists(path, ec)) {
-        settings.kept->push_back(path);
-        return false;
-    }
-    const std::string format = format_for(path);
-    if (format.empty())
-        throw Error(ErrorKind::Output, path, "cannot write this format");
-    const OIIO::ImageBuf* src = &image;
-    OIIO::ImageBuf expanded;
-    if (format != "openexr") {
-        // No data window in these formats: show the display window, black outside the data.
-        expanded = OIIO::ImageBufAlgo::crop(image, image.roi_full(), nthreads);
-        if (expanded.has_error())
-            throw Error(ErrorKind::Output, path, expanded.geterror());
-        src = &expanded;
-    }
-    const OIIO::TypeDesc type = output_type(format, settings.type);
-    const bool display_referred = type != OIIO::TypeDesc::FLOAT && type != OIIO::TypeDesc::HALF;
-    if (colour && display_referred && settings.colorspace != "none") {
-        if (src != &expanded) {
-            expanded.copy(image);
-            src = &expanded;
-        }
-        auto cpu = display_processor(settings.colorspace);
-        const OIIO::ImageSpec& s = expanded.spec();
-        try {
-            OCIO::PackedImageDesc desc(expanded.localpixels(), s.width, s.height, s.nchannels);
-            cpu->apply(desc);
-        } catch (const OCIO::Exception& e) {
-            throw Error(ErrorKind::Output, path, std::string("colour transform: ") + e.what());
-        }
-    }
-    WriteImageOptions options;
-    options.type = type;
-    if (!settings.compression.empty())
-        options.compression = settings.compression;
-    options.attributes = attributes;
-    options.temporary_hooks = registry_hooks();
-    idmatte::write_image(*src, path, options);
-    return true;
-}
-
-// "a.exr" + name -> "a.<name>.exr", or the {name} token replaced.
-std::string split_path(const std::string& pattern, const std::string& safe)
-{
-    const size_t token = pattern.find("{name}");
-    if (token != std::string::npos)
-        return pattern.substr(0, token) + safe + pattern.substr(token + 6);
-    const fs::path p(pattern);
-    return (p.parent_path() / (p.stem().string() + "." + safe + p.extension().string())).string();
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -269,27 +79,10 @@ void install_signal_handlers()
     sigaction(SIGHUP, &sa, nullptr);
 }
 
-std::string safe_name(const std::string& name, std::map<std::string, int>& used)
-{
-    std::string s;
-    for (unsigned char c : name)
-        s += (isalnum(c) || c == '_' || c == '-') ? char(c) : '_';
-    if (s.empty())
-        s = "unnamed";
-    if (isdigit((unsigned char)s[0]) || s[0] == '-')
-        s = "_" + s;
-    std::string unique = s;
-    for (int n = used[s]; used.count(unique) && used[unique] > 0;)
-        unique = s + "_" + std::to_string(++n);
-    used[s]++;
-    used[unique]++;
-    return unique;
-}
-
 void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known)
 {
-    const std::string ext = extension_of(path);
-    const std::string format = format_for(path);
+    const std::string ext = OIIO::Strutil::lower(fs::path(path).extension().string());
+    const std::string format = output_format(path);
     if (format.empty())
         throw Error(ErrorKind::Usage, path, "cannot write '" + ext
                                    + "' files (use .exr, or .png/.tif/.jpg for pictures)");
@@ -308,14 +101,12 @@ void check_output_path(const std::string& path, ResultKind kind, bool split, boo
     }
 }
 
-std::string output_format(const std::string& path) { return format_for(path); }
-
 void check_colorspace(const std::string& name)
 {
     if (name == "none")
         return;
     try {
-        display_processor(name);
+        idmatte::check_colorspace(name);
     } catch (const Error& e) {
         throw Error(ErrorKind::Usage, "-o:colorspace", e.what());
     }
@@ -324,99 +115,54 @@ void check_colorspace(const std::string& name)
 std::vector<std::string> write_result(const Result& r, const std::string& path,
                                       const WriteSettings& settings, int nthreads)
 {
-    // The header of every output: the core's convention for mattes (or any output of a
-    // layer), then what only the command writes.
-    const auto header = [&](const std::string* list_text) {
-        OIIO::ParamValueList a;
-        if (list_text && r.layer)
-            set_matte_metadata(a, *r.layer, *list_text);
-        else
-            set_output_metadata(a, r.layer.get());
-        if (settings.keep_metadata && r.layer)
-            add_crypto_metadata(a, *r.layer);
-        return a;
-    };
-    switch (r.kind) {
-    case ResultKind::Matte:
-    case ResultKind::Rgba: {
-        OIIO::ParamValueList a = header(&r.list_text);
-        if (r.inverted)
-            a.attribute("idmatte/inverted", 1);
-        if (r.kind == ResultKind::Rgba)
-            a.attribute("idmatte/image", "premult");
-        if (!write_image(r.image, path, r.kind == ResultKind::Rgba, settings, a, nthreads))
-            return {};
-        return { path };
-    }
-    case ResultKind::Color:
-        if (!write_image(r.image, path, true, settings, header(nullptr), nthreads))
-            return {};
-        return { path };
-    case ResultKind::Decrypt: break;
-    default: throw Error(ErrorKind::Output, path, "nothing to write");
-    }
-
-    std::map<std::string, int> used;
-    std::vector<std::string> safe;
-    for (const SparseMatte& m : r.mattes)
-        safe.push_back(safe_name(m.name, used));
-
-    if (r.split) {
-        // One matte file per name, each with the entry that selects exactly that name.
-        // File names keep UTF-8 names; only channel names need Nuke's ASCII.
-        std::vector<std::string> names;
-        for (const SparseMatte& m : r.mattes)
-            names.push_back(m.name);
-        const std::vector<std::string> files = file_names(names);
-        std::vector<std::string> written;
-        for (size_t i = 0; i < r.mattes.size(); ++i) {
-            const std::string out = split_path(path, files[i]);
-            const OIIO::ImageBuf img = expand(r.mattes[i], r.region, r.display);
-            const std::string entry = format_list({ escape_name(r.mattes[i].name) });
-            if (write_image(img, out, false, settings, header(&entry), nthreads))
-                written.push_back(out);
+    if (r.kind == ResultKind::None || r.kind == ResultKind::Render
+        || (!r.layer && r.kind != ResultKind::Color))
+        throw Error(ErrorKind::Output, path, "nothing to write");
+    OutputOptions options;
+    options.keep_metadata = settings.keep_metadata;
+    options.colorspace = settings.colorspace;
+    options.type = settings.type.empty() ? OIIO::TypeDesc::UNKNOWN : OIIO::TypeDesc(settings.type);
+    if (!settings.compression.empty())
+        options.compression = settings.compression;
+    options.kept = settings.kept;
+    options.temporary_hooks = registry_hooks();
+    options.nthreads = nthreads;
+    if (r.inverted)
+        options.attributes.attribute("idmatte/inverted", 1);
+    try {
+        bool written = false;
+        switch (r.kind) {
+        case ResultKind::Matte:
+            written = write_matte(r.image, *r.layer, r.list_text, path, options);
+            break;
+        case ResultKind::Rgba:
+            written = write_premultiplied(r.image, *r.layer, r.list_text, path, options);
+            break;
+        case ResultKind::Color:
+            if (r.layer) {
+                written = write_colour(r.image, *r.layer, path, options);
+            } else {
+                // A graph's output: colour of no single layer, premultiplied when it has alpha
+                // (the nodes keep the beauty's premultiplication).
+                set_output_metadata(options.attributes, nullptr);
+                written = write_output(r.image,
+                                       r.image.spec().alpha_channel >= 0
+                                           ? ImageRole::PremultipliedColour
+                                           : ImageRole::Colour,
+                                       path, options);
+            }
+            break;
+        default:
+            return write_decrypt(r.mattes, r.region, r.display, *r.layer, path, r.split, options);
         }
-        return written;
+        return written ? std::vector<std::string> { path } : std::vector<std::string> {};
+    } catch (const Error& e) {
+        // A failure while writing is an output error, whatever the layer below called it
+        // (the colour config, a channel that does not assemble), except for a usage error.
+        if (e.kind() == ErrorKind::Output || e.kind() == ErrorKind::Usage)
+            throw;
+        throw Error(ErrorKind::Output, e.context(), e.message());
     }
-
-    // All mattes as channels of one image: cropped mattes are placed into their channels.
-    const size_t npixels = size_t(r.region.width()) * size_t(r.region.height());
-    const size_t bytes = npixels * r.mattes.size() * sizeof(float);
-    if (bytes > (size_t(8) << 30))
-        throw Error(ErrorKind::Output, path, std::to_string(r.mattes.size()) + " names x "
-                                    + std::to_string(npixels)
-                                    + " pixels do not fit in one image; use --decrypt:split=1");
-    OIIO::ImageSpec spec(r.region.width(), r.region.height(), int(r.mattes.size()),
-                         OIIO::TypeDesc::FLOAT);
-    spec.x = r.region.xbegin, spec.y = r.region.ybegin;
-    spec.full_x = r.display.xbegin, spec.full_y = r.display.ybegin;
-    spec.full_width = r.display.width(), spec.full_height = r.display.height();
-    spec.channelnames = safe;
-    spec.alpha_channel = -1;
-    OIIO::ImageBuf all(spec, OIIO::InitializePixels::Yes);
-    for (size_t i = 0; i < r.mattes.size(); ++i) {
-        const SparseMatte& m = r.mattes[i];
-        if (m.pixels.empty())
-            continue;
-        OIIO::ROI roi = m.bbox;
-        roi.chbegin = int(i), roi.chend = int(i) + 1;
-        if (!all.set_pixels(roi, OIIO::TypeDesc::FLOAT, m.pixels.data()))
-            throw Error(ErrorKind::Output, path, "cannot assemble channel " + safe[i] + ": " + all.geterror());
-    }
-    nlohmann::ordered_json channels, manifest;
-    for (size_t i = 0; i < r.mattes.size(); ++i) {
-        channels[safe[i]] = r.mattes[i].name;
-        manifest[r.mattes[i].name] = id_hex(r.mattes[i].id);
-    }
-    const auto dump = [](const nlohmann::ordered_json& j) {
-        return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    };
-    OIIO::ParamValueList a = header(nullptr);
-    a.attribute("idmatte/channel_names", dump(channels));
-    a.attribute("idmatte/manifest", dump(manifest));
-    if (!write_image(all, path, false, settings, a, nthreads))
-        return {};
-    return { path };
 }
 
 std::vector<std::string> write_render_output(const Scene& scene, const std::string& path,

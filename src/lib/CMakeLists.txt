@@ -24,9 +24,15 @@ add_library(idmatte
     kernels/pick.cpp
     kernels/decrypt.cpp
     kernels/validate.cpp
-    # ops: what every front end does with results (writing files, metadata, frame sequences)
+    # ops: what every front end does with results (the beauty, colour, writing files and
+    # their headers, the file description)
+    ops/beauty.cpp
+    ops/color.cpp
+    ops/info.cpp
+    ops/metadata.cpp
     ops/output.cpp
     ops/file_names.cpp
+    ops/write.cpp
     ops/sequence.cpp
     version.cpp
 )
@@ -39,7 +45,7 @@ target_include_directories(idmatte PUBLIC
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 target_link_libraries(idmatte
     PUBLIC OpenImageIO::OpenImageIO OpenEXR::OpenEXR
-    PRIVATE nlohmann_json::nlohmann_json)
+    PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The rank decoder is compiled apart, against the OpenEXR of cmake/idmatte_fast_exr.cmake (a
 # private static OpenEXR 3.3 with libdeflate, or Debian's with IDMATTE_FAST_EXR=OFF): only this
 # translation unit sees those headers; the rest of the core sees Debian's OpenEXR, as
@@ -54,3 +60,23 @@ target_compile_options(idmatte PRIVATE -Wall -Wextra)
 idmatte_install_library(idmatte EXPORT_NAME idmatte HEADERS ${PROJECT_SOURCE_DIR}/src/include)
 install(FILES ${PROJECT_BINARY_DIR}/include/idmatte/version.h
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/idmatte COMPONENT devel)
+
+# The shipped OCIO config (src/ocio/config.ocio), found by default_ocio_config() (color.h):
+# next to the binaries and the Python package of the build tree, in share/idmatte/ocio once
+# installed, and in the source tree as the last resort.
+set(IDMATTE_OCIO_CONFIG ${PROJECT_SOURCE_DIR}/src/ocio/config.ocio)
+set_source_files_properties(ops/color.cpp PROPERTIES COMPILE_DEFINITIONS
+    "IDMATTE_SOURCE_OCIO_CONFIG=\"${IDMATTE_OCIO_CONFIG}\";IDMATTE_INSTALLED_OCIO_CONFIG=\"${CMAKE_INSTALL_PREFIX}/share/idmatte/ocio/config.ocio\"")
+add_custom_command(OUTPUT ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/ocio/config.ocio
+                          ${PROJECT_BINARY_DIR}/python/idmatte/ocio/config.ocio
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${IDMATTE_OCIO_CONFIG}
+            ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/ocio/config.ocio
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${IDMATTE_OCIO_CONFIG}
+            ${PROJECT_BINARY_DIR}/python/idmatte/ocio/config.ocio
+    DEPENDS ${IDMATTE_OCIO_CONFIG}
+    COMMENT "Copying the shipped OCIO config")
+add_custom_target(idmatte_ocio_config ALL
+    DEPENDS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/ocio/config.ocio
+            ${PROJECT_BINARY_DIR}/python/idmatte/ocio/config.ocio)
+add_dependencies(idmatte idmatte_ocio_config)
+install(FILES ${IDMATTE_OCIO_CONFIG} DESTINATION share/idmatte/ocio)

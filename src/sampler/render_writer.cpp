@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The EXR writer of the reference sampler: channels, metadata, sidecars, atomic commit.
 #include <idmatte/error.h>
+#include <idmatte/metadata.h>
 #include <idmatte/output.h>
 #include <idmatte/sampler.h>
 
@@ -115,16 +116,12 @@ namespace {
         // No time stamp (an empty DateTime writes none), as write_image: the same scene gives
         // byte-identical files whenever it is rendered.
         spec.attribute("DateTime", "");
-        for (const Layer* layer : layers) {
-            const std::string prefix = "cryptomatte/" + layer_key(layer->name()) + "/";
-            spec.attribute(prefix + "name", layer->name());
-            spec.attribute(prefix + "hash", hash_kind_name(result.hash));
-            spec.attribute(prefix + "conversion", "uint32_to_float32");
-            if (scene.manifest == ManifestMode::Sidecar)
-                spec.attribute(prefix + "manif_file", sidecar_name(stem, layer->name()));
-            else
-                spec.attribute(prefix + "manifest", layer->manifest().to_json());
-        }
+        for (const Layer* layer : layers)
+            set_cryptomatte_metadata(spec.extra_attribs, layer->name(), result.hash,
+                                     layer->manifest(),
+                                     scene.manifest == ManifestMode::Sidecar
+                                         ? sidecar_name(stem, layer->name())
+                                         : std::string());
 
         auto out = OIIO::ImageOutput::create("openexr");
         if (!out)

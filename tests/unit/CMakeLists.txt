@@ -21,4 +21,9 @@ idmatte_add_unit_test(test_sampler test_sampler.cpp)
 idmatte_add_unit_test(test_nodes_grade test_nodes_grade.cpp)
 target_link_libraries(test_nodes_grade PRIVATE idmatte_nodes idmatte::OpenColorIO)
 target_compile_definitions(test_nodes_grade PRIVATE
-    IDMATTE_TEST_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/src/cli/ocio/config.ocio")
+    IDMATTE_TEST_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/src/ocio/config.ocio")
+# The operations layer (src/lib/ops): one test file per source file.
+idmatte_add_unit_test(test_beauty test_beauty.cpp)
+idmatte_add_unit_test(test_metadata test_metadata.cpp)
+idmatte_add_unit_test(test_info test_info.cpp)
+idmatte_add_unit_test(test_color test_color.cpp)

@@ -1,6 +1,6 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // write_image and TemporaryFile: atomic, reproducible writes that leave nothing behind on
-// failure and report every temporary file to the hooks; the matte header convention.
+// failure and report every temporary file to the hooks.
 #include <idmatte/output.h>
 
 #include <idmatte/file.h>
@@ -181,30 +181,6 @@ TEST(TemporaryFile, RemovedUnlessCommitted)
         EXPECT_ERROR_WITH(t.commit(), dir + "/d", "cannot rename the finished file into place");
     }
     EXPECT_EQ(listing(dir), (Strings { "a.json", "d" }));
-}
-
-TEST(OutputMetadata, MatteHeader)
-{
-    TinyLayer L;
-    L.name = "CryptoObject";
-    L.ranks = RankData(2, 2, 2);
-    const std::string path = temp_dir() + "/in.exr";
-    write_exr(path, one_layer_part(L));
-    LayerRef layer = File::open(path)->layer("");
-
-    OIIO::ParamValueList a;
-    set_matte_metadata(a, *layer, "bunny*, \"a, b\"");
-    OIIO::ImageSpec spec;
-    spec.extra_attribs = a;
-    EXPECT_EQ(spec.get_string_attribute("Software"), std::string("idmatte ") + version());
-    EXPECT_EQ(spec.get_string_attribute("idmatte/layer"), "CryptoObject");
-    EXPECT_EQ(spec.get_string_attribute("idmatte/source"), path);
-    EXPECT_EQ(spec.get_string_attribute("idmatte/matte_list"), "bunny*, \"a, b\"");
-    EXPECT_EQ(a.size(), 4u);
-
-    OIIO::ParamValueList plain;
-    set_output_metadata(plain, nullptr);
-    EXPECT_EQ(plain.size(), 1u);
 }
 
 // ---------------------------------------------------------------------------------------------

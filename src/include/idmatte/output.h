@@ -9,8 +9,10 @@
 ///   TemporaryFileHooks.
 /// - Reproducible: no DateTime stamp unless asked, so the same input gives byte-identical files
 ///   (farm caches, Dask against local runs, renders of one scene).
-/// - One header convention for mattes (set_matte_metadata), whoever writes them.
+/// - One header convention (metadata.h), whoever writes.
 /// Errors are idmatte::Error naming the final path.
+
+#include <idmatte/metadata.h>  // the header conventions (set_matte_metadata, ...)
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/paramlist.h>
@@ -81,14 +83,5 @@ struct WriteImageOptions {
 /// and display windows and channel names are written as they are.
 void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options = {});
-
-/// The header of every idmatte output made from a layer: `Software` ("idmatte <version>") and,
-/// when `layer` is given, `idmatte/layer` (its name) and `idmatte/source` (its file's path).
-void set_output_metadata(OIIO::ParamValueList& attributes, const Layer* layer);
-
-/// The header of a matte: set_output_metadata plus `idmatte/matte_list`, the list text it was
-/// made from (format_list of the entries), so the file says how to make it again.
-void set_matte_metadata(OIIO::ParamValueList& attributes, const Layer& layer,
-                        std::string_view list_text);
 
 }  // namespace idmatte

@@ -107,20 +107,4 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path,
     temp.commit();
 }
 
-void set_output_metadata(OIIO::ParamValueList& attributes, const Layer* layer)
-{
-    attributes.attribute("Software", std::string("idmatte ") + version());
-    if (layer) {
-        attributes.attribute("idmatte/layer", layer->name());
-        attributes.attribute("idmatte/source", layer->file_path());
-    }
-}
-
-void set_matte_metadata(OIIO::ParamValueList& attributes, const Layer& layer,
-                        std::string_view list_text)
-{
-    set_output_metadata(attributes, &layer);
-    attributes.attribute("idmatte/matte_list", OIIO::string_view(list_text.data(), list_text.size()));
-}
-
 }  // namespace idmatte

@@ -1,0 +1,97 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+/// @file write.h
+/// Writing idmatte's results, once for every front end (the CLI, Python, the nodes): a matte,
+/// a colour image made from a layer, a premultiplied beauty, a decrypt (every name's matte, as
+/// channels of one EXR or one file per name). Each gets the same header whoever writes it
+/// (metadata.h), goes through the atomic, reproducible write_image (output.h), and takes the
+/// layout its format needs: EXR keeps the data and display windows and float pixels; PNG, TIFF
+/// and JPEG show the display window (black outside the data) and colour images go through the
+/// display transform (color.h) because those files hold display colour. Errors are
+/// idmatte::Error naming the output path.
+
+#include <idmatte/decrypt.h>
+#include <idmatte/file.h>
+#include <idmatte/output.h>
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace idmatte {
+
+/// How a result is written: write_image's options (type UNKNOWN picks the format's default:
+/// float for EXR, uint16 for PNG and TIFF, uint8 for the rest) plus what only results need.
+struct OutputOptions : WriteImageOptions {
+    OutputOptions() = default;
+    OutputOptions(const WriteImageOptions& base) : WriteImageOptions(base) {}
+    /// Colour images written with an integer type (display-referred files): "" the config's
+    /// default display and view, "none" no transform, anything else an OCIO colour space that
+    /// scene-linear colour is converted to. Float and half files always hold scene-linear.
+    std::string colorspace;
+    /// Declare the source layer in the output too (set_cryptomatte_metadata(attributes,
+    /// layer)), so that the output is itself a Cryptomatte file of that layer.
+    bool keep_metadata = false;
+    /// No clobbering: when set, an output file that exists already is left alone (not written)
+    /// and its path is added here.
+    std::vector<std::string>* kept = nullptr;
+    int nthreads = 0;
+};
+
+/// What the pixels of an image are, which decides whether they get a display transform.
+enum class ImageRole {
+    Data,                 ///< mattes, ids, anything measured: never transformed
+    Colour,               ///< scene-linear colour without alpha (keyable, preview)
+    PremultipliedColour,  ///< scene-linear colour premultiplied by its alpha (spec alpha_channel)
+};
+
+/// OpenImageIO's name of the format `path` would be written in ("openexr", "png", ...), or ""
+/// when its extension names none that can be written.
+std::string output_format(const std::string& path);
+
+/// Write `image` to `path` in the layout and type its format needs, colour through the display
+/// transform when the file is display-referred, with `options.attributes` in the header.
+/// Returns false when `options.kept` is set and `path` exists (left alone, added to kept).
+bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string& path,
+                  const OutputOptions& options = {});
+
+/// Write a matte (one channel) made from `layer` with the list `list_text`: the matte header
+/// (set_matte_metadata) and `options.attributes` (which win over it). Data: no transform.
+/// These three return write_output's answer.
+bool write_matte(const OIIO::ImageBuf& matte, const Layer& layer, std::string_view list_text,
+                 const std::string& path, const OutputOptions& options = {});
+
+/// Write a colour image made from `layer` (keyable, preview): set_output_metadata(layer).
+bool write_colour(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
+                  const OutputOptions& options = {});
+
+/// Write the beauty premultiplied by the matte of `list_text` (beauty.h premultiply): the matte
+/// header plus `idmatte/image` = "premult"; premultiplied colour.
+bool write_premultiplied(const OIIO::ImageBuf& rgba, const Layer& layer,
+                         std::string_view list_text, const std::string& path,
+                         const OutputOptions& options = {});
+
+/// A name usable as an EXR channel or a file name: [A-Za-z0-9_-] kept, the rest '_', "_"
+/// before a leading digit or '-', "unnamed" for nothing; unique among `names` (a repeat gets
+/// "_2", "_3", ...). One per name, in order.
+std::vector<std::string> safe_names(const std::vector<std::string>& names);
+
+/// The file of one name of a split decrypt: `{name}` in `pattern` replaced by `safe` (a
+/// file_names() name), else ".<safe>" inserted before the extension ("a.exr" -> "a.<safe>.exr").
+std::string split_path(const std::string& pattern, const std::string& safe);
+
+/// Write a decrypt of `layer` (decrypt.h: `mattes` over `region`, display window `display`).
+/// One EXR (split false): one float channel per name, named safe_names() of the names, with
+/// `idmatte/channel_names` (JSON channel -> name) and `idmatte/manifest` (Manifest::to_json of
+/// the decrypted names, byte for byte) in the header. Split: one matte file per name at
+/// split_path(path, file name) (file_names.h: UTF-8 kept), each with the matte header of the entry selecting exactly that
+/// name (escape_name). Returns the paths written, in name order (without those kept).
+std::vector<std::string> write_decrypt(const std::vector<SparseMatte>& mattes, OIIO::ROI region,
+                                       OIIO::ROI display, const Layer& layer,
+                                       const std::string& path, bool split,
+                                       const OutputOptions& options = {});
+
+}  // namespace idmatte

@@ -1,0 +1,244 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Writing results: the layout and type a format needs, the display transform of colour, the
+// header of each kind of result, decrypts as one file or many.
+#include <idmatte/color.h>
+#include <idmatte/error.h>
+#include <idmatte/file_names.h>
+#include <idmatte/manifest.h>
+#include <idmatte/matte_list.h>
+#include <idmatte/metadata.h>
+#include <idmatte/write.h>
+
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cctype>
+#include <filesystem>
+#include <map>
+#include <set>
+
+namespace fs = std::filesystem;
+
+namespace idmatte {
+
+namespace {
+
+OIIO::TypeDesc default_type(const std::string& format)
+{
+    if (format == "openexr")
+        return OIIO::TypeDesc::FLOAT;
+    if (format == "png" || format == "tiff")
+        return OIIO::TypeDesc::UINT16;
+    return OIIO::TypeDesc::UINT8;
+}
+
+// The header of a result of `layer`: the kind's own attributes, then the layer's declaration
+// when asked, then the caller's attributes (which win).
+OutputOptions with_header(const OutputOptions& options, const Layer& layer,
+                          const OIIO::ParamValueList& own)
+{
+    OutputOptions out = options;
+    OIIO::ParamValueList a = own;
+    if (options.keep_metadata)
+        set_cryptomatte_metadata(a, layer);
+    for (const OIIO::ParamValue& p : options.attributes)
+        a.add_or_replace(p, false);
+    out.attributes = std::move(a);
+    return out;
+}
+
+OIIO::ParamValueList matte_header(const Layer& layer, std::string_view list_text)
+{
+    OIIO::ParamValueList a;
+    set_matte_metadata(a, layer, list_text);
+    return a;
+}
+
+OIIO::ParamValueList output_header(const Layer& layer)
+{
+    OIIO::ParamValueList a;
+    set_output_metadata(a, &layer);
+    return a;
+}
+
+// All mattes as channels of one image: cropped mattes are placed into their channels.
+OIIO::ImageBuf assemble(const std::vector<SparseMatte>& mattes, const std::vector<std::string>& names,
+                        OIIO::ROI region, OIIO::ROI display, const std::string& path)
+{
+    const size_t npixels = size_t(region.width()) * size_t(region.height());
+    const size_t bytes = npixels * mattes.size() * sizeof(float);
+    if (bytes > (size_t(8) << 30))
+        throw Error(ErrorKind::Output, path, std::to_string(mattes.size()) + " names x " + std::to_string(npixels)
+                              + " pixels do not fit in one image; write one file per name "
+                                "(split)");
+    OIIO::ImageSpec spec(region.width(), region.height(), int(mattes.size()),
+                         OIIO::TypeDesc::FLOAT);
+    spec.x = region.xbegin, spec.y = region.ybegin;
+    spec.full_x = display.xbegin, spec.full_y = display.ybegin;
+    spec.full_width = display.width(), spec.full_height = display.height();
+    spec.channelnames = names;
+    spec.alpha_channel = -1;
+    OIIO::ImageBuf all(spec, OIIO::InitializePixels::Yes);
+    for (size_t i = 0; i < mattes.size(); ++i) {
+        const SparseMatte& m = mattes[i];
+        if (m.pixels.empty())
+            continue;
+        OIIO::ROI roi = m.bbox;
+        roi.chbegin = int(i), roi.chend = int(i) + 1;
+        if (!all.set_pixels(roi, OIIO::TypeDesc::FLOAT, m.pixels.data()))
+            throw Error(ErrorKind::Output, path, "cannot assemble channel " + names[i] + ": " + all.geterror());
+    }
+    return all;
+}
+
+}  // namespace
+
+std::string output_format(const std::string& path)
+{
+    auto out = OIIO::ImageOutput::create(path);
+    OIIO::geterror();  // clear the error a failed create leaves behind
+    return out ? std::string(out->format_name()) : std::string();
+}
+
+bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string& path,
+                  const OutputOptions& options)
+{
+    std::error_code ec;
+    if (options.kept && fs::exists(path, ec)) {
+        options.kept->push_back(path);
+        return false;
+    }
+    const std::string format = output_format(path);
+    if (format.empty())
+        throw Error(ErrorKind::Output, path, "cannot write this format");
+    const OIIO::ImageBuf* src = &image;
+    OIIO::ImageBuf shown;
+    if (format != "openexr") {
+        // No data window in these formats: show the display window, black outside the data.
+        shown = OIIO::ImageBufAlgo::crop(image, image.roi_full(), options.nthreads);
+        if (shown.has_error())
+            throw Error(ErrorKind::Output, path, shown.geterror());
+        src = &shown;
+    }
+    WriteImageOptions write = options;
+    if (write.type == OIIO::TypeDesc::UNKNOWN)
+        write.type = default_type(format);
+    const bool display_referred = write.type != OIIO::TypeDesc::FLOAT
+                                  && write.type != OIIO::TypeDesc::HALF;
+    if (role != ImageRole::Data && display_referred && options.colorspace != "none") {
+        const bool premultiplied = role == ImageRole::PremultipliedColour;
+        try {
+            shown = options.colorspace.empty()
+                        ? to_display(*src, {}, {}, premultiplied, {}, options.nthreads)
+                        : to_colorspace(*src, options.colorspace, premultiplied, {},
+                                        options.nthreads);
+        } catch (const Error& e) {
+            throw Error(ErrorKind::Output, path, std::string("colour transform: ") + e.what());
+        }
+        src = &shown;
+    }
+    write_image(*src, path, write);
+    return true;
+}
+
+bool write_matte(const OIIO::ImageBuf& matte, const Layer& layer, std::string_view list_text,
+                 const std::string& path, const OutputOptions& options)
+{
+    return write_output(matte, ImageRole::Data, path,
+                 with_header(options, layer, matte_header(layer, list_text)));
+}
+
+bool write_colour(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
+                  const OutputOptions& options)
+{
+    return write_output(image, ImageRole::Colour, path, with_header(options, layer, output_header(layer)));
+}
+
+bool write_premultiplied(const OIIO::ImageBuf& rgba, const Layer& layer,
+                         std::string_view list_text, const std::string& path,
+                         const OutputOptions& options)
+{
+    OIIO::ParamValueList a = matte_header(layer, list_text);
+    a.attribute("idmatte/image", "premult");
+    return write_output(rgba, ImageRole::PremultipliedColour, path, with_header(options, layer, a));
+}
+
+std::vector<std::string> safe_names(const std::vector<std::string>& names)
+{
+    std::vector<std::string> out;
+    std::set<std::string> taken;
+    for (const std::string& name : names) {
+        std::string s;
+        for (unsigned char c : name)
+            s += (std::isalnum(c) || c == '_' || c == '-') ? char(c) : '_';
+        if (s.empty())
+            s = "unnamed";
+        if (std::isdigit((unsigned char)s[0]) || s[0] == '-')
+            s = "_" + s;
+        std::string unique = s;
+        for (int n = 2; taken.count(unique); ++n)
+            unique = s + "_" + std::to_string(n);
+        taken.insert(unique);
+        out.push_back(std::move(unique));
+    }
+    return out;
+}
+
+std::string split_path(const std::string& pattern, const std::string& safe)
+{
+    const size_t token = pattern.find("{name}");
+    if (token != std::string::npos)
+        return pattern.substr(0, token) + safe + pattern.substr(token + 6);
+    const fs::path p(pattern);
+    return (p.parent_path() / (p.stem().string() + "." + safe + p.extension().string())).string();
+}
+
+std::vector<std::string> write_decrypt(const std::vector<SparseMatte>& mattes, OIIO::ROI region,
+                                       OIIO::ROI display, const Layer& layer,
+                                       const std::string& path, bool split,
+                                       const OutputOptions& options)
+{
+    std::vector<std::string> names;
+    for (const SparseMatte& m : mattes)
+        names.push_back(m.name);
+    if (split) {
+        // One matte file per name, each with the entry that selects exactly that name. File
+        // names keep UTF-8 names (file_names.h); only channel names need Nuke's ASCII.
+        const std::vector<std::string> files = file_names(names);
+        std::vector<std::string> written;
+        for (size_t i = 0; i < mattes.size(); ++i) {
+            const std::string out = split_path(path, files[i]);
+            if (write_matte(expand(mattes[i], region, display), layer,
+                            format_list({ escape_name(mattes[i].name) }), out, options))
+                written.push_back(out);
+        }
+        return written;
+    }
+
+    const std::vector<std::string> safe = safe_names(names);
+    if (output_format(path) != "openexr")
+        throw Error(ErrorKind::Usage, path, "a decrypt holds one channel per name: write it as .exr, or one file "
+                          "per name (split)");
+    nlohmann::ordered_json channels;
+    std::vector<Manifest::Entry> entries;
+    for (size_t i = 0; i < mattes.size(); ++i) {
+        channels[safe[i]] = mattes[i].name;
+        entries.push_back({ mattes[i].name, mattes[i].id });
+    }
+    OIIO::ParamValueList a = output_header(layer);
+    a.attribute("idmatte/channel_names",
+                channels.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    a.attribute("idmatte/manifest", Manifest(std::move(entries)).to_json());
+    std::error_code ec;
+    if (options.kept && fs::exists(path, ec)) {  // before assembling the whole image
+        options.kept->push_back(path);
+        return {};
+    }
+    write_output(assemble(mattes, safe, region, display, path), ImageRole::Data, path,
+                 with_header(options, layer, a));
+    return { path };
+}
+
+}  // namespace idmatte
