@@ -60,6 +60,12 @@ struct ListArg {
             return *resolved;
         return given ? layer.select(entries) : Selection();
     }
+
+    /// The matte of this list over the layer's data window (call without the GIL).
+    OIIO::ImageBuf matte(const Layer& layer, int nthreads) const
+    {
+        return idmatte::matte(*layer.ranks(nthreads), resolve(layer), {}, nthreads);
+    }
 };
 
 /// Convert a list argument: a str is Nuke-style list text (parsed: commas, quotes, escapes), a

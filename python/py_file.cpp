@@ -218,12 +218,11 @@ matte()). Never raises for a broken file: what is wrong is the result. GIL relea
         .def(
             "matte",
             [](const PyLayer& l, py::object items, int nthreads) {
-                ListArg arg = list_argument(items, "matte");
+                const ListArg arg = list_argument(items, "matte");
                 OIIO::ImageBuf buf;
                 {
                     py::gil_scoped_release release;
-                    const Selection sel = arg.resolve(*l.layer);
-                    buf = idmatte::matte(*l.layer->ranks(nthreads), sel, {}, nthreads);
+                    buf = arg.matte(*l.layer, nthreads);
                 }
                 return image_to_numpy(std::move(buf), true);
             },
@@ -359,13 +358,12 @@ scanlines or tiles it touches and returns just that region. GIL released while r
         .def(
             "premult",
             [](const PyLayer& l, py::object items, int nthreads) {
-                ListArg arg = list_argument(items, "premult");
+                const ListArg arg = list_argument(items, "premult");
                 OIIO::ImageBuf buf;
                 {
                     py::gil_scoped_release release;
-                    const Selection sel = arg.resolve(*l.layer);
-                    const OIIO::ImageBuf m = idmatte::matte(*l.layer->ranks(nthreads), sel, {}, nthreads);
-                    buf = premultiply(read_beauty(*l.file, *l.layer, {}, nthreads), m, {}, nthreads);
+                    buf = premultiply(read_beauty(*l.file, *l.layer, {}, nthreads),
+                                      arg.matte(*l.layer, nthreads), {}, nthreads);
                 }
                 return image_to_numpy(std::move(buf), false);
             },

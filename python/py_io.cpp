@@ -83,9 +83,7 @@ void declare_io(py::module_& m)
             const std::string path = path_argument(path_obj, "save_matte");
             require_exr(path);
             py::gil_scoped_release release;
-            const Selection sel = arg.resolve(*l.layer);
-            OIIO::ImageBuf buf = idmatte::matte(*l.layer->ranks(nthreads), sel, {}, nthreads);
-            write_matte(buf, *l.layer, format_list(arg.entries), path,
+            write_matte(arg.matte(*l.layer, nthreads), *l.layer, format_list(arg.entries), path,
                         exr_options(compression, l.layer->file_path(), nthreads));
         },
         py::arg("items"), py::arg("path"), py::kw_only(), py::arg("compression") = "zip",

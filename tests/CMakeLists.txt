@@ -16,7 +16,8 @@ function(idmatte_add_unit_test name)
     target_link_libraries(${name} PRIVATE idmatte idmatte_sampler GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
     target_compile_definitions(${name} PRIVATE
         IDMATTE_FIXTURES_DEFAULT="${IDMATTE_FIXTURES}"
-        IDMATTE_TEST_TMP="${PROJECT_BINARY_DIR}/test_tmp")
+        IDMATTE_TEST_TMP="${PROJECT_BINARY_DIR}/test_tmp"
+        IDMATTE_TEST_SUPPORT="${PROJECT_SOURCE_DIR}/tests/support")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 

@@ -3,6 +3,7 @@
 checked against numpy truth over the raw channels (cli_truth.py, idmatte_reference.py)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import OpenImageIO as oiio
@@ -308,22 +309,7 @@ def test_png_outputs_display_transform(run, psyop, tmp_path):
 
 
 def test_ocio_env_overrides(run, psyop, tmp_path):
-    cfg = tmp_path / "c.ocio"
-    cfg.write_text("""ocio_profile_version: 2
-roles: {default: lin, scene_linear: lin}
-file_rules:
-  - !<Rule> {name: Default, colorspace: default}
-displays:
-  D:
-    - !<View> {name: V, colorspace: half}
-active_displays: [D]
-active_views: [V]
-colorspaces:
-  - !<ColorSpace> {name: lin}
-  - !<ColorSpace>
-    name: half
-    from_scene_reference: !<MatrixTransform> {matrix: [0.5,0,0,0, 0,0.5,0,0, 0,0,0.5,0, 0,0,0,1]}
-""")
+    cfg = Path(__file__).resolve().parents[1] / "support" / "half_view.ocio"
     f = psyop / "special_chars.exr"
     truth = Layer(f, "special_chars")
     out = tmp_path / "p.tif"

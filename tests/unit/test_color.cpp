@@ -123,27 +123,12 @@ TEST(Color, NamedColourSpaces)
 TEST(Color, OcioConfigFromTheEnvironment)
 {
     NoOcioEnv guard;
-    // A config whose only view halves the colour.
-    const std::string path = temp_dir() + "/half.ocio";
-    write_text(path, R"(ocio_profile_version: 2
-roles: {default: lin, scene_linear: lin}
-file_rules:
-  - !<Rule> {name: Default, colorspace: default}
-displays:
-  D:
-    - !<View> {name: V, colorspace: half}
-active_displays: [D]
-active_views: [V]
-colorspaces:
-  - !<ColorSpace> {name: lin}
-  - !<ColorSpace>
-    name: half
-    from_scene_reference: !<MatrixTransform> {matrix: [0.5,0,0,0, 0,0.5,0,0, 0,0,0.5,0, 0,0,0,1]}
-)");
+    // A config whose only view halves the colour (shared with the CLI's test).
+    const std::string path = std::string(IDMATTE_TEST_SUPPORT) + "/half_view.ocio";
     ::setenv("OCIO", path.c_str(), 1);
     const OIIO::ImageBuf out = to_display(row({ { 0.2f, 0.4f, 0.8f } }));
     for (int c = 0; c < 3; ++c)
         EXPECT_NEAR(at(out, 0, c), 0.1 * double(1 << c), 1e-6);
-    ::setenv("OCIO", (path + ".missing").c_str(), 1);
+    ::setenv("OCIO", (temp_dir() + "/x.missing").c_str(), 1);
     EXPECT_ERROR_WITH(color_config(), "OCIO", ".missing");
 }
