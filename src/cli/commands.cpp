@@ -183,11 +183,14 @@ void plan_info(PlanState& ps, Step& step)
     need_layer_input(ps, step);
     step.text_value = word_modifier(step, "format", "text", { "text", "json" });
     step.int_value = flag_modifier(step, "check", 0);
+    flag_modifier(step, "names", 0);
 }
 void run_info(FrameState& st, const Step& step)
 {
     DescribeOptions options;
     options.check = step.int_value != 0;
+    // -v adds detail, as oiiotool --info -v does: the names.
+    options.names = flag_modifier(step, "names", 0) != 0 || st.options->verbosity > 1;
     options.nthreads = st.options->threads;
     const FileInfo info = describe(st.open_file(), options);
     if (!info.problems.empty())
@@ -613,7 +616,8 @@ std::vector<Command> make_table()
     return {
         step("--info", nullptr,
              { { "format", "text (default) or json (schema: see --help)" },
-               { "check", "1: validate against the format rules, list every problem, exit 1 if any" } },
+               { "check", "1: validate against the format rules, list every problem, exit 1 if any" },
+               { "names", "1: list every manifest name with its id, per layer (also with -v)" } },
              "Describe the current input: parts, windows, layers, depth, manifests, warnings.",
              plan_info, run_info),
         step("--layer", "NAME", {},
@@ -873,7 +877,7 @@ other data are written as they are.
 --info:format=json prints one object: {"file", "subimages": [{"index", "name", "nchannels",
 "tiled", "data_window", "display_window"}], "layers": [{"name", "key", "subimage", "hash",
 "conversion", "depth", "channels", "id_channel_type", "manifest": {"source" (inline, sidecar or
-none), "path", "names", "ids"}, "data_window", "display_window", "warnings"}], "warnings", and
+none), "path", "names", "ids", with :names=1 or -v "entries": {name: id_hex}}, "data_window", "display_window", "warnings"}], "warnings", and
 with :check=1 "problems"}. Windows are {"x", "y", "width", "height"}; absent values are null.
 
 Exit codes: 0 ok (warnings may be printed); 1 some frames failed (the rest were written), an

@@ -319,3 +319,52 @@ def test_split_decrypt_keeps_utf8_file_names(run, psyop, tmp_path):
     spec = oiio.ImageInput.open(str(one)).spec()
     assert all(c.isascii() for n in spec.channelnames for c in n)
     assert "равнина" in json.loads(spec.getattribute("idmatte/channel_names")).values()
+
+
+# ---------------------------------------------------------------------------------------------
+# Finding names
+
+def test_info_names_lists_every_name_with_its_id(run, psyop):
+    f = psyop / "multichannel.exr"
+    layers = ("crypto_asset", "crypto_material", "crypto_object")
+    truths = {n: Layer(f, n) for n in layers}
+    j = json.loads(run(f, "--info:format=json:names=1", check=0).stdout)
+    assert [L["name"] for L in j["layers"]] == list(layers)
+    for L in j["layers"]:
+        want = {name: f"{i:08x}" for name, i in truths[L["name"]].manifest.items()}
+        assert L["manifest"]["entries"] == want and L["manifest"]["names"] == len(want)
+    # Without names=1 there is no entries field (the summary stays small).
+    j = json.loads(run(f, "--info:format=json", check=0).stdout)
+    assert all("entries" not in L["manifest"] for L in j["layers"])
+
+
+def test_info_names_text_and_verbose(run, psyop):
+    f = psyop / CORNELL
+    truth = Layer(f, "uCryptoWildcard")
+    text = run(f, "--info:names=1", check=0).stdout
+    lines = text.splitlines()
+    for name, i in truth.manifest.items():
+        assert f"      {i:08x}  {name}" in lines, name
+    plain = run(f, "--info", check=0).stdout
+    assert len(text.splitlines()) == len(plain.splitlines()) + len(truth.manifest)
+    # -v adds the same detail, with --info and for an input alone.
+    assert run(f, "--info", "-v", check=0).stdout == text
+    assert run("-v", f, check=0).stdout == text
+
+
+# ---------------------------------------------------------------------------------------------
+# --premult metadata
+
+def test_premult_copies_only_metadata_of_its_channels(run, psyop, tmp_path):
+    f = psyop / "multichannel.exr"  # three crypto layers besides the beauty
+    out, kept = tmp_path / "rgba.exr", tmp_path / "rgba_kept.exr"
+    run(f, "--layer", "crypto_object", "--matte", "*", "--premult", "-o", out, check=0)
+    spec = oiio.ImageInput.open(str(out)).spec()
+    assert list(spec.channelnames) == ["R", "G", "B", "A"]
+    assert not [a.name for a in spec.extra_attribs if a.name.startswith("cryptomatte/")]
+    assert spec.getattribute("idmatte/layer") == "crypto_object"
+    run(f, "--layer", "crypto_object", "--matte", "*", "--premult", "-o:keep-metadata=1", kept,
+        check=0)
+    spec = oiio.ImageInput.open(str(kept)).spec()
+    names = {a.name: a.value for a in spec.extra_attribs if a.name.startswith("cryptomatte/")}
+    assert "crypto_object" in names.values() and len(names) >= 2

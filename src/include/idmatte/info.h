@@ -41,6 +41,8 @@ struct LayerSummary {
     size_t manifest_ids = 0;    ///< distinct ids among them
     OIIO::ROI data_window, display_window;
     std::vector<std::string> warnings;  ///< Layer::warnings()
+    /// With DescribeOptions::names: every manifest name and its id, in manifest order.
+    std::vector<Manifest::Entry> entries;
 };
 
 struct FileInfo {
@@ -49,6 +51,7 @@ struct FileInfo {
     std::vector<LayerSummary> layers;
     std::vector<std::string> warnings;  ///< File::warnings()
     bool checked = false;               ///< described with DescribeOptions::check
+    bool named = false;                 ///< described with DescribeOptions::names
     /// With check: the file's warnings, then every layer's validate() problems.
     std::vector<std::string> problems;
 };
@@ -56,6 +59,9 @@ struct FileInfo {
 struct DescribeOptions {
     /// Validate every layer against FORMAT.md (reads the pixels).
     bool check = false;
+    /// List every manifest name with its id (LayerSummary::entries): how a user finds the
+    /// names to put in a list.
+    bool names = false;
     int nthreads = 0;
 };
 
@@ -64,14 +70,15 @@ struct DescribeOptions {
 FileInfo describe(const File& file, const DescribeOptions& options = {});
 
 /// Lines for people: a summary line, one per part, a few per layer, warnings, and with a check
-/// the problems and a verdict ("check: OK" or "check: N problem(s)"). Ends with a newline.
+/// the problems and a verdict ("check: OK" or "check: N problem(s)"). Named: under each layer's
+/// manifest line, one line per name: its id in hex, two spaces, the name. Ends with a newline.
 std::string to_text(const FileInfo& info);
 
 /// One JSON object: {"file", "subimages": [{"index", "name", "nchannels", "tiled",
 /// "data_window", "display_window"}], "layers": [{"name", "key", "subimage", "hash",
 /// "conversion", "depth", "channels", "id_channel_type", "manifest": {"source", "path",
 /// "names", "ids"}, "data_window", "display_window", "warnings"}], "warnings", and when checked
-/// "problems"}. Windows are {"x", "y", "width", "height"}; absent values are null. `indent` < 0
+/// "problems"}; when named each manifest also holds "entries": {name: id_hex}. Windows are {"x", "y", "width", "height"}; absent values are null. `indent` < 0
 /// writes one line. Bytes that are not UTF-8 are replaced (U+FFFD).
 std::string to_json(const FileInfo& info, int indent = 2);
 

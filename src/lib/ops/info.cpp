@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The file description model (describe) and its two renderings.
 #include <idmatte/error.h>
+#include <idmatte/hash.h>
 #include <idmatte/info.h>
 #include <idmatte/validate.h>
 
@@ -40,7 +41,7 @@ std::string window_text(const OIIO::ROI& r)
 
 json or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
 
-LayerSummary summarize(const Layer& l)
+LayerSummary summarize(const Layer& l, bool names)
 {
     LayerSummary s;
     const LayerInfo& info = l.info();
@@ -61,6 +62,8 @@ LayerSummary summarize(const Layer& l)
         for (const Manifest::Entry& e : manifest.entries())
             ids.insert(e.id);
         s.manifest_ids = ids.size();
+        if (names)
+            s.entries = manifest.entries();
     } catch (const Error&) {
         // The reason is among the layer's warnings.
     }
@@ -84,10 +87,11 @@ FileInfo describe(const File& file, const DescribeOptions& options)
     }
     info.warnings = file.warnings();
     info.checked = options.check;
+    info.named = options.names;
     if (options.check)
         info.problems = info.warnings;
     for (const LayerRef& l : file.layers()) {
-        info.layers.push_back(summarize(*l));
+        info.layers.push_back(summarize(*l, options.names));
         if (options.check) {
             const std::vector<std::string> found = validate(*l, options.nthreads);
             info.problems.insert(info.problems.end(), found.begin(), found.end());
@@ -115,6 +119,8 @@ std::string to_text(const FileInfo& info)
         if (!l.manifest_path.empty())
             t << " '" << l.manifest_path << "'";
         t << ", " << l.manifest_names << " names, " << l.manifest_ids << " ids\n";
+        for (const Manifest::Entry& e : l.entries)
+            t << "      " << id_hex(e.id) << "  " << one_line(e.name) << "\n";
         for (const std::string& w : l.warnings)
             t << "    warning: " << w << "\n";
     }
@@ -155,6 +161,12 @@ std::string to_json(const FileInfo& info, int indent)
                            { "path", or_null(l.manifest_path) },
                            { "names", l.manifest_names },
                            { "ids", l.manifest_ids } };
+        if (info.named) {
+            json entries = json::object();
+            for (const Manifest::Entry& e : l.entries)
+                entries[e.name] = id_hex(e.id);
+            lj["manifest"]["entries"] = entries;
+        }
         lj["data_window"] = window_json(l.data_window);
         lj["display_window"] = window_json(l.display_window);
         lj["warnings"] = l.warnings;
