@@ -69,6 +69,16 @@ FileRef CryptoSource::file() const
 
 CryptoLayer CryptoSource::crypto_layer() const
 {
+    // Read by properties as well as by compute(): the node names itself in every failure.
+    try {
+        return open_crypto_layer();
+    } catch (const Error& e) {
+        throw Error(e.kind(), {}, named(context(), e.what()));
+    }
+}
+
+CryptoLayer CryptoSource::open_crypto_layer() const
+{
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
     CryptoLayer out;
     out.layer = file()->layer(string_param("layer"));
@@ -81,7 +91,7 @@ CryptoLayer CryptoSource::crypto_layer() const
     const std::string path = resolve_source_path(manifest, m_base_dir, m_frame);
     const std::string key = file_identity(path);
     if (!m_manifest_override || key != m_manifest_key) {
-        m_manifest_override = std::make_shared<const Manifest>(read_manifest_file(path));
+        m_manifest_override = std::make_shared<const Manifest>(Manifest::read_file(path));
         m_manifest_key = key;
     }
     out.manifest = m_manifest_override;

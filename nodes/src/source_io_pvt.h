@@ -16,8 +16,6 @@ std::string resolve_source_path(const std::string& text, const std::string& base
 std::string file_identity(const std::string& path);
 /// Open a file through the core's shared cache.
 FileRef open_source_file(const std::string& path);
-/// Parse a JSON manifest file; throws Error naming it.
-Manifest read_manifest_file(const std::string& path);
 /// The beauty RGBA of `file` over `roi` (the layer's part first, else the first part with
 /// R, G, B); zeros over the layer's data window when the file has none.
 OIIO::ImageBuf read_source_beauty(const File& file, const Layer& layer, OIIO::ROI roi,

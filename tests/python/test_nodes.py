@@ -200,6 +200,21 @@ def test_evaluate_errors_name_the_node(tmp_path):
         key.evaluate()
 
 
+def test_manifest_override_is_read_only_from_a_regular_file(scene_exr, tmp_path):
+    # The override names the ids instead of the file's own manifest.
+    override = tmp_path / "names.json"
+    override.write_text(json.dumps({"renamed": f"{hash_name('bunny1'):08x}"}))
+    src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject", manifest=str(override),
+                             name="plate")
+    assert src.manifest == {"renamed": f"{hash_name('bunny1'):08x}"}
+    # A FIFO as the override must not block the node: an error naming the node and the path.
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)
+    src.params["manifest"] = str(fifo)
+    with pytest.raises(idmatte.InputError, match=r"^plate: .*fifo\.json: manifest is missing or not a regular file"):
+        src.manifest
+
+
 # ----------------------------------------------------------------------------------------------
 # Graph
 

@@ -15,6 +15,8 @@
 #include <random>
 #include <sstream>
 
+#include <sys/stat.h>
+
 using namespace idmatte;
 using idtest::any_contains;
 
@@ -296,4 +298,23 @@ TEST(Manifest, InvalidUtf8NamesSerializeWithoutThrowing)
         return;
     }
     EXPECT_EQ(parse_ok(json), m);
+}
+
+// Manifest files (sidecars, a node's override) are read only when they are regular files: a
+// FIFO would block the reader forever. Each refusal names the path and is an input error.
+TEST(Manifest, ReadFileRefusesWhatIsNotARegularFile)
+{
+    const std::string dir = idtest::temp_dir();
+    const std::string good = dir + "/m.json";
+    idtest::write_text(good, R"({"a": "3f000000", "b": "3e800000"})");
+    const idmatte::Manifest m = idmatte::Manifest::read_file(good);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m.find_id("b").value(), 0x3e800000u);
+
+    const std::string fifo = dir + "/fifo.json";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    EXPECT_ERROR_KIND(idmatte::Manifest::read_file(fifo), idmatte::ErrorKind::Input, fifo);
+    EXPECT_ERROR_KIND(idmatte::Manifest::read_file(dir), idmatte::ErrorKind::Input, dir);
+    EXPECT_ERROR_KIND(idmatte::Manifest::read_file(dir + "/none.json"), idmatte::ErrorKind::Input,
+                      dir + "/none.json");
 }

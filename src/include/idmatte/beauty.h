@@ -24,6 +24,10 @@ OIIO::ImageBuf read_beauty(const File& file, OIIO::ROI roi = {}, int nthreads = 
 OIIO::ImageBuf read_beauty(const File& file, const Layer& layer, OIIO::ROI roi = {},
                            int nthreads = 0);
 
+/// The part read_beauty(file, layer) reads from (read_beauty(file) when `layer` is null), or
+/// -1 when no part has R, G and B: for callers that go on without a beauty (a matte alone).
+int beauty_subimage(const File& file, const Layer* layer = nullptr);
+
 /// The beauty `rgba` (four channels, as read_beauty gives) multiplied by a one-channel `matte`,
 /// over `roi` (default: the region either covers, 0 where one is missing): what a compositor's
 /// "premultiply by the matte" gives. The result keeps alpha_channel 3 (it is premultiplied

@@ -33,6 +33,12 @@ public:
     static Manifest parse(std::string_view json, std::string_view context,
                           std::vector<std::string>* warnings = nullptr);
 
+    /// Read and parse a manifest file (a sidecar, or a user's override): `path` must be a
+    /// regular file (a FIFO or a device would block or never end) of at most 1 GiB. Throws
+    /// Error of kind Input naming `path` when it is missing, not a regular file, too large or
+    /// unreadable; otherwise as parse(), with `path` as the context.
+    static Manifest read_file(const std::string& path, std::vector<std::string>* warnings = nullptr);
+
     /// Serialize as a JSON object name -> "%08x", names sorted.
     std::string to_json() const;
 

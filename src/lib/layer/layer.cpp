@@ -16,8 +16,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -146,7 +144,6 @@ std::string Layer::sidecar_path() const
 void Layer::load_manifest() const
 {
     const std::string ctx = context();
-    std::string text;
     if (!m_info.sidecar.empty()) {
         if (std::string why = check_sidecar_path(m_info.sidecar); !why.empty()) {
             m_manifest_error = why;
@@ -163,37 +160,22 @@ void Layer::load_manifest() const
                                + " resolves outside the file's folder (symlink); refused";
             return;
         }
-        // Only a regular file (a FIFO would block forever, a device never ends), read through the
-        // path just checked (no window for a symlink swap), and of a size a manifest can have.
-        constexpr uintmax_t max_sidecar_bytes = uintmax_t(1) << 30;
-        if (!fs::is_regular_file(real, ec)) {
-            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string()
-                                          + " is missing or not a regular file; names are still hashed");
+        // Read through the path just checked (no window for a symlink swap).
+        try {
+            m_manifest = Manifest::read_file(real.string(), &m_manifest_warnings);
+        } catch (const Error& e) {
+            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string() + ": "
+                                          + e.message() + "; names are still hashed");
             return;
         }
-        if (fs::file_size(real, ec) > max_sidecar_bytes) {
-            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string()
-                                          + " is larger than 1 GiB; ignored, names are still hashed");
-            return;
-        }
-        std::ifstream in(real, std::ios::binary);
-        if (!in) {
-            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + full.string()
-                                          + " cannot be read; names are still hashed");
-            return;
-        }
-        std::ostringstream ss;
-        ss << in.rdbuf();
-        text = ss.str();
     } else if (!m_info.inline_manifest.empty()) {
-        text = m_info.inline_manifest;
+        try {
+            m_manifest = Manifest::parse(m_info.inline_manifest, ctx, &m_manifest_warnings);
+        } catch (const Error& e) {
+            m_manifest_warnings.push_back(std::string(e.what()) + "; names are still hashed");
+        }
     } else {
         return;
-    }
-    try {
-        m_manifest = Manifest::parse(text, ctx, &m_manifest_warnings);
-    } catch (const Error& e) {
-        m_manifest_warnings.push_back(std::string(e.what()) + "; names are still hashed");
     }
     for (const auto& group : m_manifest.collisions())
         m_manifest_warnings.push_back(ctx + ": manifest names "

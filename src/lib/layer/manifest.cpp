@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <numeric>
+#include <sstream>
 
 namespace idmatte {
 
@@ -34,6 +37,22 @@ std::optional<uint32_t> Manifest::find_id(std::string_view name) const
     if (it != m_by_name.end() && it->name == name)
         return it->id;
     return std::nullopt;
+}
+
+Manifest Manifest::read_file(const std::string& path, std::vector<std::string>* warnings)
+{
+    namespace fs = std::filesystem;
+    constexpr uintmax_t max_bytes = uintmax_t(1) << 30;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec))
+        throw Error(ErrorKind::Input, path, "manifest is missing or not a regular file");
+    if (fs::file_size(path, ec) > max_bytes)
+        throw Error(ErrorKind::Input, path, "manifest is larger than 1 GiB");
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    if (!in || !(text << in.rdbuf()))
+        throw Error(ErrorKind::Input, path, "manifest cannot be read");
+    return parse(text.str(), path, warnings);
 }
 
 const std::string* Manifest::find_name(uint32_t id) const

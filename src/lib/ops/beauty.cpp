@@ -119,14 +119,20 @@ OIIO::ImageBuf read_part(const File& file, const BeautyChannels& ch, OIIO::ROI r
     return out;
 }
 
-OIIO::ImageBuf read_first(const File& file, int prefer, OIIO::ROI roi, int nthreads)
+// The beauty's channels in the preferred part when it has R, G, B, else in the first that does.
+bool find_beauty(const File& file, int prefer, BeautyChannels& ch)
 {
-    BeautyChannels ch;
     const auto& specs = file.specs();
     bool found = prefer >= 0 && prefer < int(specs.size()) && has_rgb(specs[size_t(prefer)], ch, prefer);
     for (int s = 0; !found && s < int(specs.size()); ++s)
         found = has_rgb(specs[size_t(s)], ch, s);
-    if (!found)
+    return found;
+}
+
+OIIO::ImageBuf read_first(const File& file, int prefer, OIIO::ROI roi, int nthreads)
+{
+    BeautyChannels ch;
+    if (!find_beauty(file, prefer, ch))
         throw Error(ErrorKind::Input, file.path(), "no beauty channels R, G, B in any part");
     return read_part(file, ch, roi, nthreads);
 }
@@ -141,6 +147,12 @@ OIIO::ImageBuf read_beauty(const File& file, OIIO::ROI roi, int nthreads)
 OIIO::ImageBuf read_beauty(const File& file, const Layer& layer, OIIO::ROI roi, int nthreads)
 {
     return read_first(file, layer.subimage(), roi, nthreads);
+}
+
+int beauty_subimage(const File& file, const Layer* layer)
+{
+    BeautyChannels ch;
+    return find_beauty(file, layer ? layer->subimage() : -1, ch) ? ch.subimage : -1;
 }
 
 OIIO::ImageBuf premultiply(const OIIO::ImageBuf& rgba, const OIIO::ImageBuf& matte,

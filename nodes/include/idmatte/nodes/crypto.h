@@ -67,6 +67,8 @@ protected:
     std::string identity() const override;
 
 private:
+    CryptoLayer open_crypto_layer() const;
+
     std::string m_base_dir;
     int m_frame = 1;
     mutable FileRef m_file;
