@@ -149,7 +149,7 @@ void declare_nodes(py::module_& parent)
         .def_property_readonly("compute_count", &N::Node::compute_count)
         .def("evaluate", &evaluate, py::arg("roi") = py::none(), py::arg("nthreads") = 0)
         .def(
-            "windows",
+            "layout",
             [](N::Node& n, py::handle roi_obj, int nthreads) {
                 const OIIO::ROI roi = roi_argument(roi_obj);
                 N::Result r;
@@ -161,7 +161,16 @@ void declare_nodes(py::module_& parent)
                     throw Error(r.error);
                 const OIIO::ROI data = roi.defined() ? OIIO::roi_intersection(roi, r.image->roi())
                                                      : r.image->roi();
-                return py::make_tuple(window_tuple(data), window_tuple(r.image->roi_full()));
+                // Everything an OpenImageIO ImageBuf of the result needs besides its pixels:
+                // the windows, the channel names and the string attributes (a Decrypt's
+                // idmatte/channel_names, for one).
+                const OIIO::ImageSpec& spec = r.image->spec();
+                py::dict attributes;
+                for (const OIIO::ParamValue& p : spec.extra_attribs)
+                    if (p.type() == OIIO::TypeDesc::STRING)
+                        attributes[py::str(p.name().string())] = py::str(p.get_string());
+                return py::make_tuple(window_tuple(data), window_tuple(r.image->roi_full()),
+                                      spec.channelnames, attributes);
             },
             py::arg("roi") = py::none(), py::arg("nthreads") = 0)
         .def("pick", [](N::Node& n, int x, int y) { return edit(n, x, y, true); })

@@ -8,8 +8,6 @@
 
 #include <OpenImageIO/imagebufalgo.h>
 
-#include <map>
-
 namespace idmatte::nodes {
 
 namespace IBA = OIIO::ImageBufAlgo;
@@ -28,22 +26,6 @@ OIIO::ImageBuf with_opaque_alpha(const OIIO::ImageBuf& rgb, int nthreads)
 OIIO::ROI ranks_roi(OIIO::ROI roi, const RankImage& ranks)
 {
     return clip_roi(roi, ranks.roi());
-}
-
-// A channel name EXR and compositors accept, unique among `used`.
-std::string channel_name(const std::string& name, std::map<std::string, int>& used)
-{
-    std::string out;
-    for (char c : name)
-        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') ? c : '_';
-    if (out.empty())
-        out = "_";
-    int& n = used[out];
-    const std::string unique = n == 0 ? out : out + "_" + std::to_string(n);
-    ++n;
-    if (unique != out)
-        ++used[unique];
-    return unique;
 }
 
 }  // namespace
@@ -110,30 +92,7 @@ OIIO::ImageBuf Decrypt::compute(OIIO::ROI roi, int nthreads)
     const std::vector<SparseMatte> mattes = decrypt(*ranks, *cl.manifest, r, nthreads);
     if (mattes.empty())
         throw Error(cl.layer->context(), "no manifest names to decrypt");
-    OIIO::ImageSpec spec(r.width(), r.height(), int(mattes.size()), OIIO::TypeDesc::FLOAT);
-    spec.x = r.xbegin;
-    spec.y = r.ybegin;
-    const OIIO::ROI& full = ranks->display_window();
-    spec.full_x = full.xbegin;
-    spec.full_y = full.ybegin;
-    spec.full_width = full.width();
-    spec.full_height = full.height();
-    std::map<std::string, int> used;
-    for (size_t i = 0; i < mattes.size(); ++i) {
-        spec.channelnames[i] = channel_name(mattes[i].name, used);
-        spec.attribute("idmatte/decrypt/" + spec.channelnames[i], mattes[i].name);
-    }
-    OIIO::ImageBuf out(spec, OIIO::InitializePixels::Yes);
-    for (size_t i = 0; i < mattes.size(); ++i) {
-        const SparseMatte& m = mattes[i];
-        if (!m.bbox.defined() || m.pixels.empty())
-            continue;
-        OIIO::ROI box = m.bbox;
-        box.chbegin = int(i);
-        box.chend = int(i) + 1;
-        out.set_pixels(box, OIIO::TypeDesc::FLOAT, m.pixels.data());
-    }
-    return out;
+    return decrypt_image(mattes, r, ranks->display_window(), cl.layer->context());
 }
 
 }  // namespace idmatte::nodes

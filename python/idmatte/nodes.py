@@ -191,15 +191,19 @@ class Node:
         return self._h.evaluate(roi, nthreads)
 
     def evaluate_imagebuf(self, roi=None, *, nthreads=0):
-        """The node's image as an OpenImageIO ImageBuf (a copy), with its data window.
+        """The node's image as an OpenImageIO ImageBuf (a copy), with its windows, channel
+        names and string attributes.
 
         Raises idmatte.Error as evaluate(); the GIL is released while evaluating.
         """
         from ._interop import to_imagebuf
 
         array = self.evaluate(roi, nthreads=nthreads)
-        data, display = self._h.windows(roi, nthreads)
-        return to_imagebuf(array, data_window=data, display_window=display)
+        data, display, channels, attributes = self._h.layout(roi, nthreads)
+        buf = to_imagebuf(array, data_window=data, display_window=display, channels=channels)
+        for name, value in attributes.items():
+            buf.specmod().attribute(name, value)
+        return buf
 
     def __eq__(self, other):
         return isinstance(other, Node) and other._h is self._h
@@ -296,8 +300,9 @@ class Preview(Node):
 
 
 class Decrypt(Node):
-    """Every manifest name's matte of input ``source``, one channel each (safe unique channel
-    names; the real names in the ImageBuf's ``idmatte/decrypt/<channel>`` attributes)."""
+    """Every manifest name's matte of input ``source``, one channel each (ASCII unique channel
+    names; the real names in the ImageBuf's ``idmatte/channel_names`` attribute, JSON channel
+    -> name, as in a decrypt EXR the CLI writes)."""
 
     _type = "Decrypt"
 

@@ -32,6 +32,7 @@ add_library(idmatte
     ops/metadata.cpp
     ops/output.cpp
     ops/file_names.cpp
+    ops/decrypt_image.cpp
     ops/write.cpp
     ops/sequence.cpp
     version.cpp

@@ -6,6 +6,7 @@ import json
 import os
 
 import numpy as np
+import OpenImageIO as oiio
 import pytest
 
 import idmatte
@@ -169,6 +170,24 @@ def test_outputs(scene_exr):
     assert key.evaluate((10, 20, 30, 25)).shape == (5, 20, 4)
     buf = key.evaluate_imagebuf()
     assert buf.spec().width == 96 and buf.spec().nchannels == 4
+
+
+def test_decrypt_holds_every_name_as_a_channel(scene_exr):
+    # Each channel is its name's matte (checked against the independent reader), and the
+    # header maps the ASCII channel names back to the real names.
+    src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject")
+    buf = nodes.Decrypt(src).evaluate_imagebuf()
+    spec = buf.spec()
+    channel_names = json.loads(spec.getattribute("idmatte/channel_names"))
+    assert list(channel_names) == list(spec.channelnames)
+    attrs = next(a for a in layer_attributes(oiio.ImageInput.open(str(scene_exr)).spec()).values()
+                 if a["name"] == "CryptoObject")
+    assert sorted(channel_names.values()) == sorted(read_manifest(scene_exr, attrs))
+    assert "bunny1_body" in channel_names  # ':' is no channel character
+    pixels = buf.get_pixels()
+    for c, (channel, name) in enumerate(channel_names.items()):
+        np.testing.assert_allclose(pixels[:, :, c], truth_matte(scene_exr, [name]), rtol=0,
+                                   atol=1e-6, err_msg=channel)
 
 
 def test_parameter_errors_name_the_node(scene_exr):

@@ -4,6 +4,7 @@
 // the test computes itself (the sRGB formula, 16-bit quantisation, the decrypt's mattes).
 #include <idmatte/decrypt.h>
 #include <idmatte/file.h>
+#include <idmatte/file_names.h>
 #include <idmatte/hash.h>
 #include <idmatte/manifest.h>
 #include <idmatte/matte.h>
@@ -231,11 +232,11 @@ TEST(WriteDecrypt, Split)
     EXPECT_EQ(r.at(5, 3, 0), 0.75f);
 }
 
-TEST(WriteNames, SafeNamesAndSplitPaths)
+TEST(WriteNames, ChannelNamesAndSplitPaths)
 {
-    EXPECT_EQ(safe_names({ "a b", "a_b", "a b", "", "1x", "-y", "ok-_9" }),
+    EXPECT_EQ(channel_names({ "a b", "a_b", "a b", "", "1x", "-y", "ok-_9" }),
               (std::vector<std::string> { "a_b", "a_b_2", "a_b_3", "unnamed", "_1x", "_-y", "ok-_9" }));
-    EXPECT_EQ(safe_names({ "x_2", "x", "x" }), (std::vector<std::string> { "x_2", "x", "x_3" }));
+    EXPECT_EQ(channel_names({ "x_2", "x", "x" }), (std::vector<std::string> { "x_2", "x", "x_3" }));
     EXPECT_EQ(split_path("out/{name}.exr", "n"), "out/n.exr");
     EXPECT_EQ(split_path("out/all.exr", "n"), "out/all.n.exr");
     EXPECT_EQ(split_path("all.png", "n"), "all.n.png");

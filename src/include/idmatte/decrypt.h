@@ -13,6 +13,7 @@
 #include <OpenImageIO/imagebuf.h>
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace idmatte {
@@ -37,5 +38,13 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
 /// A sparse matte expanded to a full one-channel "A" image over `region` with display window
 /// `display` (the same layout matte() produces).
 OIIO::ImageBuf expand(const SparseMatte& matte, OIIO::ROI region, OIIO::ROI display);
+
+/// Every matte of `mattes` as one float channel of one image over `region` (display window
+/// `display`), in order: channels named channel_names() of the names (file_names.h: ASCII, as
+/// Nuke needs), the real names in the spec attribute `idmatte/channel_names` (JSON object
+/// channel -> name). Throws Error of kind Resource naming `context` when the image would pass
+/// 8 GiB (a split decrypt, one file per name, is the way out).
+OIIO::ImageBuf decrypt_image(const std::vector<SparseMatte>& mattes, OIIO::ROI region,
+                             OIIO::ROI display, std::string_view context);
 
 }  // namespace idmatte

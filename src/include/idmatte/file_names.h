@@ -2,10 +2,10 @@
 #pragma once
 
 /// @file file_names.h
-/// Manifest names as file names (one file per name, as a split decrypt writes). Unlike EXR
-/// channel names, which Nuke needs in ASCII, a file name can hold any UTF-8: `равнина` stays
-/// `равнина`. Only what a file name cannot hold, or would hide or misplace the file, is
-/// replaced.
+/// Manifest names as file names (one file per name, as a split decrypt writes) and as EXR
+/// channel names (one channel per name, as a decrypt image holds). A file name can hold any
+/// UTF-8: `равнина` stays `равнина`; only what a file name cannot hold, or would hide or
+/// misplace the file, is replaced. Channel names are ASCII, because Nuke needs them so.
 
 #include <string>
 #include <vector>
@@ -17,5 +17,9 @@ namespace idmatte {
 /// longer than 200 bytes cut at a character boundary (file systems hold 255, and a pattern
 /// adds to it). Unique among `names`: a repeat gets "_2", "_3", ...
 std::vector<std::string> file_names(const std::vector<std::string>& names);
+
+/// One EXR channel name per name, in order: [A-Za-z0-9_-] kept, every other byte '_', "_"
+/// before a leading digit or '-', "unnamed" for nothing. Unique among `names` as above.
+std::vector<std::string> channel_names(const std::vector<std::string>& names);
 
 }  // namespace idmatte

@@ -74,17 +74,12 @@ bool write_premultiplied(const OIIO::ImageBuf& rgba, const Layer& layer,
                          std::string_view list_text, const std::string& path,
                          const OutputOptions& options = {});
 
-/// A name usable as an EXR channel or a file name: [A-Za-z0-9_-] kept, the rest '_', "_"
-/// before a leading digit or '-', "unnamed" for nothing; unique among `names` (a repeat gets
-/// "_2", "_3", ...). One per name, in order.
-std::vector<std::string> safe_names(const std::vector<std::string>& names);
-
 /// The file of one name of a split decrypt: `{name}` in `pattern` replaced by `safe` (a
 /// file_names() name), else ".<safe>" inserted before the extension ("a.exr" -> "a.<safe>.exr").
 std::string split_path(const std::string& pattern, const std::string& safe);
 
 /// Write a decrypt of `layer` (decrypt.h: `mattes` over `region`, display window `display`).
-/// One EXR (split false): one float channel per name, named safe_names() of the names, with
+/// One EXR (split false): one float channel per name, named channel_names() of the names (file_names.h), with
 /// `idmatte/channel_names` (JSON channel -> name) and `idmatte/manifest` (Manifest::to_json of
 /// the decrypted names, byte for byte) in the header. Split: one matte file per name at
 /// split_path(path, file name) (file_names.h: UTF-8 kept), each with the matte header of the entry selecting exactly that

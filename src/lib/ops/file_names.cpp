@@ -1,7 +1,9 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Manifest names as file names: UTF-8 kept, only what a file name cannot hold replaced.
+// Manifest names as file names (UTF-8 kept, only what a file name cannot hold replaced) and as
+// ASCII channel names.
 #include <idmatte/file_names.h>
 
+#include <cctype>
 #include <cstdint>
 #include <set>
 
@@ -53,14 +55,26 @@ std::string file_name(const std::string& name)
     return out.empty() ? "unnamed" : out;
 }
 
-}  // namespace
+std::string channel_name(const std::string& name)
+{
+    std::string out;
+    for (const unsigned char c : name)
+        out += (std::isalnum(c) || c == '_' || c == '-') ? char(c) : '_';
+    if (out.empty())
+        return "unnamed";
+    if (std::isdigit(static_cast<unsigned char>(out[0])) || out[0] == '-')
+        out.insert(out.begin(), '_');
+    return out;
+}
 
-std::vector<std::string> file_names(const std::vector<std::string>& names)
+// `rename` of each name, a repeat of an earlier result made unique with "_2", "_3", ...
+template<class Rename>
+std::vector<std::string> unique_names(const std::vector<std::string>& names, Rename rename)
 {
     std::vector<std::string> out;
     std::set<std::string> taken;
     for (const std::string& name : names) {
-        const std::string base = file_name(name);
+        const std::string base = rename(name);
         std::string unique = base;
         for (int n = 2; taken.count(unique); ++n)
             unique = base + "_" + std::to_string(n);
@@ -68,6 +82,18 @@ std::vector<std::string> file_names(const std::vector<std::string>& names)
         out.push_back(std::move(unique));
     }
     return out;
+}
+
+}  // namespace
+
+std::vector<std::string> file_names(const std::vector<std::string>& names)
+{
+    return unique_names(names, file_name);
+}
+
+std::vector<std::string> channel_names(const std::vector<std::string>& names)
+{
+    return unique_names(names, channel_name);
 }
 
 }  // namespace idmatte

@@ -63,36 +63,6 @@ OIIO::ParamValueList output_header(const Layer& layer)
     return a;
 }
 
-// All mattes as channels of one image: cropped mattes are placed into their channels.
-OIIO::ImageBuf assemble(const std::vector<SparseMatte>& mattes, const std::vector<std::string>& names,
-                        OIIO::ROI region, OIIO::ROI display, const std::string& path)
-{
-    const size_t npixels = size_t(region.width()) * size_t(region.height());
-    const size_t bytes = npixels * mattes.size() * sizeof(float);
-    if (bytes > (size_t(8) << 30))
-        throw Error(ErrorKind::Output, path, std::to_string(mattes.size()) + " names x " + std::to_string(npixels)
-                              + " pixels do not fit in one image; write one file per name "
-                                "(split)");
-    OIIO::ImageSpec spec(region.width(), region.height(), int(mattes.size()),
-                         OIIO::TypeDesc::FLOAT);
-    spec.x = region.xbegin, spec.y = region.ybegin;
-    spec.full_x = display.xbegin, spec.full_y = display.ybegin;
-    spec.full_width = display.width(), spec.full_height = display.height();
-    spec.channelnames = names;
-    spec.alpha_channel = -1;
-    OIIO::ImageBuf all(spec, OIIO::InitializePixels::Yes);
-    for (size_t i = 0; i < mattes.size(); ++i) {
-        const SparseMatte& m = mattes[i];
-        if (m.pixels.empty())
-            continue;
-        OIIO::ROI roi = m.bbox;
-        roi.chbegin = int(i), roi.chend = int(i) + 1;
-        if (!all.set_pixels(roi, OIIO::TypeDesc::FLOAT, m.pixels.data()))
-            throw Error(ErrorKind::Output, path, "cannot assemble channel " + names[i] + ": " + all.geterror());
-    }
-    return all;
-}
-
 }  // namespace
 
 std::string output_format(const std::string& path)
@@ -165,27 +135,6 @@ bool write_premultiplied(const OIIO::ImageBuf& rgba, const Layer& layer,
     return write_output(rgba, ImageRole::PremultipliedColour, path, with_header(options, layer, a));
 }
 
-std::vector<std::string> safe_names(const std::vector<std::string>& names)
-{
-    std::vector<std::string> out;
-    std::set<std::string> taken;
-    for (const std::string& name : names) {
-        std::string s;
-        for (unsigned char c : name)
-            s += (std::isalnum(c) || c == '_' || c == '-') ? char(c) : '_';
-        if (s.empty())
-            s = "unnamed";
-        if (std::isdigit((unsigned char)s[0]) || s[0] == '-')
-            s = "_" + s;
-        std::string unique = s;
-        for (int n = 2; taken.count(unique); ++n)
-            unique = s + "_" + std::to_string(n);
-        taken.insert(unique);
-        out.push_back(std::move(unique));
-    }
-    return out;
-}
-
 std::string split_path(const std::string& pattern, const std::string& safe)
 {
     const size_t token = pattern.find("{name}");
@@ -217,27 +166,22 @@ std::vector<std::string> write_decrypt(const std::vector<SparseMatte>& mattes, O
         return written;
     }
 
-    const std::vector<std::string> safe = safe_names(names);
     if (output_format(path) != "openexr")
         throw Error(ErrorKind::Usage, path, "a decrypt holds one channel per name: write it as .exr, or one file "
                           "per name (split)");
-    nlohmann::ordered_json channels;
-    std::vector<Manifest::Entry> entries;
-    for (size_t i = 0; i < mattes.size(); ++i) {
-        channels[safe[i]] = mattes[i].name;
-        entries.push_back({ mattes[i].name, mattes[i].id });
-    }
-    OIIO::ParamValueList a = output_header(layer);
-    a.attribute("idmatte/channel_names",
-                channels.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-    a.attribute("idmatte/manifest", Manifest(std::move(entries)).to_json());
     std::error_code ec;
     if (options.kept && fs::exists(path, ec)) {  // before assembling the whole image
         options.kept->push_back(path);
         return {};
     }
-    write_output(assemble(mattes, safe, region, display, path), ImageRole::Data, path,
-                 with_header(options, layer, a));
+    std::vector<Manifest::Entry> entries;
+    for (const SparseMatte& m : mattes)
+        entries.push_back({ m.name, m.id });
+    const OIIO::ImageBuf all = decrypt_image(mattes, region, display, path);
+    OIIO::ParamValueList a = output_header(layer);
+    a.attribute("idmatte/channel_names", all.spec().get_string_attribute("idmatte/channel_names"));
+    a.attribute("idmatte/manifest", Manifest(std::move(entries)).to_json());
+    write_output(all, ImageRole::Data, path, with_header(options, layer, a));
     return { path };
 }
 

@@ -139,8 +139,9 @@ protected:
     void check_param(const std::string& name, const Value& value) const override;
 };
 
-/// Every manifest name's matte as one channel each. Channel names are safe and unique
-/// ([A-Za-z0-9_-]); the real names are in the spec's `idmatte/decrypt/<channel>` attributes.
+/// Every manifest name's matte as one channel each (the core's decrypt_image): channel names
+/// ASCII and unique (channel_names()), the real names in the spec's `idmatte/channel_names`
+/// attribute (JSON channel -> name), as a decrypt EXR written by the CLI holds them.
 /// Input `source`.
 class Decrypt : public Node {
 public:
