@@ -12,6 +12,7 @@
 #include <OpenImageIO/imagebufalgo_util.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <mutex>
 
@@ -227,13 +228,39 @@ OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* ma
                         + std::to_string(image.nchannels()) + " channels)");
     const OIIO::ROI r = clip_roi(roi, image.roi());
     // The output starts as the input, bit for bit: pixels outside the matte stay as they are.
-    OIIO::ImageBuf out = IBA::copy(image, OIIO::TypeDesc::FLOAT, r, nthreads);
+    // A local float input is copied row by row (ImageBufAlgo::copy over a ROI goes through
+    // its pixel iterators, several times slower).
+    OIIO::ImageBuf out;
+    if (image.localpixels() && image.spec().format == OIIO::TypeDesc::FLOAT) {
+        OIIO::ImageSpec spec = image.spec();
+        spec.x = r.xbegin, spec.y = r.ybegin, spec.width = r.width(), spec.height = r.height();
+        out.reset(spec, OIIO::InitializePixels::No);
+        IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
+            for (int y = block.ybegin; y < block.yend; ++y)
+                std::memcpy(out.pixeladdr(block.xbegin, y), image.pixeladdr(block.xbegin, y),
+                            size_t(block.width()) * spec.pixel_bytes());
+        });
+    } else {
+        out = IBA::copy(image, OIIO::TypeDesc::FLOAT, r, nthreads);
+    }
     if (out.has_error())
         throw Error("image", out.geterror());
+    // The matte read in place when it is a local float image covering the region (a Keyer's
+    // output), else as a float plane of its own.
     OIIO::ImageBuf plane;
-    if (matte)
+    const float* mattes = nullptr;
+    size_t mstride = 1, mrow_stride = size_t(r.width());
+    if (matte && matte->localpixels() && matte->spec().format == OIIO::TypeDesc::FLOAT
+        && matte->xbegin() <= r.xbegin && matte->xend() >= r.xend
+        && matte->ybegin() <= r.ybegin && matte->yend() >= r.yend) {
+        const int ch = matte_channel(*matte);
+        mattes = static_cast<const float*>(matte->pixeladdr(r.xbegin, r.ybegin)) + ch;
+        mstride = size_t(matte->nchannels());
+        mrow_stride = size_t(matte->scanline_stride()) / sizeof(float);
+    } else if (matte) {
         plane = matte_plane(*matte, r, nthreads);
-    const float* mattes = matte ? static_cast<const float*>(plane.localpixels()) : nullptr;
+        mattes = static_cast<const float*>(plane.localpixels());
+    }
     const int nch = out.nchannels();
     const int alpha = premultiplied ? alpha_index(out.spec()) : -1;
 
@@ -244,13 +271,13 @@ OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* ma
         std::vector<int> xs(size_t(block.width()));
         for (int y = block.ybegin; y < block.yend; ++y) {
             float* row = static_cast<float*>(out.pixeladdr(block.xbegin, y));
-            const float* mrow = mattes ? mattes + size_t(y - r.ybegin) * size_t(r.width())
-                                                    + size_t(block.xbegin - r.xbegin)
+            const float* mrow = mattes ? mattes + size_t(y - r.ybegin) * mrow_stride
+                                                    + size_t(block.xbegin - r.xbegin) * mstride
                                        : nullptr;
             // Gather the pixels inside the matte, as straight colour.
             int n = 0;
             for (int i = 0; i < block.width(); ++i) {
-                if (mrow && mrow[i] == 0.f)
+                if (mrow && mrow[size_t(i) * mstride] == 0.f)
                     continue;
                 const float* px = row + size_t(i) * size_t(nch);
                 const float a = alpha >= 0 ? px[alpha] : 1.f;
@@ -275,7 +302,7 @@ OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* ma
             for (int j = 0; j < n; ++j) {
                 const int i = xs[size_t(j)];
                 float* px = row + size_t(i) * size_t(nch);
-                const float m = mrow ? mrow[i] : 1.f;
+                const float m = mrow ? mrow[size_t(i) * mstride] : 1.f;
                 const float a = alpha >= 0 ? px[alpha] : 1.f;
                 const float k = (alpha >= 0 && a != 0.f) ? a : 1.f;
                 for (int c = 0; c < 3; ++c) {

@@ -7,6 +7,7 @@
 #include "node_pvt.h"
 
 #include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imagebufalgo_util.h>
 
 namespace idmatte::nodes {
 
@@ -138,34 +139,63 @@ OIIO::ImageBuf Keyer::compute(OIIO::ROI roi, int nthreads)
     const std::shared_ptr<const RankImage> ranks = cl.layer->ranks(nthreads);
     std::shared_ptr<const OIIO::ImageBuf> source = input_image("source", roi, nthreads);
     const OIIO::ROI r = clip_roi(roi, source->roi());
-    const OIIO::ImageBuf m = idmatte::matte(*ranks, selection(), r, nthreads);
-    if (m.has_error())
-        throw Error(cl.layer->context(), m.geterror());
+
+    // One new RGBA image: the matte goes straight into its A (the kernel's ROI channel), then
+    // one pass fills R, G, B from it and the source. Each pixel is touched twice, instead of
+    // once per ImageBufAlgo step.
+    OIIO::ImageSpec spec(r.width(), r.height(), 4, OIIO::TypeDesc::FLOAT);
+    spec.x = r.xbegin, spec.y = r.ybegin;
+    const OIIO::ImageSpec& from = source->spec();
+    spec.full_x = from.full_x, spec.full_y = from.full_y;
+    spec.full_width = from.full_width, spec.full_height = from.full_height;
+    spec.channelnames = { "R", "G", "B", "A" };
+    spec.alpha_channel = 3;
+    OIIO::ImageBuf out(spec, OIIO::InitializePixels::No);
+    OIIO::ROI alpha = r;
+    alpha.chbegin = 3, alpha.chend = 4;
+    if (!idmatte::matte(out, *ranks, selection(), alpha, nthreads))
+        throw Error(cl.layer->context(), out.geterror());
 
     const std::string output = string_param("output");
     if (output == "matte_only") {
-        const int spread[4] = { 0, 0, 0, 0 };
-        const std::string names[4] = { "R", "G", "B", "A" };
-        OIIO::ImageBuf out = IBA::channels(m, 4, spread, {}, names, false, nthreads);
+        IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
+            for (int y = block.ybegin; y < block.yend; ++y) {
+                float* px = static_cast<float*>(out.pixeladdr(block.xbegin, y));
+                for (int x = block.xbegin; x < block.xend; ++x, px += 4)
+                    px[0] = px[1] = px[2] = px[3];
+            }
+        });
         return out;
     }
-    // Source RGB (straight colour when unpremult is on), then the matte as A.
-    OIIO::ImageBuf colour = bool_param("unpremult") ? IBA::unpremult(*source, r, nthreads)
-                                                    : IBA::copy(*source, OIIO::TypeDesc::FLOAT,
-                                                                r, nthreads);
-    if (colour.nchannels() < 4) {
-        const int order[4] = { 0, 1, 2, -1 };
-        colour = IBA::channels(colour, 4, order, {}, {}, false, nthreads);
+    // Source RGB (straight colour when unpremult is on: divided by its alpha where that is not
+    // 0, as ImageBufAlgo::unpremult), times the matte for premult. A local float source is read
+    // in place; anything else is made one first.
+    OIIO::ImageBuf converted;
+    const OIIO::ImageBuf* src = source.get();
+    if (!src->localpixels() || src->spec().format != OIIO::TypeDesc::FLOAT) {
+        converted = IBA::copy(*src, OIIO::TypeDesc::FLOAT, r, nthreads);
+        src = &converted;
     }
-    if (output == "premult") {
-        const int spread[4] = { 0, 0, 0, 0 };
-        IBA::mul(colour, colour, IBA::channels(m, 4, spread, {}, {}, false, nthreads), r,
-                 nthreads);
-    }
-    IBA::paste(colour, r.xbegin, r.ybegin, 0, 3, m, {}, nthreads);
-    colour.specmod().channelnames = { "R", "G", "B", "A" };
-    colour.specmod().alpha_channel = 3;
-    return colour;
+    const int nch = src->nchannels();
+    const int src_alpha = src->spec().alpha_channel >= 0 ? src->spec().alpha_channel
+                                                         : src->spec().channelindex("A");
+    const bool unpremult = bool_param("unpremult") && src_alpha >= 0;
+    const bool premult = output == "premult";
+    IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
+        for (int y = block.ybegin; y < block.yend; ++y) {
+            const float* in = static_cast<const float*>(src->pixeladdr(block.xbegin, y));
+            float* px = static_cast<float*>(out.pixeladdr(block.xbegin, y));
+            for (int x = block.xbegin; x < block.xend; ++x, in += nch, px += 4) {
+                const float a = unpremult ? in[src_alpha] : 0.f;
+                const float m = premult ? px[3] : 1.f;
+                for (int c = 0; c < 3; ++c) {
+                    const float v = c < nch ? in[c] : 0.f;
+                    px[c] = (unpremult && a != 0.f ? v / a : v) * m;
+                }
+            }
+        }
+    });
+    return out;
 }
 
 }  // namespace idmatte::nodes

@@ -548,18 +548,19 @@ bool inside(const OIIO::ROI& r, int x, int y)
     return x >= r.xbegin && x < r.xend && y >= r.ybegin && y < r.yend;
 }
 
-// dst after a kernel over `roi`: inside roi, channels [0, nch) equal `expected` (a returning
-// form's result, 0 outside its window); everything else still holds its sentinel.
+// dst after a kernel over `roi`: inside roi, channels [first, first + nch) equal `expected`'s
+// channels [0, nch) (a returning form's result, 0 outside its window); everything else still
+// holds its sentinel.
 void expect_written_only(const OIIO::ImageBuf& dst, const OIIO::ImageBuf& expected,
-                         const OIIO::ROI& roi, int nch, float tolerance = 0.f)
+                         const OIIO::ROI& roi, int nch, float tolerance = 0.f, int first = 0)
 {
     for (int y = dst.ybegin(); y < dst.yend(); ++y)
         for (int x = dst.xbegin(); x < dst.xend(); ++x)
             for (int c = 0; c < dst.nchannels(); ++c) {
                 const float got = dst.getchannel(x, y, 0, c);
-                if (inside(roi, x, y) && c < nch) {
+                if (inside(roi, x, y) && c >= first && c < first + nch) {
                     const float want = inside(expected.roi(), x, y)
-                                           ? expected.getchannel(x, y, 0, c)
+                                           ? expected.getchannel(x, y, 0, c - first)
                                            : 0.f;
                     ASSERT_NEAR(got, want, tolerance) << x << "," << y << " c" << c;
                 } else {
@@ -632,6 +633,30 @@ TEST(IntoBuffer, KeyableAndPreviewWriteOnlyTheRoi)
     OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(-4, 36, -2, 26), 3);
     ASSERT_TRUE(keyable(dst, r)) << dst.geterror();
     expect_written_only(dst, keyable(r), dst.roi(), 3);
+}
+
+TEST(IntoBuffer, RoiChannelsChooseWhereTheResultGoes)
+{
+    // As in ImageBufAlgo, the ROI's first channel is where the result is written: a matte
+    // straight into the A of an RGBA image, a keyable image into channels 1-3.
+    const OIIO::ROI data(0, 32, 0, 24);
+    const RankImage r = random_ranks(data, data, 6, 77u, kPool);
+    const Selection sel({ A, B });
+    OIIO::ROI roi(4, 30, 2, 20);
+    roi.chbegin = 3, roi.chend = 4;
+    OIIO::ImageBuf rgba = sentinel_dst(OIIO::ROI(-2, 34, -1, 25), 4);
+    ASSERT_TRUE(matte(rgba, r, sel, roi)) << rgba.geterror();
+    expect_written_only(rgba, matte(r, sel), roi, 1, 0.f, 3);
+    roi.chbegin = 1, roi.chend = 4;
+    OIIO::ImageBuf five = sentinel_dst(OIIO::ROI(-2, 34, -1, 25), 5);
+    ASSERT_TRUE(keyable(five, r, roi)) << five.geterror();
+    expect_written_only(five, keyable(r), roi, 3, 0.f, 1);
+    // Channels past the destination's last are an error on dst, and nothing is written.
+    roi.chbegin = 2;
+    OIIO::ImageBuf four = sentinel_dst(OIIO::ROI(-2, 34, -1, 25), 4);
+    EXPECT_FALSE(keyable(four, r, roi));
+    EXPECT_NE(four.geterror().find("needs 3 from channel 2"), std::string::npos);
+    expect_written_only(four, keyable(r), OIIO::ROI(), 0);
 }
 
 TEST(IntoBuffer, BadInputIsAnErrorOnDstNamingTheLayer)

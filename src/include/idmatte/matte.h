@@ -16,8 +16,10 @@
 ///   the ranks' data window, which it must overlap) and throws Error. The form writing into
 ///   `dst` follows ImageBufAlgo: a default ROI means dst's region when dst is initialised (else
 ///   the ranks' data window); an uninitialised dst is allocated over the ROI; only the ROI of
-///   dst is written, in dst's first channels (any pixel type: converted), every other pixel and
-///   channel is left untouched; pixels outside the ranks' data window get 0. It returns false
+///   dst is written, in the channels from the ROI's chbegin on (0 for a default ROI; any pixel
+///   type: converted), every other pixel and channel is left untouched (so a matte can go
+///   straight into the A of an RGBA image: roi.chbegin = 3); pixels outside the ranks' data
+///   window get 0. It returns false
 ///   with the message on dst (dst.geterror()) instead of throwing. Messages name the layer.
 
 #include <idmatte/matte_list.h>
@@ -33,14 +35,14 @@ namespace idmatte {
 /// One channel "A": per pixel, the summed coverage of the ranks whose id is in `selection`.
 OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::ROI roi = {},
                      int nthreads = 0);
-/// The matte into channel 0 of `dst` over `roi` (see the shared rules).
+/// The matte into channel roi.chbegin (0 by default) of `dst` over `roi` (see the shared rules).
 bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selection,
            OIIO::ROI roi = {}, int nthreads = 0);
 
 /// The keyable image (R, G, B): R and G are the coverage-weighted id colours, B is the rank-0 id
 /// itself, bit-exact, so an eyedropper sample of B is an id.
 OIIO::ImageBuf keyable(const RankImage& ranks, OIIO::ROI roi = {}, int nthreads = 0);
-/// The keyable image into channels 0-2 of `dst` over `roi`. B holds id bits only in a float dst.
+/// The keyable image into three channels of `dst` from roi.chbegin (0-2 by default) over `roi`. B holds id bits only in a float dst.
 bool keyable(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::ROI roi = {}, int nthreads = 0);
 
 /// The colour of an id in the keyable image (the reference tools' formula).
@@ -57,7 +59,7 @@ PreviewMode parse_preview_mode(std::string_view text);
 /// by their matte, so the current selection shows on top of the colours.
 OIIO::ImageBuf preview(const RankImage& ranks, PreviewMode mode, const Selection& highlight = {},
                        OIIO::ROI roi = {}, int nthreads = 0);
-/// The preview into channels 0-2 of `dst` over `roi`.
+/// The preview into three channels of `dst` from roi.chbegin (0-2 by default) over `roi`.
 bool preview(OIIO::ImageBuf& dst, const RankImage& ranks, PreviewMode mode,
              const Selection& highlight = {}, OIIO::ROI roi = {}, int nthreads = 0);
 

@@ -40,8 +40,8 @@ inline OIIO::ROI resolve_roi(const RankImage& ranks, OIIO::ROI roi)
 // ImageBufAlgo's rules for a destination: a default ROI is dst's region when dst holds pixels,
 // else the ranks' data window; an uninitialised dst is allocated over the ROI (float, the
 // ranks' display window, `channels`); an initialised one is written only inside the ROI
-// (clipped to dst) and only in its first channels.size() channels. Throws Error naming the
-// ranks on a dst the kernel cannot fill.
+// (clipped to dst) and only in channels.size() channels from the ROI's chbegin (0 for a
+// default ROI). Throws Error naming the ranks on a dst the kernel cannot fill.
 inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::ROI roi,
                              std::initializer_list<const char*> channels)
 {
@@ -64,14 +64,16 @@ inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::
         r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = nch;
         return r;
     }
-    if (dst.nchannels() < nch)
+    const int first = roi.defined() ? roi.chbegin : 0;
+    if (first < 0 || dst.nchannels() < first + nch)
         throw Error(ErrorKind::Usage, ranks.context(), "the destination has " + std::to_string(dst.nchannels())
                                          + " channel(s); this result needs "
-                                         + std::to_string(nch));
+                                         + std::to_string(nch) + " from channel "
+                                         + std::to_string(first));
     if (dst.spec().depth != 1)
         throw Error(ErrorKind::Usage, ranks.context(), "the destination is a volume; it must be a 2D image");
     OIIO::ROI r = roi.defined() ? OIIO::roi_intersection(roi, dst.roi()) : dst.roi();
-    r.zbegin = dst.spec().z, r.zend = dst.spec().z + 1, r.chbegin = 0, r.chend = nch;
+    r.zbegin = dst.spec().z, r.zend = dst.spec().z + 1, r.chbegin = first, r.chend = first + nch;
     if (r.width() <= 0 || r.height() <= 0)
         throw Error(ErrorKind::Usage, ranks.context(), "the region " + roi_text(roi)
                                          + " does not overlap the destination "
@@ -82,7 +84,7 @@ inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::
 }
 
 // Run `f(ranks_of_pixel, out_pixel)` for every pixel of roi on OIIO's pool, writing channels
-// [0, nch) of dst. Pixels of roi outside the ranks' data window hold no ids: they get 0.
+// [roi.chbegin, roi.chend) of dst (out_pixel points at the first). Pixels of roi outside the ranks' data window hold no ids: they get 0.
 // A local float dst is written in place; any other through a float row and set_pixels (which
 // converts to dst's type).
 template<class F>
@@ -103,6 +105,7 @@ void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, 
             const size_t step = direct ? size_t(dst.pixel_stride()) / sizeof(float) : size_t(nch);
             for (int y = r.ybegin; y < r.yend; ++y) {
                 float* out = direct ? static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin))
+                                          + roi.chbegin
                                     : row.data();
                 const bool inside = y >= held.ybegin && y < held.yend;
                 int x = r.xbegin;
@@ -116,7 +119,8 @@ void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, 
                         std::fill(out, out + nch, 0.f);
                 }
                 if (!direct)
-                    dst.set_pixels(OIIO::ROI(r.xbegin, r.xend, y, y + 1, roi.zbegin, roi.zend, 0, nch),
+                    dst.set_pixels(OIIO::ROI(r.xbegin, r.xend, y, y + 1, roi.zbegin, roi.zend,
+                                             roi.chbegin, roi.chend),
                                    OIIO::TypeDesc::FLOAT, row.data());
             }
         });
