@@ -313,6 +313,28 @@ def test_graph_set_and_python_graph(tmp_path):
 # Cache and recomputation
 
 
+def test_two_keyers_on_one_source_decode_once(scene_exr):
+    # The ranks come from the core's shared cache: the second Keyer (and a Keyable on the
+    # same source) reuse the first one's decode.
+    idmatte.clear_cache()
+    src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject")
+    body = nodes.Keyer(src, matte_list="bunny1:body")
+    nose = nodes.Keyer(src, matte_list="bunny1:nose")
+    before = idmatte.cache_stats()["decodes"]
+    body.evaluate()
+    after_first = idmatte.cache_stats()["decodes"]
+    assert after_first > before  # the file opened and the layer decoded
+    nose.evaluate()
+    nodes.Keyable(src).evaluate()
+    assert idmatte.cache_stats()["decodes"] == after_first
+    assert_matte(nose, scene_exr, ["bunny1:nose"])
+    # A second CryptoSource on the same file shares them too.
+    other = nodes.Keyer(nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject"),
+                        matte_list="bunny1:*")
+    other.evaluate()
+    assert idmatte.cache_stats()["decodes"] == after_first
+
+
 def test_list_change_recomputes_only_the_keyer(scene_exr):
     src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject")
     key = nodes.Keyer(src, matte_list="bunny1:body")
