@@ -454,7 +454,7 @@ int run_batch(const CommandLine& cl)
                                            t > 0 ? double(ok) / t : 0.0);
         std::fprintf(stderr, "%s\n", line.c_str());
     } else if (o.verbosity > 1) {
-        std::fprintf(stderr, "idmatte: done in %.3f s\n", t);
+        std::fprintf(stderr, failed ? "idmatte: failed after %.3f s\n" : "idmatte: done in %.3f s\n", t);
     }
     return status;
 }

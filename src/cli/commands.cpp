@@ -111,11 +111,11 @@ void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const cha
 }
 
 // A doubtful list: a warning, or with --strict an error (the frame fails, nothing is written).
-void warn(FrameState& st, const std::string& message)
+void warn(FrameState& st, const std::string& context, const std::string& message)
 {
     if (st.options && st.options->strict)
-        throw Error(ErrorKind::Usage, {}, message + " (--strict)");
-    st.warnings.push_back(message);
+        throw Error(ErrorKind::Usage, context, message + " (--strict)");
+    st.warnings.push_back(Error(ErrorKind::Usage, context, message).what());
 }
 
 void warn_unmatched(FrameState& st, const Layer& layer, const std::vector<std::string>& unmatched)
@@ -127,10 +127,10 @@ void warn_unmatched(FrameState& st, const Layer& layer, const std::vector<std::s
         names.push_back(e.name);
     for (const std::string& u : unmatched) {
         if (has_wildcards(u))
-            warn(st, layer.context() + ": pattern '" + u + "' matches no name"
+            warn(st, layer.context(), "pattern '" + u + "' matches no name"
                          + did_you_mean(u, names));
         else
-            warn(st, layer.context() + ": '" + u + "' is not in the manifest"
+            warn(st, layer.context(), "'" + u + "' is not in the manifest"
                          + did_you_mean(unescape_entry(u), names) + " (matched by its hash)");
     }
 }
@@ -142,7 +142,7 @@ void warn_empty(FrameState& st, const Layer& layer, const OIIO::ImageBuf& matte)
     if (st.entries.empty())
         return;  // planning warned about the empty list already
     if (OIIO::ImageBufAlgo::nonzero_region(matte).npixels() == 0)  // all zero: an empty ROI
-        warn(st, layer.context() + ": '" + format_list(st.entries) + "' selects no pixel");
+        warn(st, layer.context(), "'" + format_list(st.entries) + "' selects no pixel");
 }
 
 // The matte of the current list, as the current result.

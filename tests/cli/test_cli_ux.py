@@ -125,7 +125,8 @@ def test_name_missing_from_manifest_warns(run, render_file, tmp_path):
     out.unlink()
     p = run(render_file, "--strict", "--layer", "CryptoObject", "--matte", "body, grund",
             "-o", out)
-    error(p, "'grund' is not in the manifest", "--strict")
+    line = error(p, "'grund' is not in the manifest", "--strict")
+    assert line.count(str(render_file)) == 1, line  # the file named once, as in the warning
     assert not out.exists()
 
 
@@ -368,3 +369,10 @@ def test_premult_copies_only_metadata_of_its_channels(run, psyop, tmp_path):
     spec = oiio.ImageInput.open(str(kept)).spec()
     names = {a.name: a.value for a in spec.extra_attribs if a.name.startswith("cryptomatte/")}
     assert "crypto_object" in names.values() and len(names) >= 2
+
+
+def test_verbose_timing_line_does_not_call_a_failure_done(run, tmp_path):
+    p = run(tmp_path / "none.exr", "--info", "-v")
+    assert p.returncode == 2, p.stderr
+    assert "no such file" in p.stderr
+    assert "done in" not in p.stderr and "idmatte: failed after" in p.stderr
