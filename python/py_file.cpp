@@ -39,21 +39,18 @@ py::object name_or_none(const Manifest& manifest, uint32_t id)
     return name ? py::object(py::str(*name)) : py::object(py::none());
 }
 
-// The rank pixels of a layer as two zero-copy read-only views: ids (h, w, depth) uint32 and
-// coverage (h, w, depth) float32, both into the interleaved RankImage.
+// The rank pixels of a layer as two zero-copy read-only views of the RankImage's planes: ids
+// (h, w, depth) uint32 and coverage (h, w, depth) float32.
 py::tuple rank_views(std::shared_ptr<const RankImage> ranks)
 {
     const OIIO::ROI& roi = ranks->roi();
-    const py::ssize_t h = roi.height(), w = roi.width(), d = ranks->depth();
-    const py::ssize_t s = sizeof(RankSample);
+    const std::vector<py::ssize_t> shape { roi.height(), roi.width(), ranks->depth() };
     auto* holder = new std::shared_ptr<const RankImage>(ranks);
     py::capsule owner(holder, [](void* p) {
         delete static_cast<std::shared_ptr<const RankImage>*>(p);
     });
-    const RankSample* base = ranks->samples().data();
-    std::vector<py::ssize_t> shape { h, w, d }, strides { w * d * s, d * s, s };
-    py::array ids(py::dtype::of<uint32_t>(), shape, strides, &base->id, owner);
-    py::array cov(py::dtype::of<float>(), shape, strides, &base->coverage, owner);
+    py::array ids(py::dtype::of<uint32_t>(), shape, ranks->id_plane().data(), owner);
+    py::array cov(py::dtype::of<float>(), shape, ranks->coverage_plane().data(), owner);
     make_read_only(ids);
     make_read_only(cov);
     return py::make_tuple(ids, cov);

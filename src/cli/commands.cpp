@@ -346,7 +346,7 @@ void run_pick(FrameState& st, const Step& step)
     // Nuke counts y up from the bottom of the format (the display window); OIIO down from its top.
     const OIIO::ROI& display = ranks->display_window();
     const int y = step.bottom_origin ? display.yend - 1 - (step.y - display.ybegin) : step.y;
-    if (!display.contains(step.x, y) && !ranks->pixel(step.x, y))
+    if (!display.contains(step.x, y) && !ranks->ids(step.x, y))
         throw Error(ErrorKind::Usage, st.input, OIIO::Strutil::fmt::format(
                                        "--pick {}: outside the image: {}x{} (x {}..{}, y {}..{} "
                                        "counted from the {})",

@@ -151,10 +151,11 @@ namespace {
                     std::copy(b, b + 4, px);
                     int c = 4;
                     for (const auto& ranks : ranks_of) {
-                        const RankSample* r = ranks->pixel(spec.x + x, y);
+                        const uint32_t* ids = ranks->ids(spec.x + x, y);
+                        const float* cov = ranks->coverage(spec.x + x, y);
                         for (int k = 0; k < ranks->depth(); ++k) {
-                            px[c++] = id_to_float(r[k].id);  // bit copy, never a numeric cast
-                            px[c++] = r[k].coverage;
+                            px[c++] = id_to_float(ids[k]);  // bit copy, never a numeric cast
+                            px[c++] = cov[k];
                         }
                     }
                 }

@@ -22,6 +22,13 @@ LayerRef RenderResult::find_layer(std::string_view name) const
 
 namespace {
 
+// One rank of a rendered pixel: the layout of the image handed to Layer::from_imagebuf
+// (channel pairs id, coverage per rank, interleaved per pixel).
+struct RankSample {
+    uint32_t id = 0;
+    float coverage = 0.f;
+};
+
     constexpr const char* k_layer_names[3] = { "CryptoObject", "CryptoMaterial", "CryptoAsset" };
     constexpr double k_pi = 3.14159265358979323846;
     // Objects are binned into square tiles of this many pixels, so a sample tests only the

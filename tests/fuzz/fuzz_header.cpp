@@ -142,14 +142,15 @@ void exercise_layer(const File& file, const Layer& layer)
                "RankImage region is not the data window");
     // Probe the centre pixel: matte of its rank-0 id against an independent sum.
     const int px = dw.xbegin + dw.width() / 2, py = dw.ybegin + dw.height() / 2;
-    const RankSample* s = ranks->pixel(px, py);
-    FUZZ_CHECK(s != nullptr, "centre pixel outside the RankImage");
+    const uint32_t* ids = ranks->ids(px, py);
+    const float* cov = ranks->coverage(px, py);
+    FUZZ_CHECK(ids != nullptr && cov != nullptr, "centre pixel outside the RankImage");
     if (ranks->depth() > 0) {
-        const uint32_t id = s[0].id;
+        const uint32_t id = ids[0];
         float expected = 0.f;
         for (int k = 0; k < ranks->depth(); ++k)
-            if (s[k].id == id)
-                expected += s[k].coverage;
+            if (ids[k] == id)
+                expected += cov[k];
         OIIO::ImageBuf m;
         if (fuzz::expect_ok_or_error("matte", [&] { m = matte(*ranks, Selection({ id }), {}, 1); })) {
             FUZZ_CHECK(m.spec().x == dw.xbegin && m.spec().y == dw.ybegin

@@ -118,7 +118,7 @@ TEST(Cache, EvictsLeastRecentlyUsedUnderTheLimit)
         render_to_file(scene(64, 32, { rect("o" + std::to_string(i), 0, 0, 10.0 + i, 20) }), path);
         layers.push_back(File::open(path)->layer("CryptoObject"));
     }
-    const size_t one = size_t(64) * 32 * 6 * sizeof(RankSample);
+    const size_t one = size_t(64) * 32 * 6 * (sizeof(uint32_t) + sizeof(float));
     const auto& cache = Cache::shared();
     cache->clear();
     cache->set_max_bytes(2 * one + one / 2);  // room for two layers' ranks
@@ -138,7 +138,7 @@ TEST(Cache, EvictsLeastRecentlyUsedUnderTheLimit)
     // Lowering the limit evicts at once; values in use stay valid.
     cache->set_max_bytes(0);
     EXPECT_EQ(cache->bytes(), 0u);
-    EXPECT_EQ(r0->samples().size(), size_t(64) * 32 * 6);
+    EXPECT_EQ(r0->id_plane().size(), size_t(64) * 32 * 6);
 }
 
 TEST(Cache, ConcurrentRequestsDecodeOnce)
@@ -199,8 +199,8 @@ TEST(Cache, RoiRequestsShareTheWholeDecode)
     for (int y = 0; y < 30; ++y)
         for (int x = 10; x < 12; ++x)
             for (int k = 0; k < 6; ++k) {
-                ASSERT_EQ(again->pixel(x, y)[k].id, all->pixel(x, y)[k].id);
-                ASSERT_EQ(again->pixel(x, y)[k].coverage, all->pixel(x, y)[k].coverage);
+                ASSERT_EQ(again->ids(x, y)[k], all->ids(x, y)[k]);
+                ASSERT_EQ(again->coverage(x, y)[k], all->coverage(x, y)[k]);
             }
     EXPECT_ERROR_WITH(layer->ranks(OIIO::ROI(100, 110, 0, 5)), path, "CryptoObject",
                       "does not overlap");

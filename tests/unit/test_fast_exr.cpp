@@ -45,7 +45,8 @@ void expect_same_as_oiio(const std::string& path)
             ASSERT_EQ(ranks->roi().height(), spec.height);
             for (int y = 0; y < spec.height; ++y)
                 for (int x = 0; x < spec.width; ++x) {
-                    const RankSample* px = ranks->pixel(spec.x + x, spec.y + y);
+                    const uint32_t* ids = ranks->ids(spec.x + x, spec.y + y);
+                    const float* cov = ranks->coverage(spec.x + x, spec.y + y);
                     const float* raw = all.data()
                                        + (size_t(y) * size_t(spec.width) + size_t(x))
                                              * size_t(spec.nchannels);
@@ -54,8 +55,8 @@ void expect_same_as_oiio(const std::string& path)
                         uint32_t id_bits, cov_bits, got_cov;
                         std::memcpy(&id_bits, raw + rc.id, 4);
                         std::memcpy(&cov_bits, raw + rc.coverage, 4);
-                        std::memcpy(&got_cov, &px[k].coverage, 4);
-                        ASSERT_EQ(px[k].id, id_bits) << "id at " << x << "," << y << " rank " << k;
+                        std::memcpy(&got_cov, &cov[k], 4);
+                        ASSERT_EQ(ids[k], id_bits) << "id at " << x << "," << y << " rank " << k;
                         ASSERT_EQ(got_cov, cov_bits) << "coverage at " << x << "," << y << " rank " << k;
                     }
                 }

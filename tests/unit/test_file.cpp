@@ -173,8 +173,8 @@ void check_fixture_layers(const std::string& path)
         for (int y = raw.y; y < raw.y + raw.height; ++y)
             for (int x = raw.x; x < raw.x + raw.width; ++x)
                 for (int k = 0; k < raw.depth; ++k) {
-                    ASSERT_EQ(ranks->pixel(x, y)[k].id, raw.id(x, y, k));
-                    ASSERT_EQ(float_to_id(ranks->pixel(x, y)[k].coverage), float_to_id(raw.c(x, y, k)));
+                    ASSERT_EQ(ranks->ids(x, y)[k], raw.id(x, y, k));
+                    ASSERT_EQ(float_to_id(ranks->coverage(x, y)[k]), float_to_id(raw.c(x, y, k)));
                 }
         const Manifest& m = L->manifest();
         ASSERT_FALSE(m.empty()) << L->context();
@@ -301,7 +301,7 @@ TEST(Fixtures, CornellBoxRanksAreUnsorted)
     for (int y = raw.y; y < raw.y + raw.height; ++y)
         for (int x = raw.x; x < raw.x + raw.width; ++x)
             for (int k = 0; k < raw.depth; ++k)
-                ASSERT_EQ(r->pixel(x, y)[k].coverage, raw.c(x, y, k));
+                ASSERT_EQ(r->coverage(x, y)[k], raw.c(x, y, k));
 }
 
 TEST(Fixtures, CornellBoxWildcardLikeNames)
@@ -472,8 +472,8 @@ TEST(FileLayers, ChannelSpellings)
         for (int y = 0; y < L.ranks.height; ++y)
             for (int x = 0; x < L.ranks.width; ++x)
                 for (int k = 0; k < 6; ++k) {
-                    ASSERT_EQ(r->pixel(x, y)[k].id, L.ranks.ids[L.ranks.at(x, y, k)]) << spelling;
-                    ASSERT_EQ(r->pixel(x, y)[k].coverage, L.ranks.cov[L.ranks.at(x, y, k)]);
+                    ASSERT_EQ(r->ids(x, y)[k], L.ranks.ids[L.ranks.at(x, y, k)]) << spelling;
+                    ASSERT_EQ(r->coverage(x, y)[k], L.ranks.cov[L.ranks.at(x, y, k)]);
                 }
     }
 }
@@ -493,8 +493,8 @@ TEST(FileLayers, OddDepthLastGroupRG)
         for (int y = 0; y < 4; ++y)
             for (int x = 0; x < 5; ++x)
                 for (int k = 0; k < depth; ++k) {
-                    ASSERT_EQ(r->pixel(x, y)[k].id, L.ranks.ids[L.ranks.at(x, y, k)]);
-                    ASSERT_EQ(r->pixel(x, y)[k].coverage, L.ranks.cov[L.ranks.at(x, y, k)]);
+                    ASSERT_EQ(r->ids(x, y)[k], L.ranks.ids[L.ranks.at(x, y, k)]);
+                    ASSERT_EQ(r->coverage(x, y)[k], L.ranks.cov[L.ranks.at(x, y, k)]);
                 }
         for (const char* n : { "CryptoAsset_a", "CryptoAsset_e" })
             expect_tiny_matte(*layer, L.ranks, 0, 0, n, hash_name(n));
@@ -513,9 +513,9 @@ TEST(FileLayers, UnsortedRanksKeptInFileOrder)
     write_exr(path, one_layer_part(L));
     const LayerRef layer = File::open(path)->layer("CryptoObject");
     const auto r = layer->ranks();
-    EXPECT_EQ(r->pixel(0, 0)[0].id, a);
-    EXPECT_EQ(r->pixel(0, 0)[2].id, b);
-    EXPECT_EQ(r->pixel(0, 0)[2].coverage, 0.7f);
+    EXPECT_EQ(r->ids(0, 0)[0], a);
+    EXPECT_EQ(r->ids(0, 0)[2], b);
+    EXPECT_EQ(r->coverage(0, 0)[2], 0.7f);
     EXPECT_EQ(layer_matte(*layer, { "CryptoObject_b" }).getchannel(0, 0, 0, 0), 0.7f);
     EXPECT_EQ(layer_matte(*layer, { "CryptoObject_a", "<0>" }).getchannel(0, 0, 0, 0), 0.1f + 0.2f);
     // Pick takes the highest rank, not the largest coverage.

@@ -20,11 +20,7 @@ void expect_same_ranks(const RankImage& a, const RankImage& b)
     ASSERT_EQ(a.roi(), b.roi());
     ASSERT_EQ(a.depth(), b.depth());
     ASSERT_EQ(a.display_window(), b.display_window());
-    ASSERT_EQ(a.samples().size(), b.samples().size());
-    for (size_t i = 0; i < a.samples().size(); ++i) {
-        ASSERT_EQ(a.samples()[i].id, b.samples()[i].id) << i;
-        ASSERT_EQ(std::memcmp(&a.samples()[i].coverage, &b.samples()[i].coverage, 4), 0) << i;
-    }
+    ASSERT_TRUE(idtest::same_planes(a, b));
 }
 
 void expect_same_mattes(const Layer& from_file, const Layer& from_memory)
@@ -99,8 +95,8 @@ TEST(FromImageBuf, DataWindowAndOddDepthInMemory)
     for (int y = 0; y < 9; ++y)
         for (int x = 0; x < 13; ++x)
             for (int k = 0; k < 5; ++k) {
-                ASSERT_EQ(r->pixel(4 + x, 3 + y)[k].id, L.ranks.ids[L.ranks.at(x, y, k)]);
-                ASSERT_EQ(r->pixel(4 + x, 3 + y)[k].coverage, L.ranks.cov[L.ranks.at(x, y, k)]);
+                ASSERT_EQ(r->ids(4 + x, 3 + y)[k], L.ranks.ids[L.ranks.at(x, y, k)]);
+                ASSERT_EQ(r->coverage(4 + x, 3 + y)[k], L.ranks.cov[L.ranks.at(x, y, k)]);
             }
     // The same file on disk gives the same layer.
     write_exr(dir + "/same.exr", part);
@@ -111,7 +107,7 @@ TEST(FromImageBuf, DataWindowAndOddDepthInMemory)
     for (int y = 5; y < 12; ++y)
         for (int x = 6; x < 9; ++x)
             for (int k = 0; k < 5; ++k)
-                ASSERT_EQ(sub->pixel(x, y)[k].id, r->pixel(x, y)[k].id);
+                ASSERT_EQ(sub->ids(x, y)[k], r->ids(x, y)[k]);
     EXPECT_EQ(M->ranks(), r);  // the whole window is the layer's own ranks
 }
 

@@ -18,6 +18,8 @@
 #include <random>
 
 using namespace idmatte;
+using idtest::Rank;
+using idtest::ranks_at;
 using Strings = std::vector<std::string>;
 
 namespace {
@@ -27,14 +29,14 @@ const uint32_t A = hash_name("bunny"), B = hash_name("cube"), C = hash_name("sph
 
 // Build a RankImage over `roi` (display `display`) from per-pixel rank lists.
 RankImage make_ranks(OIIO::ROI roi, OIIO::ROI display, int depth,
-                     const std::function<RankSample(int x, int y, int k)>& f)
+                     const std::function<Rank(int x, int y, int k)>& f)
 {
-    std::vector<RankSample> s;
+    std::vector<Rank> s;
     for (int y = roi.ybegin; y < roi.yend; ++y)
         for (int x = roi.xbegin; x < roi.xend; ++x)
             for (int k = 0; k < depth; ++k)
                 s.push_back(f(x, y, k));
-    return RankImage(roi, display, depth, std::move(s));
+    return idtest::ranks_from(roi, display, depth, s);
 }
 
 // A random image: per pixel, `depth` distinct ids from a pool (id 0 included), coverages in
@@ -43,7 +45,7 @@ RankImage random_ranks(OIIO::ROI roi, OIIO::ROI display, int depth, uint32_t see
                        const std::vector<uint32_t>& pool)
 {
     std::mt19937 rng(seed);
-    std::vector<RankSample> s;
+    std::vector<Rank> s;
     for (int64_t p = 0; p < roi.npixels(); ++p) {
         std::vector<uint32_t> ids = pool;
         std::shuffle(ids.begin(), ids.end(), rng);
@@ -52,12 +54,12 @@ RankImage random_ranks(OIIO::ROI roi, OIIO::ROI display, int depth, uint32_t see
             s.push_back({ ids[size_t(k)], c });
         }
     }
-    return RankImage(roi, display, depth, std::move(s));
+    return idtest::ranks_from(roi, display, depth, s);
 }
 
 // FORMAT.md: matte = sum over ranks whose id is in the set, exact 32-bit equality; summed in
 // rank order in float (as a float32 sum over ranks is defined).
-float ref_matte(const RankSample* px, int depth, const std::vector<uint32_t>& set)
+float ref_matte(const Rank* px, int depth, const std::vector<uint32_t>& set)
 {
     float sum = 0.f;
     for (int k = 0; k < depth; ++k)
@@ -68,7 +70,7 @@ float ref_matte(const RankSample* px, int depth, const std::vector<uint32_t>& se
 }
 
 // FORMAT.md: c1 = ((u << 8) mod 2^32) / (2^32 - 1), c2 = ((u << 16) mod 2^32) / (2^32 - 1).
-void ref_keyable(const RankSample* px, int depth, double& r, double& g)
+void ref_keyable(const Rank* px, int depth, double& r, double& g)
 {
     r = g = 0;
     for (int k = 0; k < depth; ++k) {
@@ -80,7 +82,7 @@ void ref_keyable(const RankSample* px, int depth, double& r, double& g)
 
 // FORMAT.md: per channel, sum over the first 4 ranks of fmod(mantissa(|id|) * f, 0.25) * cov,
 // f = 1, 16, 64; mantissa in [0.5, 1) as frexp's.
-void ref_preview(const RankSample* px, int depth, double rgb[3])
+void ref_preview(const Rank* px, int depth, double rgb[3])
 {
     const double f[3] = { 1, 16, 64 };
     for (int c = 0; c < 3; ++c)
@@ -119,18 +121,22 @@ TEST(RankImage, Construction)
 {
     const OIIO::ROI roi(2, 5, 1, 3);
     const RankImage r = make_ranks(roi, OIIO::ROI(0, 10, 0, 10), 3, [](int x, int y, int k) {
-        return RankSample { uint32_t(100 * x + 10 * y + k), float(k) };
+        return Rank { uint32_t(100 * x + 10 * y + k), float(k) };
     });
     EXPECT_EQ(r.depth(), 3);
     EXPECT_EQ(r.roi().xbegin, 2);
     EXPECT_EQ(r.roi().yend, 3);
-    ASSERT_NE(r.pixel(4, 2), nullptr);
-    EXPECT_EQ(r.pixel(4, 2)[1].id, 421u);
-    EXPECT_EQ(r.pixel(2, 1)[0].id, 210u);
-    EXPECT_EQ(r.pixel(1, 1), nullptr);
-    EXPECT_EQ(r.pixel(5, 1), nullptr);
-    EXPECT_EQ(r.pixel(2, 3), nullptr);
-    EXPECT_ERROR_WITH(RankImage(roi, roi, 3, std::vector<RankSample>(17)), "sample count");
+    ASSERT_NE(r.ids(4, 2), nullptr);
+    ASSERT_NE(r.coverage(4, 2), nullptr);
+    EXPECT_EQ(r.coverage(4, 2)[2], 2.f);
+    EXPECT_EQ(r.ids(4, 2)[1], 421u);
+    EXPECT_EQ(r.ids(2, 1)[0], 210u);
+    EXPECT_EQ(r.ids(1, 1), nullptr);
+    EXPECT_EQ(r.ids(5, 1), nullptr);
+    EXPECT_EQ(r.ids(2, 3), nullptr);
+    EXPECT_ERROR_WITH(idtest::ranks_from(roi, roi, 3, std::vector<Rank>(17)), "sample count");
+    EXPECT_ERROR_WITH(RankImage(roi, roi, 3, std::vector<uint32_t>(18), std::vector<float>(17)),
+                      "sample count");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -140,7 +146,7 @@ TEST(Matte, HandMadePixels)
 {
     // 3 x 1, depth 4, display window larger than the data window.
     const OIIO::ROI roi(10, 13, 5, 6);
-    std::vector<RankSample> s = {
+    std::vector<Rank> s = {
         // x = 10: A first, B second, the null id, C
         { A, 0.5f }, { B, 0.25f }, { 0u, 0.125f }, { C, 0.125f },
         // x = 11: unsorted: B small first, A large later
@@ -148,7 +154,7 @@ TEST(Matte, HandMadePixels)
         // x = 12: negative lobe on A
         { C, 1.25f }, { A, -0.25f }, { 0u, 0.f }, { 0u, 0.f },
     };
-    const RankImage r(roi, OIIO::ROI(0, 20, 0, 10), 4, s);
+    const RankImage r = idtest::ranks_from(roi, OIIO::ROI(0, 20, 0, 10), 4, s);
     const OIIO::ImageBuf mA = matte(r, Selection({ A }));
     ASSERT_FALSE(mA.has_error()) << mA.geterror();
     EXPECT_EQ(mA.spec().nchannels, 1);
@@ -203,7 +209,7 @@ TEST(Matte, RandomImagesAgainstReference)
             ASSERT_EQ(m.spec().width, roi.width());
             for (int y = roi.ybegin; y < roi.yend; ++y)
                 for (int x = roi.xbegin; x < roi.xend; ++x) {
-                    const float expected = ref_matte(r.pixel(x, y), depth, set);
+                    const float expected = ref_matte(ranks_at(r, x, y).data(), depth, set);
                     ASSERT_NEAR(at(m, x, y), expected, 1e-6f) << x << "," << y << " depth " << depth;
                     if (set.size() == 1)  // one id: at most one rank matches, exact
                         ASSERT_EQ(at(m, x, y), expected);
@@ -274,7 +280,8 @@ TEST(Keyable, FormulaAndBitExactRankZero)
         EXPECT_EQ(k.spec().full_width, 50);
         for (int y = roi.ybegin; y < roi.yend; ++y)
             for (int x = roi.xbegin; x < roi.xend; ++x) {
-                const RankSample* px = r.pixel(x, y);
+                const std::vector<Rank> pixel = ranks_at(r, x, y);
+                const Rank* px = pixel.data();
                 double er, eg;
                 ref_keyable(px, depth, er, eg);
                 ASSERT_NEAR(at(k, x, y, 0), er, 1e-6) << x << "," << y;
@@ -302,7 +309,7 @@ TEST(Keyable, KeyableColor)
     EXPECT_EQ(g, 0.f);
     // One rank of coverage 1: the pixel is the id's colour.
     const OIIO::ROI roi(0, 1, 0, 1);
-    const RankImage one(roi, roi, 2, { { A, 1.f }, { B, 0.f } });
+    const RankImage one = idtest::ranks_from(roi, roi, 2, { { A, 1.f }, { B, 0.f } });
     keyable_color(A, r, g);
     const OIIO::ImageBuf k = keyable(one);
     EXPECT_EQ(at(k, 0, 0, 0), r);
@@ -314,7 +321,7 @@ TEST(Keyable, RankZeroIdKeptEvenForOddBits)
 {
     // B carries the id bits whatever they are, even when rank 0's coverage is 0 or the id is 0.
     const OIIO::ROI roi(0, 3, 0, 1);
-    const RankImage r(roi, roi, 1, { { 0x008586a5u, 0.f }, { 0u, 1.f }, { 0x80800000u, 0.5f } });
+    const RankImage r = idtest::ranks_from(roi, roi, 1, { { 0x008586a5u, 0.f }, { 0u, 1.f }, { 0x80800000u, 0.5f } });
     const OIIO::ImageBuf k = keyable(r);
     EXPECT_EQ(float_to_id(at(k, 0, 0, 2)), 0x008586a5u);
     EXPECT_EQ(float_to_id(at(k, 1, 0, 2)), 0u);
@@ -333,7 +340,7 @@ TEST(Preview, ColorsFormula)
     for (int y = 0; y < 30; ++y)
         for (int x = 0; x < 40; ++x) {
             double e[3];
-            ref_preview(r.pixel(x, y), 6, e);
+            ref_preview(ranks_at(r, x, y).data(), 6, e);
             for (int c = 0; c < 3; ++c)
                 ASSERT_NEAR(at(p, x, y, c), e[c], 1e-6) << x << "," << y << " c" << c;
         }
@@ -343,8 +350,7 @@ TEST(Preview, OnlyFirstFourRanksColour)
 {
     // Ranks 4 and 5 carry a bright id: it must not show.
     const OIIO::ROI roi(0, 1, 0, 1);
-    const RankImage r(roi, roi, 6,
-                      { { A, 0.f }, { 0u, 0.f }, { B, 0.f }, { 0u, 0.f }, { C, 1.f }, { D, 1.f } });
+    const RankImage r = idtest::ranks_from(roi, roi, 6, { { A, 0.f }, { 0u, 0.f }, { B, 0.f }, { 0u, 0.f }, { C, 1.f }, { D, 1.f } });
     const OIIO::ImageBuf p = preview(r, PreviewMode::Colors);
     for (int c = 0; c < 3; ++c)
         EXPECT_EQ(at(p, 0, 0, c), 0.f);
@@ -382,7 +388,8 @@ TEST(Preview, EdgesAndHighlight)
     const OIIO::ImageBuf lit = preview(r, PreviewMode::Colors, hl);
     for (int y = 0; y < 20; ++y)
         for (int x = 0; x < 25; ++x) {
-            const RankSample* px = r.pixel(x, y);
+            const std::vector<Rank> pixel = ranks_at(r, x, y);
+                const Rank* px = pixel.data();
             double e[3];
             ref_preview(px, 6, e);
             const double m = ref_matte(px, 6, { A, B });
@@ -406,7 +413,7 @@ TEST(Preview, ParseMode)
 TEST(Pick, AddSemantics)
 {
     const OIIO::ROI roi(100, 102, 50, 51);
-    const RankImage r(roi, OIIO::ROI(0, 200, 0, 100), 5,
+    const RankImage r = idtest::ranks_from(roi, OIIO::ROI(0, 200, 0, 100), 5,
                       { // (100, 50): null first, then A, then B with no coverage, then C
                         { 0u, 0.4f }, { A, 0.3f }, { B, 0.f }, { C, 0.2f }, { D, -0.1f },
                         // (101, 50): only the null id and negative coverage
@@ -434,7 +441,7 @@ TEST(Pick, AddSemantics)
 TEST(Pick, RemoveSemantics)
 {
     const OIIO::ROI roi(0, 1, 0, 1);
-    const RankImage r(roi, roi, 4, { { 0u, 0.4f }, { A, 0.3f }, { B, 0.f }, { C, 0.3f } });
+    const RankImage r = idtest::ranks_from(roi, roi, 4, { { 0u, 0.4f }, { A, 0.3f }, { B, 0.f }, { C, 0.3f } });
     EXPECT_FALSE(pick(r, 0, 0, PickMode::Remove).found);
     Pick p = pick(r, 0, 0, PickMode::Remove, Selection({ C }));
     ASSERT_TRUE(p.found);
@@ -662,7 +669,7 @@ TEST(IntoBuffer, RoiChannelsChooseWhereTheResultGoes)
 TEST(IntoBuffer, BadInputIsAnErrorOnDstNamingTheLayer)
 {
     const OIIO::ROI data(0, 8, 0, 8);
-    const RankImage r(data, data, 1, std::vector<RankSample>(64), "shot.exr: layer 'CryptoObject'");
+    const RankImage r = idtest::ranks_from(data, data, 1, std::vector<Rank>(64), "shot.exr: layer 'CryptoObject'");
     OIIO::ImageBuf dst = sentinel_dst(OIIO::ROI(0, 8, 0, 8), 1);
     // Too few channels for keyable's R G B.
     EXPECT_FALSE(keyable(dst, r));

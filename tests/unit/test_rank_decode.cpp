@@ -45,8 +45,8 @@ void expect_matches_reference(const Layer& L, const RankImage& r)
         for (size_t p = 0; p < ids.size(); ++p) {
             uint32_t bits;
             std::memcpy(&bits, &ids[p], 4);
-            ASSERT_EQ(r.samples()[p * size_t(L.depth()) + size_t(k)].id, bits) << "rank " << k;
-            ASSERT_EQ(std::memcmp(&r.samples()[p * size_t(L.depth()) + size_t(k)].coverage,
+            ASSERT_EQ(r.id_plane()[p * size_t(L.depth()) + size_t(k)], bits) << "rank " << k;
+            ASSERT_EQ(std::memcmp(&r.coverage_plane()[p * size_t(L.depth()) + size_t(k)],
                                   &cov[p], 4), 0) << "rank " << k;
         }
     }
@@ -89,10 +89,13 @@ void expect_roi_decodes_are_crops(const Layer& L)
         ASSERT_EQ(part->roi().ybegin, want.ybegin);
         ASSERT_EQ(part->roi().yend, want.yend);
         for (int y = want.ybegin; y < want.yend; ++y)
-            ASSERT_EQ(std::memcmp(part->pixel(want.xbegin, y), whole->pixel(want.xbegin, y),
-                                  size_t(want.width()) * size_t(L.depth()) * sizeof(RankSample)),
-                      0)
-                << "row " << y << " of " << want.xbegin << ".." << want.xend;
+            for (const auto& [a, b] :
+                 { std::pair<const void*, const void*>(part->ids(want.xbegin, y),
+                                                       whole->ids(want.xbegin, y)),
+                   std::pair<const void*, const void*>(part->coverage(want.xbegin, y),
+                                                       whole->coverage(want.xbegin, y)) })
+                ASSERT_EQ(std::memcmp(a, b, size_t(want.width()) * size_t(L.depth()) * 4), 0)
+                    << "row " << y << " of " << want.xbegin << ".." << want.xend;
     }
 }
 

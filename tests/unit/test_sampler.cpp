@@ -90,7 +90,7 @@ const RankImage& object_ranks(const RenderResult& r)
 // The coverage of `id` at (x, y): the matte of one id (0 when absent).
 double coverage(const RankImage& ranks, int x, int y, uint32_t id)
 {
-    const RankSample* p = ranks.pixel(x, y);
+    const std::vector<idtest::Rank> p = idtest::ranks_at(ranks, x, y);
     double c = 0.0;
     for (int k = 0; k < ranks.depth(); ++k)
         if (p[k].id == id)
@@ -117,7 +117,7 @@ double rank_sum(const RankImage& ranks, int x, int y)
 {
     double s = 0.0;
     for (int k = 0; k < ranks.depth(); ++k)
-        s += ranks.pixel(x, y)[k].coverage;
+        s += ranks.coverage(x, y)[k];
     return s;
 }
 
@@ -418,7 +418,7 @@ TEST(Sampler, RankingKeepsTheLargestWeights)
         s.objects.push_back(rect("s" + std::to_string(i + 1), edges[i] / 16, -1,
                                  edges[i + 1] / 16, 2));
     const RenderResult r = render(s);
-    const RankSample* p = object_ranks(r).pixel(0, 0);
+    const std::vector<idtest::Rank> p = idtest::ranks_at(object_ranks(r), 0, 0);
     EXPECT_EQ(p[0].id, hash_name("s5"));
     EXPECT_EQ(p[0].coverage, 5.f / 16);
     EXPECT_EQ(p[1].id, hash_name("s4"));
@@ -431,7 +431,7 @@ TEST(Sampler, RankingKeepsTheLargestWeights)
     // With room for everything the coverages sum to one and the null id ranks too.
     s.depth = 8;
     const RenderResult all = render(s);
-    const RankSample* q = object_ranks(all).pixel(0, 0);
+    const std::vector<idtest::Rank> q = idtest::ranks_at(object_ranks(all), 0, 0);
     EXPECT_EQ(rank_sum(object_ranks(all), 0, 0), 1.0);
     EXPECT_EQ(q[5].id, hash_name("s1"));  // 1/16, tied with the null id: smaller bits first
     EXPECT_EQ(q[5].coverage, 1.f / 16);
@@ -449,7 +449,7 @@ TEST(Sampler, TiesAreBrokenByIdBits)
     const RenderResult r = render(s);
     const uint32_t a = hash_name("sphere"), b = hash_name("cube");  // 591e9a8d < d9682f08
     ASSERT_LT(a, b);
-    const RankSample* p = object_ranks(r).pixel(0, 0);
+    const std::vector<idtest::Rank> p = idtest::ranks_at(object_ranks(r), 0, 0);
     EXPECT_EQ(p[0].id, a);
     EXPECT_EQ(p[1].id, b);
     EXPECT_EQ(p[0].coverage, 0.5f);
@@ -499,7 +499,7 @@ TEST(Sampler, MitchellNegativeLobeIsRankedByMagnitude)
         // The rect's weight and the null id's (1 - c > 1) still sum to one.
         EXPECT_NEAR(rank_sum(ranks, 12, y), 1.0, 1e-6);
         mean += c / 8;
-        const RankSample* p = ranks.pixel(12, y);
+        const std::vector<idtest::Rank> p = idtest::ranks_at(ranks, 12, y);
         for (int k = 1; k < ranks.depth(); ++k)
             EXPECT_GE(std::fabs(p[k - 1].coverage), std::fabs(p[k].coverage));
     }
@@ -510,7 +510,7 @@ TEST(Sampler, MitchellNegativeLobeIsRankedByMagnitude)
 
     // With depth 1 the null id (coverage 1 + 1/128) wins.
     s.depth = 1;
-    EXPECT_EQ(object_ranks(render(s)).pixel(12, 0)[0].id, 0u);
+    EXPECT_EQ(object_ranks(render(s)).ids(12, 0)[0], 0u);
 }
 
 TEST(Sampler, NegativeWeightOutranksASmallerPositiveOne)
@@ -537,7 +537,7 @@ TEST(Sampler, NegativeWeightOutranksASmallerPositiveOne)
     s.objects.push_back(rect("sliver", 13.4375, -10, 13.5, 20));
     const RenderResult r = render(s);
     for (int y = 0; y < 8; ++y) {
-        const RankSample* p = object_ranks(r).pixel(12, y);
+        const std::vector<idtest::Rank> p = idtest::ranks_at(object_ranks(r), 12, y);
         EXPECT_EQ(p[0].id, 0u);
         EXPECT_EQ(p[1].id, hash_name("lobe"));
         EXPECT_EQ(p[2].id, hash_name("sliver"));
@@ -590,8 +590,8 @@ TEST(Sampler, NoObjectsIsAllNull)
     const RenderResult r = render(s);
     for (const LayerRef& layer : r.layers) {
         EXPECT_TRUE(layer->manifest().empty());
-        EXPECT_EQ(layer->ranks()->pixel(1, 1)[0].id, 0u);
-        EXPECT_EQ(layer->ranks()->pixel(1, 1)[0].coverage, 1.f);
+        EXPECT_EQ(layer->ranks()->ids(1, 1)[0], 0u);
+        EXPECT_EQ(layer->ranks()->coverage(1, 1)[0], 1.f);
     }
 }
 
@@ -622,12 +622,8 @@ TEST(Sampler, BitIdenticalForAnyThreadCountAndRoi)
     const RenderResult two = render(s, {}, 2);
     const RenderResult many = render(s, {}, 7);
     for (size_t l = 0; l < 3; ++l) {
-        const auto& a = one.layers[l]->ranks()->samples();
-        const auto& b = two.layers[l]->ranks()->samples();
-        const auto& c = many.layers[l]->ranks()->samples();
-        ASSERT_EQ(a.size(), b.size());
-        ASSERT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(RankSample)));
-        ASSERT_EQ(0, std::memcmp(a.data(), c.data(), a.size() * sizeof(RankSample)));
+        ASSERT_TRUE(idtest::same_planes(*one.layers[l]->ranks(), *two.layers[l]->ranks()));
+        ASSERT_TRUE(idtest::same_planes(*one.layers[l]->ranks(), *many.layers[l]->ranks()));
     }
     EXPECT_EQ(0, std::memcmp(one.beauty.localpixels(), two.beauty.localpixels(),
                              256 * 160 * 4 * sizeof(float)));
@@ -643,8 +639,7 @@ TEST(Sampler, BitIdenticalForAnyThreadCountAndRoi)
     EXPECT_EQ(part.beauty.spec().full_width, 256);
     for (int y = roi.ybegin; y < roi.yend; ++y)
         for (int x = roi.xbegin; x < roi.xend; ++x)
-            ASSERT_EQ(0, std::memcmp(pr.pixel(x, y), object_ranks(one).pixel(x, y),
-                                     sizeof(RankSample) * size_t(s.depth)));
+            ASSERT_EQ(idtest::ranks_at(pr, x, y), idtest::ranks_at(object_ranks(one), x, y));
     EXPECT_ERROR_KIND(render(s, OIIO::ROI(300, 400, 0, 10)), ErrorKind::Usage, "");
     EXPECT_ERROR_WITH(render(s, OIIO::ROI(300, 400, 0, 10)), "the render ROI does not overlap");
 }
@@ -669,8 +664,7 @@ TEST(Sampler, SeedChangesTheNoiseOnly)
     const RenderResult a = render(s);
     s.seed = 5;
     const RenderResult b = render(s);
-    EXPECT_NE(0, std::memcmp(object_ranks(a).samples().data(), object_ranks(b).samples().data(),
-                             object_ranks(a).samples().size() * sizeof(RankSample)));
+    EXPECT_FALSE(idtest::same_planes(object_ranks(a), object_ranks(b)));
     const AreaBounds bound = convex_area_bounds(19.4, 19.4, 4);
     EXPECT_NEAR(matte_sum(a, "d"), k_pi * 9.7 * 9.7, bound.statistical);
     EXPECT_NEAR(matte_sum(b, "d"), k_pi * 9.7 * 9.7, bound.statistical);
@@ -697,13 +691,7 @@ void expect_decodes_to(const std::string& path, const Layer& truth, HashKind has
     ASSERT_EQ(decoded->roi().width(), truth.ranks()->roi().width());
     ASSERT_EQ(decoded->roi().height(), truth.ranks()->roi().height());
     EXPECT_EQ(decoded->display_window().width(), truth.ranks()->display_window().width());
-    const auto& a = decoded->samples();
-    const auto& b = truth.ranks()->samples();
-    ASSERT_EQ(a.size(), b.size());
-    for (size_t i = 0; i < a.size(); ++i) {
-        ASSERT_EQ(a[i].id, b[i].id) << "sample " << i;
-        ASSERT_EQ(float_to_id(a[i].coverage), float_to_id(b[i].coverage)) << "sample " << i;
-    }
+    EXPECT_TRUE(idtest::same_planes(*decoded, *truth.ranks()));
 }
 
 Scene small_scene()

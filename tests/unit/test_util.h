@@ -6,12 +6,14 @@
 
 #include <idmatte/error.h>
 #include <idmatte/hash.h>
+#include <idmatte/rank_image.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -78,6 +80,51 @@ template<class F, class Check> void expect_error(F&& stmt, const char* text, Che
             EXPECT_EQ(e_.context(), std::string(ctx_)) << "message: " << e_.what();             \
         });                                                                                     \
     } while (0)
+
+// One rank as the tests write them, pixel by pixel; ranks_from() splits a list of them into
+// the RankImage's two planes and ranks_at() gives a pixel's back.
+struct Rank {
+    uint32_t id = 0;
+    float coverage = 0.f;
+};
+
+inline idmatte::RankImage ranks_from(OIIO::ROI roi, OIIO::ROI display, int depth,
+                                     const std::vector<Rank>& ranks, std::string context = {})
+{
+    std::vector<uint32_t> ids;
+    std::vector<float> coverage;
+    for (const Rank& r : ranks) {
+        ids.push_back(r.id);
+        coverage.push_back(r.coverage);
+    }
+    return idmatte::RankImage(roi, display, depth, std::move(ids), std::move(coverage),
+                              std::move(context));
+}
+
+inline std::vector<Rank> ranks_at(const idmatte::RankImage& r, int x, int y)
+{
+    std::vector<Rank> out;
+    const uint32_t* ids = r.ids(x, y);
+    const float* cov = r.coverage(x, y);
+    for (int k = 0; ids && k < r.depth(); ++k)
+        out.push_back({ ids[k], cov[k] });
+    return out;
+}
+
+inline bool operator==(const Rank& a, const Rank& b)
+{
+    return a.id == b.id && std::memcmp(&a.coverage, &b.coverage, sizeof(float)) == 0;
+}
+
+// The same region, depth and planes, bit for bit (coverage compared as bits: NaN too).
+inline bool same_planes(const idmatte::RankImage& a, const idmatte::RankImage& b)
+{
+    const auto& ca = a.coverage_plane();
+    const auto& cb = b.coverage_plane();
+    return a.roi() == b.roi() && a.depth() == b.depth() && a.id_plane() == b.id_plane()
+           && ca.size() == cb.size()
+           && std::memcmp(ca.data(), cb.data(), ca.size() * sizeof(float)) == 0;
+}
 
 inline bool contains(const std::string& s, const std::string& part)
 {

@@ -57,9 +57,9 @@ Strings validate_file(const TinyLayer& layer, std::string* context = nullptr, in
 }
 
 // The samples of w x h pixels of depth 2, every pixel a over b.
-std::vector<RankSample> sound_samples(int w, int h)
+std::vector<idtest::Rank> sound_samples(int w, int h)
 {
-    std::vector<RankSample> s;
+    std::vector<idtest::Rank> s;
     for (int i = 0; i < w * h; ++i) {
         s.push_back({ kA, 0.75f });
         s.push_back({ kB, 0.25f });
@@ -210,14 +210,14 @@ TEST(ValidatePixels, CountsAndFirstExamplesDoNotDependOnThreads)
     // Tall enough for many bands, with problems in all of them: the counts must add up over
     // the bands and the examples be the first in scanline order.
     const int w = 7, h = 300;
-    std::vector<RankSample> s = sound_samples(w, h);
-    auto at = [&](int x, int y, int k) -> RankSample& { return s[(size_t(y) * w + x) * 2 + k]; };
+    std::vector<idtest::Rank> s = sound_samples(w, h);
+    auto at = [&](int x, int y, int k) -> idtest::Rank& { return s[(size_t(y) * w + x) * 2 + k]; };
     for (int y = 3; y < h; y += 11) {
         at(6, y, 1) = { kA, 0.25f };                                         // duplicate
         at(5, y, 0).coverage = std::nanf("");                                // NaN
         at(4, y, 1) = { hash_name("n" + std::to_string(y % 13)), 0.5f };     // 13 unlisted ids
     }
-    const RankImage ranks(OIIO::ROI(10, 10 + w, 20, 20 + h), OIIO::ROI(0, 40, 0, 400), 2, s);
+    const RankImage ranks = idtest::ranks_from(OIIO::ROI(10, 10 + w, 20, 20 + h), OIIO::ROI(0, 40, 0, 400), 2, s);
     const Strings one = validate_pixels(ranks, kManifest, "ctx", {}, 1);
     EXPECT_EQ(one, validate_pixels(ranks, kManifest, "ctx", {}, 4));
     EXPECT_EQ(one, validate_pixels(ranks, kManifest, "ctx", {}, 0));
@@ -233,9 +233,9 @@ TEST(ValidatePixels, CountsAndFirstExamplesDoNotDependOnThreads)
 
 TEST(ValidatePixels, RoiAndEmptyManifest)
 {
-    std::vector<RankSample> s = sound_samples(4, 4);
+    std::vector<idtest::Rank> s = sound_samples(4, 4);
     s[(size_t(3) * 4 + 3) * 2].coverage = std::nanf("");  // pixel (3,3)
-    const RankImage ranks(OIIO::ROI(0, 4, 0, 4), OIIO::ROI(0, 4, 0, 4), 2, s);
+    const RankImage ranks = idtest::ranks_from(OIIO::ROI(0, 4, 0, 4), OIIO::ROI(0, 4, 0, 4), 2, s);
     // An empty manifest names nothing, so no id counts as missing from it.
     EXPECT_EQ(validate_pixels(ranks, Manifest(), "c"),
               Strings { "c: 1 coverage samples are NaN or infinite (e.g. (3,3))" });

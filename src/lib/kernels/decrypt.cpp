@@ -54,14 +54,15 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
     // is a manifest id.
     const auto for_each_listed = [&](int y0, int y1, auto&& f) {
         for (int y = y0; y < y1; ++y) {
-            const RankSample* px = ranks.pixel(roi.xbegin, y);
-            for (int x = roi.xbegin; x < roi.xend; ++x, px += depth)
+            const uint32_t* ids = ranks.ids(roi.xbegin, y);
+            const float* cov = ranks.coverage(roi.xbegin, y);
+            for (int x = roi.xbegin; x < roi.xend; ++x, ids += depth, cov += depth)
                 for (int k = 0; k < depth; ++k) {
-                    if (px[k].coverage == 0.f)
+                    if (cov[k] == 0.f)
                         continue;
-                    auto it = slot_of.find(px[k].id);
+                    auto it = slot_of.find(ids[k]);
                     if (it != slot_of.end())
-                        f(x, y, it->second, px[k].coverage);
+                        f(x, y, it->second, cov[k]);
                 }
         }
     };

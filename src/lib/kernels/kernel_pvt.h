@@ -83,8 +83,9 @@ inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::
     return r;
 }
 
-// Run `f(ranks_of_pixel, out_pixel)` for every pixel of roi on OIIO's pool, writing channels
-// [roi.chbegin, roi.chend) of dst (out_pixel points at the first). Pixels of roi outside the ranks' data window hold no ids: they get 0.
+// Run `f(ids, coverage, out_pixel)` (a pixel's `depth` ids and coverages) for every pixel of
+// roi on OIIO's pool, writing channels [roi.chbegin, roi.chend) of dst (out_pixel points at
+// the first). Pixels of roi outside the ranks' data window hold no ids: they get 0.
 // A local float dst is written in place; any other through a float row and set_pixels (which
 // converts to dst's type).
 template<class F>
@@ -112,9 +113,10 @@ void for_each_pixel(const RankImage& ranks, OIIO::ImageBuf& dst, OIIO::ROI roi, 
                 for (; x < (inside ? x0 : r.xend); ++x, out += step)
                     std::fill(out, out + nch, 0.f);
                 if (inside) {
-                    const RankSample* px = ranks.pixel(x0, y);
-                    for (; x < x1; ++x, out += step, px += depth)
-                        f(px, out);
+                    const uint32_t* ids = ranks.ids(x0, y);
+                    const float* cov = ranks.coverage(x0, y);
+                    for (; x < x1; ++x, out += step, ids += depth, cov += depth)
+                        f(ids, cov, out);
                     for (; x < r.xend; ++x, out += step)
                         std::fill(out, out + nch, 0.f);
                 }

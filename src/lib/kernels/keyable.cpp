@@ -21,17 +21,17 @@ bool keyable(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::ROI roi, int nth
     return pvt::run_into(dst, [&] {
     roi = pvt::prepare_dst(dst, ranks, roi, { "R", "G", "B" });
     const int depth = ranks.depth();
-    pvt::for_each_pixel(ranks, dst, roi, nthreads, [=](const RankSample* px, float* out) {
+    pvt::for_each_pixel(ranks, dst, roi, nthreads, [=](const uint32_t* ids, const float* cov, float* out) {
         float r = 0.f, g = 0.f;
         for (int k = 0; k < depth; ++k) {
             float cr, cg;
-            keyable_color(px[k].id, cr, cg);
-            r += px[k].coverage * cr;
-            g += px[k].coverage * cg;
+            keyable_color(ids[k], cr, cg);
+            r += cov[k] * cr;
+            g += cov[k] * cg;
         }
         out[0] = r;
         out[1] = g;
-        out[2] = depth > 0 ? id_to_float(px[0].id) : 0.f;  // bit copy: eyedropper reads an id
+        out[2] = depth > 0 ? id_to_float(ids[0]) : 0.f;  // bit copy: eyedropper reads an id
     });
     });
 }
@@ -70,24 +70,24 @@ bool preview(OIIO::ImageBuf& dst, const RankImage& ranks, PreviewMode mode,
     roi = pvt::prepare_dst(dst, ranks, roi, { "R", "G", "B" });
     const int depth = ranks.depth();
     const int colour_ranks = std::min(depth, 4);  // as Nuke's preview: the first 4 ranks
-    pvt::for_each_pixel(ranks, dst, roi, nthreads, [&](const RankSample* px, float* out) {
+    pvt::for_each_pixel(ranks, dst, roi, nthreads, [&](const uint32_t* ids, const float* cov, float* out) {
         float rgb[3] = { 0.f, 0.f, 0.f };
         for (int k = 0; k < colour_ranks; ++k) {
             float c[3];
-            preview_color(px[k].id, c);
+            preview_color(ids[k], c);
             for (int i = 0; i < 3; ++i)
-                rgb[i] += c[i] * px[k].coverage;
+                rgb[i] += c[i] * cov[k];
         }
         if (mode == PreviewMode::Edges) {
-            const float edge = depth > 1 ? 2.f * px[1].coverage : 0.f;
+            const float edge = depth > 1 ? 2.f * cov[1] : 0.f;
             for (float& v : rgb)
                 v *= edge;
         }
         if (!highlight.empty()) {
             float m = 0.f;
             for (int k = 0; k < depth; ++k)
-                if (highlight.contains(px[k].id))
-                    m += px[k].coverage;
+                if (highlight.contains(ids[k]))
+                    m += cov[k];
             for (float& v : rgb)
                 v += 0.5f * m * (1.f - v);
         }

@@ -14,24 +14,27 @@ bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selecti
         roi = pvt::prepare_dst(dst, ranks, roi, { "A" });
         const int depth = ranks.depth();
         const std::vector<uint32_t>& ids = selection.ids();
-        // Per rank an integer compare and a select instead of a branch on the data: coverage
-        // is added as is or as 0 (adding +0 to a sum that starts at +0 changes no bit), so the
-        // loop streams the ranks at memory speed whatever the ids look like.
+        // Per rank an integer compare; coverage is read only where an id matches, so the loop
+        // streams the id plane alone (the coverage plane is touched inside the selected
+        // objects only). Coverage is added in rank order, whatever the ids.
         if (ids.size() == 1) {
             const uint32_t id = ids.front();
-            pvt::for_each_pixel(ranks, dst, roi, nthreads, [=](const RankSample* px, float* out) {
-                float sum = 0.f;
-                for (int k = 0; k < depth; ++k)
-                    sum += px[k].id == id ? px[k].coverage : 0.f;
-                out[0] = sum;
-            });
+            pvt::for_each_pixel(ranks, dst, roi, nthreads,
+                                [=](const uint32_t* px, const float* cov, float* out) {
+                                    float sum = 0.f;
+                                    for (int k = 0; k < depth; ++k)
+                                        if (px[k] == id)
+                                            sum += cov[k];
+                                    out[0] = sum;
+                                });
         } else {
             const pvt::IdSet set(ids);
             pvt::for_each_pixel(ranks, dst, roi, nthreads,
-                                [&set, depth](const RankSample* px, float* out) {
+                                [&set, depth](const uint32_t* px, const float* cov, float* out) {
                                     float sum = 0.f;
                                     for (int k = 0; k < depth; ++k)
-                                        sum += set.contains(px[k].id) ? px[k].coverage : 0.f;
+                                        if (set.contains(px[k]))
+                                            sum += cov[k];
                                     out[0] = sum;
                                 });
         }

@@ -22,8 +22,9 @@ PickMode parse_pick_mode(std::string_view text)
 Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& current)
 {
     Pick result;
-    const RankSample* px = ranks.pixel(x, y);
-    if (!px) {
+    const uint32_t* ids = ranks.ids(x, y);
+    const float* cov = ranks.coverage(x, y);
+    if (!ids) {
         // Inside the display window but off the data there is simply no id; outside both the
         // coordinates cannot be meant for this image (often the other y convention, or
         // another resolution's numbers).
@@ -37,14 +38,13 @@ Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& 
         return result;
     }
     for (int k = 0; k < ranks.depth(); ++k) {
-        const RankSample& s = px[k];
         const bool wanted = mode == PickMode::Add
-                                ? (s.id != 0 && s.coverage > 0.f && !current.contains(s.id))
-                                : current.contains(s.id);
+                                ? (ids[k] != 0 && cov[k] > 0.f && !current.contains(ids[k]))
+                                : current.contains(ids[k]);
         if (wanted) {
             result.found = true;
-            result.id = s.id;
-            result.coverage = s.coverage;
+            result.id = ids[k];
+            result.coverage = cov[k];
             result.rank = k;
             return result;
         }

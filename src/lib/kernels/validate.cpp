@@ -73,22 +73,23 @@ std::vector<std::string> validate_pixels(const RankImage& ranks, const Manifest&
         BandFindings& f = found[size_t(band)];
         std::unordered_set<uint32_t> seen_unlisted;
         for (int y = y0; y < y1; ++y) {
-            const RankSample* px = ranks.pixel(roi.xbegin, y);
-            for (int x = roi.xbegin; x < roi.xend; ++x, px += depth)
+            const uint32_t* ids = ranks.ids(roi.xbegin, y);
+            const float* cov = ranks.coverage(roi.xbegin, y);
+            for (int x = roi.xbegin; x < roi.xend; ++x, ids += depth, cov += depth)
                 for (int k = 0; k < depth; ++k) {
-                    const uint32_t id = px[k].id;
+                    const uint32_t id = ids[k];
                     const uint32_t exponent = (id >> 23) & 0xffu;
                     if (id != 0 && (exponent == 0 || exponent == 0xffu))
                         f.bad_id.add(x, y, id);
-                    if (!std::isfinite(px[k].coverage))
+                    if (!std::isfinite(cov[k]))
                         f.non_finite.add(x, y, id);
-                    if (id != 0 && px[k].coverage != 0.f && !listed.empty()
+                    if (id != 0 && cov[k] != 0.f && !listed.empty()
                         && !listed.count(id) && seen_unlisted.insert(id).second) {
                         f.unlisted.emplace_back();
                         f.unlisted.back().add(x, y, id);
                     }
                     for (int j = 0; j < k; ++j)
-                        if (id != 0 && px[j].id == id) {
+                        if (id != 0 && ids[j] == id) {
                             f.duplicate.add(x, y, id);
                             break;
                         }

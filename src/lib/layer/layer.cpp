@@ -229,12 +229,15 @@ std::string roi_text(const OIIO::ROI& r)
 std::shared_ptr<const RankImage> crop(const RankImage& ranks, const OIIO::ROI& roi)
 {
     const size_t depth = size_t(ranks.depth()), w = size_t(roi.width());
-    std::vector<RankSample> samples(size_t(roi.npixels()) * depth);
-    for (int y = roi.ybegin; y < roi.yend; ++y)
-        std::copy_n(ranks.pixel(roi.xbegin, y), w * depth,
-                    samples.data() + size_t(y - roi.ybegin) * w * depth);
+    std::vector<uint32_t> ids(size_t(roi.npixels()) * depth);
+    std::vector<float> coverage(ids.size());
+    for (int y = roi.ybegin; y < roi.yend; ++y) {
+        const size_t row = size_t(y - roi.ybegin) * w * depth;
+        std::copy_n(ranks.ids(roi.xbegin, y), w * depth, ids.data() + row);
+        std::copy_n(ranks.coverage(roi.xbegin, y), w * depth, coverage.data() + row);
+    }
     return std::make_shared<const RankImage>(roi, ranks.display_window(), ranks.depth(),
-                                             std::move(samples), ranks.context());
+                                             std::move(ids), std::move(coverage), ranks.context());
 }
 
 // Threads for OpenEXR's decompression when the caller leaves it to us: OpenImageIO's
@@ -298,23 +301,25 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
     if (!layer->m_problem.empty())
         return layer;  // ranks() throws the reason, as for a file
 
-    // The ranks, copied channel by channel straight into the interleaved samples (float to
-    // float is a bit copy, so the ids come through intact).
+    // The ranks, copied channel by channel straight into the two planes (float to float is a
+    // bit copy, so the ids come through intact).
     const OIIO::ROI dw = layer->data_window();
     const int depth = layer->depth();
-    std::vector<RankSample> samples;
+    std::vector<uint32_t> ids;
+    std::vector<float> coverage;
     try {
-        samples.resize(size_t(dw.npixels()) * size_t(depth));
+        ids.resize(size_t(dw.npixels()) * size_t(depth));
+        coverage.resize(ids.size());
     } catch (const std::bad_alloc&) {
         throw Error(ErrorKind::Resource, layer->context(), "data window " + roi_text(dw) + " is too large to hold");
     }
-    const OIIO::stride_t xstride = OIIO::stride_t(depth) * OIIO::stride_t(sizeof(RankSample));
+    const OIIO::stride_t xstride = OIIO::stride_t(depth) * OIIO::stride_t(sizeof(float));
     const OIIO::stride_t ystride = xstride * dw.width();
     for (int k = 0; k < depth; ++k) {
         const RankChannels& r = layer->m_info.ranks[size_t(k)];
         for (const auto& [channel, dest] :
-             { std::pair<int, void*>(r.id, &samples[size_t(k)].id),
-               std::pair<int, void*>(r.coverage, &samples[size_t(k)].coverage) }) {
+             { std::pair<int, void*>(r.id, ids.data() + k),
+               std::pair<int, void*>(r.coverage, coverage.data() + k) }) {
             OIIO::ROI roi = dw;
             roi.chbegin = channel, roi.chend = channel + 1;
             if (!buf.get_pixels(roi, OIIO::TypeDesc::FLOAT, dest, xstride, ystride))
@@ -322,7 +327,7 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
         }
     }
     layer->m_memory_ranks = std::make_shared<const RankImage>(
-        dw, layer->display_window(), depth, std::move(samples), layer->context());
+        dw, layer->display_window(), depth, std::move(ids), std::move(coverage), layer->context());
     return layer;
 }
 
@@ -336,7 +341,7 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     // grant it and kill the process on first touch), and turn any other failed allocation into
     // an error that names the layer (std::bad_alloc names nothing). The ranks are all we
     // allocate: OpenEXR decodes into them in place.
-    const size_t needed = npixels * size_t(depth) * sizeof(RankSample);
+    const size_t needed = npixels * size_t(depth) * (sizeof(uint32_t) + sizeof(float));
     const auto too_large = [&] {
         return Error(ErrorKind::Resource, ctx, "data window " + std::to_string(roi.width()) + "x"
                               + std::to_string(roi.height()) + " is too large to decode ("
@@ -345,9 +350,11 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
     if (pages > 0 && page_size > 0 && needed / size_t(page_size) > size_t(pages))
         throw too_large();
-    std::vector<RankSample> samples;
+    std::vector<uint32_t> ids;
+    std::vector<float> coverage;
     try {
-        samples.resize(npixels * size_t(depth));
+        ids.resize(npixels * size_t(depth));
+        coverage.resize(ids.size());
     } catch (const std::bad_alloc&) {
         throw too_large();
     }
@@ -369,8 +376,9 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
                                   m_spec.channelnames[size_t(r.coverage)] });
     request.xbegin = roi.xbegin, request.xend = roi.xend;
     request.ybegin = roi.ybegin, request.yend = roi.yend;
-    request.base = reinterpret_cast<char*>(samples.data());
-    request.xstride = size_t(depth) * sizeof(RankSample);
+    request.id_base = reinterpret_cast<char*>(ids.data());
+    request.coverage_base = reinterpret_cast<char*>(coverage.data());
+    request.xstride = size_t(depth) * sizeof(float);
     request.ystride = request.xstride * size_t(roi.width());
     request.nthreads = exr_threads(nthreads);
     try {
@@ -380,7 +388,8 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     } catch (const std::exception& e) {
         throw Error(ErrorKind::Format, ctx, std::string("cannot read pixels: ") + e.what());
     }
-    return std::make_shared<const RankImage>(roi, display_window(), depth, std::move(samples), ctx);
+    return std::make_shared<const RankImage>(roi, display_window(), depth, std::move(ids),
+                                             std::move(coverage), ctx);
 }
 
 std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const

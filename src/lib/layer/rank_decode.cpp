@@ -65,34 +65,43 @@ private:
     uint64_t m_pos = 0, m_size = 0;
 };
 
-constexpr size_t k_sample = 8;  // one rank: uint32 id, float coverage
+constexpr size_t k_value = 4;  // one rank in one plane: a uint32 id or a float coverage
 
-// Slices of every rank channel for a destination whose pixel `origin` is at `base`.
-Imf::FrameBuffer rank_slices(const RankDecodeRequest& r, char* base, int x0, int y0, int w,
-                             int h, size_t xstride, size_t ystride)
+// Where a region's pixels go: the two planes (ids, coverage) of one layout, pixel `origin`
+// at the planes' bases.
+struct Planes {
+    char* ids;
+    char* coverage;
+    int x0, y0;
+    size_t xstride, ystride;
+};
+
+// Slices of every rank channel into `p`, `w` x `h` pixels.
+Imf::FrameBuffer rank_slices(const RankDecodeRequest& r, const Planes& p, int w, int h)
 {
     Imf::FrameBuffer fb;
-    const IMATH_NAMESPACE::V2i origin(x0, y0);
+    const IMATH_NAMESPACE::V2i origin(p.x0, p.y0);
     for (size_t k = 0; k < r.ranks.size(); ++k) {
         // The id as FLOAT into uint32 memory: the file's float bits are copied, never converted.
-        fb.insert(r.ranks[k].id, Imf::Slice::Make(Imf::FLOAT, base + k * k_sample, origin, w, h,
-                                                  xstride, ystride));
-        fb.insert(r.ranks[k].coverage,
-                  Imf::Slice::Make(Imf::FLOAT, base + k * k_sample + 4, origin, w, h, xstride,
-                                   ystride));
+        fb.insert(r.ranks[k].id, Imf::Slice::Make(Imf::FLOAT, p.ids + k * k_value, origin, w, h,
+                                                  p.xstride, p.ystride));
+        fb.insert(r.ranks[k].coverage, Imf::Slice::Make(Imf::FLOAT, p.coverage + k * k_value,
+                                                        origin, w, h, p.xstride, p.ystride));
     }
     return fb;
 }
 
-// Rows [y0, y1) x columns [x0, x1) of a band decoded at `band` (width bw from bx) into place.
-void copy_rows(const RankDecodeRequest& r, const char* band, int bx, int by, size_t band_ystride,
-               int x0, int x1, int y0, int y1)
+// A band's planes (decoded with band.x0 = its first column) copied into the request's planes,
+// rows [y0, y1) x columns [x0, x1).
+void copy_rows(const RankDecodeRequest& r, const Planes& band, int x0, int x1, int y0, int y1)
 {
-    const size_t px = r.ranks.size() * k_sample;
-    for (int y = y0; y < y1; ++y)
-        std::memcpy(r.base + size_t(y - r.ybegin) * r.ystride + size_t(x0 - r.xbegin) * r.xstride,
-                    band + size_t(y - by) * band_ystride + size_t(x0 - bx) * px,
-                    size_t(x1 - x0) * px);
+    const size_t px = r.ranks.size() * k_value;
+    for (int y = y0; y < y1; ++y) {
+        const size_t to = size_t(y - r.ybegin) * r.ystride + size_t(x0 - r.xbegin) * r.xstride;
+        const size_t from = size_t(y - band.y0) * band.ystride + size_t(x0 - band.x0) * px;
+        std::memcpy(r.id_base + to, band.ids + from, size_t(x1 - x0) * px);
+        std::memcpy(r.coverage_base + to, band.coverage + from, size_t(x1 - x0) * px);
+    }
 }
 
 void ensure_pool(int nthreads)
@@ -145,9 +154,9 @@ void decode_ranks(int fd, const RankDecodeRequest& r)
     if (Imf::isDeepData(type))
         throw std::runtime_error("deep data is not ranked ID-coverage data");
 
-    const size_t px = r.ranks.size() * k_sample;
+    const size_t px = r.ranks.size() * k_value;
     if (r.xstride != px)
-        throw std::logic_error("decode_ranks: pixels must be contiguous (xstride = 8 * ranks)");
+        throw std::logic_error("decode_ranks: pixels must be contiguous (xstride = 4 * ranks)");
     const int dw_x0 = dw.min.x, dw_x1 = dw.max.x + 1;
     if (Imf::isTiled(type)) {
         // Only the tiles the region touches, a row of tiles at a time into a band buffer (tiles
@@ -157,36 +166,37 @@ void decode_ranks(int fd, const RankDecodeRequest& r)
         const int tx0 = (r.xbegin - dw_x0) / tw, tx1 = (r.xend - 1 - dw_x0) / tw;
         const int ty0 = (r.ybegin - dw.min.y) / th, ty1 = (r.yend - 1 - dw.min.y) / th;
         const int bx = dw_x0 + tx0 * tw, bw = std::min(dw_x1, dw_x0 + (tx1 + 1) * tw) - bx;
-        std::vector<char> band(size_t(bw) * size_t(th) * px);
+        const size_t plane = size_t(bw) * size_t(th) * px;
+        std::vector<char> band(2 * plane);
         for (int ty = ty0; ty <= ty1; ++ty) {
             const int by = dw.min.y + ty * th, bh = std::min(dw.max.y + 1, by + th) - by;
-            in.setFrameBuffer(rank_slices(r, band.data(), bx, by, bw, bh, px, size_t(bw) * px));
+            const Planes p { band.data(), band.data() + plane, bx, by, px, size_t(bw) * px };
+            in.setFrameBuffer(rank_slices(r, p, bw, bh));
             in.readTiles(tx0, tx1, ty, ty);
-            copy_rows(r, band.data(), bx, by, size_t(bw) * px, r.xbegin, r.xend,
-                      std::max(by, r.ybegin), std::min(by + bh, r.yend));
+            copy_rows(r, p, r.xbegin, r.xend, std::max(by, r.ybegin), std::min(by + bh, r.yend));
         }
         return;
     }
     Imf::InputPart in(file, r.part);
     if (r.xbegin == dw_x0 && r.xend == dw_x1) {
         // Full rows: every scanline decodes straight into place.
-        in.setFrameBuffer(
-            rank_slices(r, r.base, r.xbegin, r.ybegin, r.xend - r.xbegin, r.yend - r.ybegin,
-                        r.xstride, r.ystride));
+        const Planes p { r.id_base, r.coverage_base, r.xbegin, r.ybegin, r.xstride, r.ystride };
+        in.setFrameBuffer(rank_slices(r, p, r.xend - r.xbegin, r.yend - r.ybegin));
         in.readPixels(r.ybegin, r.yend - 1);
         return;
     }
     // Part of each row: OpenEXR writes whole scanlines, so decode bands of full rows (aligned
     // to the 16 and 32 line blocks of zip and piz, each block decoded once) and copy the columns.
     constexpr int rows = 64;
-    std::vector<char> band(size_t(dw_x1 - dw_x0) * size_t(rows) * px);
     const size_t band_ystride = size_t(dw_x1 - dw_x0) * px;
+    const size_t plane = band_ystride * size_t(rows);
+    std::vector<char> band(2 * plane);
     for (int y = r.ybegin; y < r.yend;) {
         const int y1 = std::min(r.yend, dw.min.y + ((y - dw.min.y) / rows + 1) * rows);
-        in.setFrameBuffer(rank_slices(r, band.data(), dw_x0, y, dw_x1 - dw_x0, y1 - y, px,
-                                      band_ystride));
+        const Planes p { band.data(), band.data() + plane, dw_x0, y, px, band_ystride };
+        in.setFrameBuffer(rank_slices(r, p, dw_x1 - dw_x0, y1 - y));
         in.readPixels(y, y1 - 1);
-        copy_rows(r, band.data(), dw_x0, y, band_ystride, r.xbegin, r.xend, y, y1);
+        copy_rows(r, p, r.xbegin, r.xend, y, y1);
         y = y1;
     }
 }

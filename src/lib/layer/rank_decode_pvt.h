@@ -1,7 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The rank decoder: one part's rank channels over a region, read with the OpenEXR C++ API
-// straight into the caller's interleaved memory. Only the scanline blocks (or tiles) the region
+// straight into the caller's id and coverage planes. Only the scanline blocks (or tiles) the region
 // touches are read; ids go into uint32 memory as a FLOAT slice, which is a bit copy, and
 // coverage stored as half is converted by OpenEXR. No OpenImageIO types here: this one file
 // may be compiled against another OpenEXR than the one OpenImageIO links.
@@ -21,10 +21,11 @@ struct RankDecodeRequest {
     std::vector<Rank> ranks;  ///< in rank order
     /// The region, ends exclusive, inside the part's data window.
     int xbegin = 0, xend = 0, ybegin = 0, yend = 0;
-    /// Destination of pixel (xbegin, ybegin): rank k's uint32 id at base + k * 8 and its float
-    /// coverage at base + k * 8 + 4; pixel (x, y) is at base + (x - xbegin) * xstride +
-    /// (y - ybegin) * ystride. Pixels are contiguous: xstride = 8 * ranks.size().
-    char* base = nullptr;
+    /// Destination: two planes, ids (uint32) and coverage (float), of the same layout. Rank k
+    /// of pixel (x, y) is at plane + (x - xbegin) * xstride + (y - ybegin) * ystride + k * 4.
+    /// Pixels are contiguous: xstride = 4 * ranks.size().
+    char* id_base = nullptr;
+    char* coverage_base = nullptr;
     size_t xstride = 0, ystride = 0;
     /// Threads for decompression (OpenEXR's global pool grows to this); 0 decodes serially.
     int nthreads = 0;
