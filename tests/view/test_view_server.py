@@ -4,6 +4,7 @@ errors of the command line, `idmatte view` from the C++ command, and Ctrl-C."""
 
 import http.client
 import json
+import signal
 import subprocess
 import sys
 
@@ -213,6 +214,21 @@ def test_idmatte_view_from_the_command_and_ctrl_c(start_server, demo_exr):
     r = subprocess.run([str(exe), "view", "--help"], capture_output=True, text=True, timeout=60,
                        env={"PATH": "/usr/bin:/bin"})
     assert r.returncode == 0 and "--save-dir" in r.stdout and "--frames" in r.stdout
+
+
+def test_ctrl_c_stops_even_when_sigint_was_ignored_and_sigterm_stops(start_server, demo_exr):
+    """A background job of a non-interactive shell starts with SIGINT ignored (and Python then
+    raises no KeyboardInterrupt): the server still stops on Ctrl-C, and on SIGTERM."""
+    ignoring = ["/bin/sh", "-c", 'trap "" INT; exec "$0" "$@"', sys.executable, "-m",
+                "idmatte.view"]
+    server = start_server(demo_exr, command=ignoring)
+    assert server.json("/api/state")["layer"] == "CryptoObject"
+    code, out = server.stop()  # SIGINT
+    assert code == 0 and "stopped" in out, (code, out)
+    server = start_server(demo_exr)
+    server.proc.send_signal(signal.SIGTERM)
+    code, out = server.stop()
+    assert code == 0 and "stopped" in out, (code, out)
 
 
 def test_save_writes_only_into_save_dir(server, demo_exr):

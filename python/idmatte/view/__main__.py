@@ -4,6 +4,7 @@
 import argparse
 import asyncio
 import os
+import signal
 import sys
 
 import idmatte
@@ -46,6 +47,11 @@ def main(argv=None):
         print(f"idmatte view: serving {args.file} on {url}", flush=True)
         print("Open the URL in a browser; Ctrl-C stops.", flush=True)
 
+    # Ctrl-C stops the server even when it was started with SIGINT ignored (a background job
+    # of a non-interactive shell inherits that, and Python then raises no KeyboardInterrupt);
+    # SIGTERM (a process manager, `kill`) stops it the same way.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         asyncio.run(serve(app, args.port, ready))
     except KeyboardInterrupt:
