@@ -69,14 +69,14 @@ TEST(Error, FirstExceptionIsRethrownAfterTheLoop)
 TEST(Error, KernelErrorsCarryTheLayer)
 {
     const OIIO::ROI roi(0, 2, 0, 2);
-    const RankImage ranks(roi, roi, 1, std::vector<uint32_t>(4), std::vector<float>(4),
+    const RankImage ranks(roi, roi, 1, Plane<uint32_t>(4), Plane<float>(4),
                           "shot.exr: layer 'CryptoObject'");
     EXPECT_EQ(ranks.context(), "shot.exr: layer 'CryptoObject'");
     EXPECT_ERROR_KIND(matte(ranks, Selection(), OIIO::ROI(10, 12, 10, 12)), ErrorKind::Usage,
                       "shot.exr: layer 'CryptoObject'");
     EXPECT_ERROR_KIND(keyable(ranks, OIIO::ROI(10, 12, 10, 12)), ErrorKind::Usage,
                       "shot.exr: layer 'CryptoObject'");
-    EXPECT_ERROR_KIND(RankImage(roi, roi, 2, std::vector<uint32_t>(3), std::vector<float>(3), "c"), ErrorKind::Usage,
+    EXPECT_ERROR_KIND(RankImage(roi, roi, 2, Plane<uint32_t>(3), Plane<float>(3), "c"), ErrorKind::Usage,
                       "c");
 }
 

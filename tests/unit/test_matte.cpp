@@ -135,8 +135,22 @@ TEST(RankImage, Construction)
     EXPECT_EQ(r.ids(5, 1), nullptr);
     EXPECT_EQ(r.ids(2, 3), nullptr);
     EXPECT_ERROR_WITH(idtest::ranks_from(roi, roi, 3, std::vector<Rank>(17)), "sample count");
-    EXPECT_ERROR_WITH(RankImage(roi, roi, 3, std::vector<uint32_t>(18), std::vector<float>(17)),
+    EXPECT_ERROR_WITH(RankImage(roi, roi, 3, Plane<uint32_t>(18), Plane<float>(17)),
                       "sample count");
+}
+
+TEST(RankImage, LargePlanesAreHugePageAligned)
+{
+    // 1080p at depth 6: each plane is 48 MiB, allocated on a 2 MiB boundary (so the kernel
+    // can back it with transparent huge pages); a tiny plane comes from malloc.
+    const size_t n = size_t(1920) * 1080 * 6;
+    const Plane<uint32_t> ids(n);
+    const Plane<float> cov(n, 0.5f);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(ids.data()) % (size_t(2) << 20), 0u);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(cov.data()) % (size_t(2) << 20), 0u);
+    EXPECT_EQ(cov[n - 1], 0.5f);
+    const Plane<uint32_t> tiny(3, 7u);
+    EXPECT_EQ(tiny[2], 7u);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -91,8 +91,8 @@ struct Rank {
 inline idmatte::RankImage ranks_from(OIIO::ROI roi, OIIO::ROI display, int depth,
                                      const std::vector<Rank>& ranks, std::string context = {})
 {
-    std::vector<uint32_t> ids;
-    std::vector<float> coverage;
+    idmatte::Plane<uint32_t> ids;
+    idmatte::Plane<float> coverage;
     for (const Rank& r : ranks) {
         ids.push_back(r.id);
         coverage.push_back(r.coverage);

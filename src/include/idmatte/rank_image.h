@@ -12,10 +12,48 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <string>
 #include <vector>
 
+#include <sys/mman.h>
+
 namespace idmatte {
+
+/// The allocator of the rank planes. A large plane is aligned to 2 MiB and advised for
+/// transparent huge pages before it is touched: a matte streams a whole plane, and with 4 KiB
+/// pages the page-table walks cost about a third of that stream (numpy's large arrays do the
+/// same). Small planes come from malloc.
+template<class T> struct PlaneAllocator {
+    using value_type = T;
+    PlaneAllocator() = default;
+    template<class U> PlaneAllocator(const PlaneAllocator<U>&) {}
+    T* allocate(size_t n);
+    void deallocate(T* p, size_t) { std::free(p); }
+    template<class U> bool operator==(const PlaneAllocator<U>&) const { return true; }
+    template<class U> bool operator!=(const PlaneAllocator<U>&) const { return false; }
+};
+
+/// One plane of ranks (ids or coverage).
+template<class T> using Plane = std::vector<T, PlaneAllocator<T>>;
+
+template<class T> T* PlaneAllocator<T>::allocate(size_t n)
+{
+    constexpr size_t huge = size_t(2) << 20;
+    const size_t bytes = n * sizeof(T);
+    void* p = nullptr;
+    if (bytes >= 2 * huge) {
+        p = std::aligned_alloc(huge, (bytes + huge - 1) / huge * huge);
+        if (p)
+            ::madvise(p, (bytes + huge - 1) / huge * huge, MADV_HUGEPAGE);
+    } else {
+        p = std::malloc(bytes ? bytes : 1);
+    }
+    if (!p)
+        throw std::bad_alloc();
+    return static_cast<T*>(p);
+}
 
 class RankImage {
 public:
@@ -24,8 +62,8 @@ public:
     /// the display (full) window of the image the pixels come from. `context` names where they
     /// come from ("file: layer 'name'"), the prefix of the kernels' errors. Throws Error
     /// (usage) when the sizes do not match.
-    RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<uint32_t> ids,
-              std::vector<float> coverage, std::string context = {});
+    RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, Plane<uint32_t> ids,
+              Plane<float> coverage, std::string context = {});
 
     /// The region held (a data window, z and channels unused).
     const OIIO::ROI& roi() const { return m_roi; }
@@ -49,8 +87,8 @@ public:
         return i == npos ? nullptr : m_coverage.data() + i;
     }
     /// The planes: roi().npixels() * depth() values each.
-    const std::vector<uint32_t>& id_plane() const { return m_ids; }
-    const std::vector<float>& coverage_plane() const { return m_coverage; }
+    const Plane<uint32_t>& id_plane() const { return m_ids; }
+    const Plane<float>& coverage_plane() const { return m_coverage; }
 
 private:
     static constexpr size_t npos = ~size_t(0);
@@ -65,8 +103,8 @@ private:
     OIIO::ROI m_roi;
     OIIO::ROI m_display;
     int m_depth;
-    std::vector<uint32_t> m_ids;
-    std::vector<float> m_coverage;
+    Plane<uint32_t> m_ids;
+    Plane<float> m_coverage;
     std::string m_context;
 };
 

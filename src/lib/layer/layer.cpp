@@ -229,8 +229,8 @@ std::string roi_text(const OIIO::ROI& r)
 std::shared_ptr<const RankImage> crop(const RankImage& ranks, const OIIO::ROI& roi)
 {
     const size_t depth = size_t(ranks.depth()), w = size_t(roi.width());
-    std::vector<uint32_t> ids(size_t(roi.npixels()) * depth);
-    std::vector<float> coverage(ids.size());
+    Plane<uint32_t> ids(size_t(roi.npixels()) * depth);
+    Plane<float> coverage(ids.size());
     for (int y = roi.ybegin; y < roi.yend; ++y) {
         const size_t row = size_t(y - roi.ybegin) * w * depth;
         std::copy_n(ranks.ids(roi.xbegin, y), w * depth, ids.data() + row);
@@ -305,8 +305,8 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
     // bit copy, so the ids come through intact).
     const OIIO::ROI dw = layer->data_window();
     const int depth = layer->depth();
-    std::vector<uint32_t> ids;
-    std::vector<float> coverage;
+    Plane<uint32_t> ids;
+    Plane<float> coverage;
     try {
         ids.resize(size_t(dw.npixels()) * size_t(depth));
         coverage.resize(ids.size());
@@ -350,8 +350,8 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
     if (pages > 0 && page_size > 0 && needed / size_t(page_size) > size_t(pages))
         throw too_large();
-    std::vector<uint32_t> ids;
-    std::vector<float> coverage;
+    Plane<uint32_t> ids;
+    Plane<float> coverage;
     try {
         ids.resize(npixels * size_t(depth));
         coverage.resize(ids.size());

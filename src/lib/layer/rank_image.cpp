@@ -4,8 +4,8 @@
 
 namespace idmatte {
 
-RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, std::vector<uint32_t> ids,
-                     std::vector<float> coverage, std::string context)
+RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, Plane<uint32_t> ids,
+                     Plane<float> coverage, std::string context)
     : m_roi(roi), m_display(display), m_depth(depth), m_ids(std::move(ids)),
       m_coverage(std::move(coverage)),
       m_context(context.empty() ? std::string("ranks") : std::move(context))
