@@ -150,13 +150,21 @@ OIIO::ImageBuf Keyer::compute(OIIO::ROI roi, int nthreads)
     spec.full_width = from.full_width, spec.full_height = from.full_height;
     spec.channelnames = { "R", "G", "B", "A" };
     spec.alpha_channel = 3;
-    OIIO::ImageBuf out(spec, OIIO::InitializePixels::No);
+    bool reused = false;
+    OIIO::ImageBuf out = output_buffer(spec, &reused);
     OIIO::ROI alpha = r;
     alpha.chbegin = 3, alpha.chend = 4;
     if (!idmatte::matte(out, *ranks, selection(), alpha, nthreads))
         throw Error(cl.layer->context(), out.geterror());
 
     const std::string output = string_param("output");
+    const bool unpremult_param = bool_param("unpremult");
+    const bool rgb_kept = reused && output == "rgba" && m_rgb_source == source
+                          && m_rgb_unpremult == unpremult_param;
+    m_rgb_source = output == "rgba" ? source : nullptr;
+    m_rgb_unpremult = unpremult_param;
+    if (rgb_kept)
+        return out;  // the reused image's R, G, B are this source's already: A was the change
     if (output == "matte_only") {
         IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
             for (int y = block.ybegin; y < block.yend; ++y) {
@@ -179,7 +187,7 @@ OIIO::ImageBuf Keyer::compute(OIIO::ROI roi, int nthreads)
     const int nch = src->nchannels();
     const int src_alpha = src->spec().alpha_channel >= 0 ? src->spec().alpha_channel
                                                          : src->spec().channelindex("A");
-    const bool unpremult = bool_param("unpremult") && src_alpha >= 0;
+    const bool unpremult = unpremult_param && src_alpha >= 0;
     const bool premult = output == "premult";
     IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
         for (int y = block.ybegin; y < block.yend; ++y) {

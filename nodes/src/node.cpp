@@ -229,10 +229,19 @@ Result Node::result(OIIO::ROI roi, int nthreads)
                 || (roi.defined() && contains(m_cache_roi, roi))))
             return m_cache;
         ++m_computes;
+        // The previous image, if only this node still holds it (m_cache and m_cache_owned),
+        // becomes the spare that output_buffer() hands to compute().
+        if (m_cache_owned && m_cache_owned.use_count() == 2) {
+            m_cache.image.reset();
+            m_spare = std::move(*m_cache_owned);
+        }
+        m_cache_owned.reset();
         OIIO::ImageBuf image = compute(roi, nthreads);
+        m_spare = OIIO::ImageBuf();  // a moved-from ImageBuf has no state to clear()
         if (image.has_error())
             throw Error(context(), image.geterror());
-        r.image = std::make_shared<const OIIO::ImageBuf>(std::move(image));
+        m_cache_owned = std::make_shared<OIIO::ImageBuf>(std::move(image));
+        r.image = m_cache_owned;
     } catch (const InputFailed& e) {
         r.error = e.what();  // an input's own error, already naming the node that failed
     } catch (const std::exception& e) {
@@ -241,6 +250,25 @@ Result Node::result(OIIO::ROI roi, int nthreads)
     m_cache = r;
     m_cache_roi = roi;
     return r;
+}
+
+OIIO::ImageBuf Node::output_buffer(const OIIO::ImageSpec& spec, bool* reused)
+{
+    if (reused)
+        *reused = false;
+    const OIIO::ImageSpec& old = m_spare.spec();
+    if (m_spare.initialized() && m_spare.localpixels() && old.x == spec.x && old.y == spec.y
+        && old.width == spec.width && old.height == spec.height && old.depth == spec.depth
+        && old.nchannels == spec.nchannels && old.format == spec.format
+        && old.channelformats.empty() && spec.channelformats.empty()) {
+        OIIO::ImageBuf out = std::move(m_spare);
+        m_spare = OIIO::ImageBuf();  // a moved-from ImageBuf has no state to clear()
+        out.specmod() = spec;  // names, windows and attributes of the new image
+        if (reused)
+            *reused = true;
+        return out;
+    }
+    return OIIO::ImageBuf(spec, OIIO::InitializePixels::No);
 }
 
 OIIO::ImageBuf Node::evaluate(OIIO::ROI roi, int nthreads)

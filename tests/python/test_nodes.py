@@ -172,6 +172,32 @@ def test_outputs(scene_exr):
     assert buf.spec().width == 96 and buf.spec().nchannels == 4
 
 
+def test_reevaluations_that_reuse_the_image_stay_right(scene_exr):
+    # Each result is copied and dropped, so the Keyer may reuse its image (and keep R, G, B
+    # when only the list changed): every combination must still give the truth.
+    src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject")
+    key = nodes.Keyer(src)
+    beauty, _ = read_image(str(scene_exr))
+    rgb, a = beauty[:, :, :3], beauty[:, :, 3:4]
+    straight = np.where(a != 0, rgb / np.where(a != 0, a, 1), rgb)
+    steps = [("bunny1:body", False, "rgba"), ("bunny1:nose", False, "rgba"),
+             ("bunny1:*", True, "rgba"), ("set:ground", True, "rgba"),
+             ("bunny1:nose", False, "premult"), ("bunny1:body", False, "rgba"),
+             ("bunny1:nose", False, "matte_only"), ("set:ground", False, "rgba"),
+             ("bunny1:body", False, "rgba")]
+    for names, unpremult, output in steps:
+        key.params["matte_list"], key.params["unpremult"], key.params["output"] = \
+            names, unpremult, output
+        out = np.array(key.evaluate())
+        m = truth_matte(scene_exr, [n.strip() for n in names.split(",")] if "*" not in names
+                        else ["bunny1:body", "bunny1:nose"])
+        np.testing.assert_allclose(out[:, :, 3], m, atol=1e-6, err_msg=str((names, output)))
+        colour = straight if unpremult else rgb
+        want = {"rgba": colour, "premult": colour * m[:, :, None],
+                "matte_only": np.repeat(m[:, :, None], 3, 2)}[output]
+        np.testing.assert_allclose(out[:, :, :3], want, atol=1e-5, err_msg=str((names, output)))
+
+
 def test_decrypt_holds_every_name_as_a_channel(scene_exr):
     # Each channel is its name's matte (checked against the independent reader), and the
     # header maps the ASCII channel names back to the real names.

@@ -114,6 +114,10 @@ private:
     mutable std::string m_selection_key;
     mutable Selection m_selection;
     mutable CryptoLayer m_selection_layer;  // keeps the objects the key's addresses name alive
+    // The source image (and unpremult) whose RGB the previous `rgba` output holds: a list
+    // change then rewrites only A of the reused image.
+    std::shared_ptr<const OIIO::ImageBuf> m_rgb_source;
+    bool m_rgb_unpremult = false;
 };
 
 /// The keyable image: R, G the coverage-weighted id colours, B the rank-0 id (bit-exact, so an

@@ -125,6 +125,13 @@ protected:
                                                       int nthreads) const;
     /// The connected node, or throws Error naming this node and the input.
     NodeRef required_input(std::string_view input) const;
+    /// An image of `spec` for compute() to fill completely (its pixels are not initialised):
+    /// this node's previous image when nobody holds it any more and it has this layout, else
+    /// a new one. An edit re-evaluates at the same size, so an eyedropper click reuses the
+    /// memory instead of faulting in a fresh one (a 1080p RGBA float image is 33 MB).
+    /// `reused`, when given, says which it was: a reused image still holds the previous
+    /// pixels, which a node may keep where they cannot have changed.
+    OIIO::ImageBuf output_buffer(const OIIO::ImageSpec& spec, bool* reused = nullptr);
 
     /// Parameter access for the implementations (types are guaranteed by set_param).
     const Value& value(std::string_view name) const;
@@ -148,6 +155,8 @@ private:
     std::vector<ParamSpec> m_params;
     std::vector<Value> m_values;
     Result m_cache;
+    std::shared_ptr<OIIO::ImageBuf> m_cache_owned;  // m_cache.image, writable for reuse
+    OIIO::ImageBuf m_spare;                          // the previous image, for output_buffer
     OIIO::ROI m_cache_roi;
     uint64_t m_computes = 0;
 };
