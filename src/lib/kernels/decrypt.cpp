@@ -52,7 +52,12 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
 
     // Calls f(x, y, slot, coverage) for every sample of rows [y0, y1) with coverage whose id
     // is a manifest id.
+    // Neighbouring pixels mostly hold the same id at the same rank, so each rank remembers its
+    // last lookup: the hash map is consulted where an object's edge is crossed, not per sample.
+    constexpr int64_t unknown = -2, unlisted = -1;
     const auto for_each_listed = [&](int y0, int y1, auto&& f) {
+        std::vector<uint32_t> last_id(size_t(depth), 0);
+        std::vector<int64_t> last_slot(size_t(depth), unknown);
         for (int y = y0; y < y1; ++y) {
             const uint32_t* ids = ranks.ids(roi.xbegin, y);
             const float* cov = ranks.coverage(roi.xbegin, y);
@@ -60,9 +65,13 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
                 for (int k = 0; k < depth; ++k) {
                     if (cov[k] == 0.f)
                         continue;
-                    auto it = slot_of.find(ids[k]);
-                    if (it != slot_of.end())
-                        f(x, y, it->second, cov[k]);
+                    if (last_slot[size_t(k)] == unknown || last_id[size_t(k)] != ids[k]) {
+                        const auto it = slot_of.find(ids[k]);
+                        last_id[size_t(k)] = ids[k];
+                        last_slot[size_t(k)] = it == slot_of.end() ? unlisted : int64_t(it->second);
+                    }
+                    if (last_slot[size_t(k)] != unlisted)
+                        f(x, y, uint32_t(last_slot[size_t(k)]), cov[k]);
                 }
         }
     };
