@@ -2,7 +2,7 @@
 # build examples/host against it with find_package(idmatte CONFIG) alone, and run it on the
 # fixtures. Also checks that the installed command and Python module run from the prefix.
 #   cmake -DBUILD=<build dir> -DSOURCE=<repo> -DFIXTURES=<dir> -DPYTHON=<python3>
-#         [-DLAUNCHER=ccache] -P tests/host_example.cmake
+#         [-DLAUNCHER=ccache] [-DSANITIZE=ON] -P tests/host_example.cmake
 if(NOT PYTHON)
     find_program(PYTHON python3 REQUIRED)
 endif()
@@ -42,6 +42,13 @@ set(_configure ${CMAKE_COMMAND} -S ${SOURCE}/examples/host -B ${HOST_BUILD}
     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
 if(LAUNCHER)
     list(APPEND _configure -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+# A program linked to a sanitized libidmatte must load the sanitizer runtime first, so the host
+# is built with the same flags (else the runtime arrives with the library, after other
+# libraries' constructors ran uninstrumented, and the program crashes before main).
+if(SANITIZE)
+    list(APPEND _configure "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-omit-frame-pointer"
+         "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
 endif()
 run(${_configure})
 if(NOT run_out MATCHES "idmatte [0-9.]+ from ${PREFIX}/lib/cmake/idmatte")
@@ -91,6 +98,18 @@ if(_site)
         "assert idmatte.__file__.startswith('${PREFIX}/'), idmatte.__file__\n"
         "assert idmatte.id_hex('bunny') == '13851a76'\n"
         "print('idmatte', idmatte.__version__, 'from', idmatte.__file__)\n")
-    run(${CMAKE_COMMAND} -E env PYTHONPATH=${_site} --unset=LD_LIBRARY_PATH
+    set(_preload)
+    if(SANITIZE)
+        # The interpreter is not instrumented: the sanitizer runtimes must be preloaded (as
+        # `make sanitize` does for the Python suites), and CPython's exit is not leak-clean.
+        foreach(_rt libasan.so libubsan.so)
+            execute_process(COMMAND c++ -print-file-name=${_rt} OUTPUT_VARIABLE _path
+                            OUTPUT_STRIP_TRAILING_WHITESPACE)
+            list(APPEND _preload ${_path})
+        endforeach()
+        list(JOIN _preload " " _preload)
+        set(_preload "LD_PRELOAD=${_preload}" "ASAN_OPTIONS=detect_leaks=0")
+    endif()
+    run(${CMAKE_COMMAND} -E env PYTHONPATH=${_site} --unset=LD_LIBRARY_PATH ${_preload}
         ${PYTHON} ${HOST_BUILD}/import_check.py)
 endif()
