@@ -20,6 +20,7 @@ Times are medians of --repeat runs, in milliseconds.
 import argparse
 import json
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -28,24 +29,11 @@ import numpy as np
 import idmatte
 from idmatte import nodes
 
-WIDTH, HEIGHT = 1920, 1080
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_python import HEIGHT, WIDTH, bench_scene  # noqa: E402  (the same frame)
+
+# bench_python's frame of discs, fewer and larger (336 objects), 4 samples a pixel.
 COLUMNS, ROWS = 24, 14
-
-
-def scene():
-    objects = []
-    cw, ch = WIDTH / COLUMNS, HEIGHT / ROWS
-    for i in range(COLUMNS * ROWS):
-        r, c = divmod(i, COLUMNS)
-        objects.append({
-            "name": f"set{i % 12}:obj_{i:04d}", "material": f"mat{i % 40}",
-            "z": float((i * 7919) % 101), "color": [0.2 + (i % 7) / 10, 0.5, 0.3 + (i % 3) / 10],
-            "opacity": 0.6 if i % 5 == 0 else 1.0,
-            "shape": {"type": "disc", "center": [(c + 0.5) * cw, (r + 0.5) * ch],
-                      "radius": 0.62 * max(cw, ch)},
-        })
-    return {"version": 1, "width": WIDTH, "height": HEIGHT, "samples": 4, "seed": 1,
-            "depth": 6, "strip_namespaces": True, "objects": objects}
 
 
 def median_ms(fn, repeat):
@@ -67,7 +55,7 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     path = work / "nodes_1080p.exr"
     if not path.exists():
-        idmatte.render(scene(), str(path))
+        idmatte.render(bench_scene(COLUMNS, ROWS, samples=4), str(path))
 
     src = nodes.CryptoSource(file=str(path), layer="CryptoObject", name="src")
     key = nodes.Keyer(src, matte_list="obj_0010", name="key")

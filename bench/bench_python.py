@@ -34,12 +34,13 @@ COLUMNS, ROWS = 48, 32  # 1,536 objects
 LIST = "obj_00*, obj_0100, obj_0777, obj_15??"
 
 
-def bench_scene():
-    """1,536 overlapping discs (and their materials and assets) over a 1080p frame."""
+def bench_scene(columns=COLUMNS, rows=ROWS, samples=16):
+    """columns x rows (default 1,536) overlapping discs, with their materials and assets, over
+    a 1080p frame."""
     objects = []
-    cw, ch = WIDTH / COLUMNS, HEIGHT / ROWS
-    for i in range(COLUMNS * ROWS):
-        r, c = divmod(i, COLUMNS)
+    cw, ch = WIDTH / columns, HEIGHT / rows
+    for i in range(columns * rows):
+        r, c = divmod(i, columns)
         objects.append({
             "name": f"asset{i % 24}:obj_{i:04d}",
             "material": f"mat{i % 96}",
@@ -48,7 +49,7 @@ def bench_scene():
             "shape": {"type": "disc", "center": [(c + 0.5) * cw, (r + 0.5) * ch],
                       "radius": 0.62 * max(cw, ch)},
         })
-    return {"version": 1, "width": WIDTH, "height": HEIGHT, "samples": 16, "seed": 1,
+    return {"version": 1, "width": WIDTH, "height": HEIGHT, "samples": samples, "seed": 1,
             "depth": 6, "strip_namespaces": True, "objects": objects}
 
 
