@@ -56,6 +56,11 @@ py::object evaluate(N::Node& node, py::handle roi_obj, int nthreads)
     }
     if (!r.ok())
         throw Error(r.error);
+    // A cached image answers any region it was made for; one outside it holds no pixel.
+    const OIIO::ROI inside = OIIO::roi_intersection(roi, r.image->roi());
+    if (roi.defined() && (inside.width() <= 0 || inside.height() <= 0))
+        throw Error(ErrorKind::Usage, node.name().empty() ? node.type() : node.name(),
+                    "the region does not overlap the image's data window");
     return image_view(r.image, roi);
 }
 

@@ -224,9 +224,12 @@ Result Node::result(OIIO::ROI roi, int nthreads)
     Result r;
     try {
         r.fingerprint = fingerprint();
+        // A cached image serves any region it covers; a cached error only the region that
+        // made it (another region may well succeed: one outside the data window fails).
         if (m_cache.fingerprint == r.fingerprint
-            && (!m_cache.ok() || !m_cache_roi.defined() || m_cache_roi == roi
-                || (roi.defined() && contains(m_cache_roi, roi))))
+            && (m_cache_roi == roi
+                || (m_cache.ok()
+                    && (!m_cache_roi.defined() || (roi.defined() && contains(m_cache_roi, roi))))))
             return m_cache;
         ++m_computes;
         // The previous image, if only this node still holds it (m_cache and m_cache_owned),
@@ -237,7 +240,6 @@ Result Node::result(OIIO::ROI roi, int nthreads)
         }
         m_cache_owned.reset();
         OIIO::ImageBuf image = compute(roi, nthreads);
-        m_spare = OIIO::ImageBuf();  // a moved-from ImageBuf has no state to clear()
         if (image.has_error())
             throw Error(context(), image.geterror());
         m_cache_owned = std::make_shared<OIIO::ImageBuf>(std::move(image));
@@ -247,6 +249,7 @@ Result Node::result(OIIO::ROI roi, int nthreads)
     } catch (const std::exception& e) {
         r.error = named(context(), e.what());
     }
+    m_spare = OIIO::ImageBuf();  // not kept past a compute, failed or not
     m_cache = r;
     m_cache_roi = roi;
     return r;

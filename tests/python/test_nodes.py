@@ -339,6 +339,18 @@ def test_graph_set_and_python_graph(tmp_path):
 # Cache and recomputation
 
 
+def test_a_failed_region_does_not_fail_the_next_one(scene_exr):
+    # A region outside the data window fails; the whole image, asked for next with nothing
+    # changed, must be computed, not answered with the cached error.
+    keyable = nodes.Keyable(nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject"),
+                            name="k")
+    with pytest.raises(idmatte.Error, match=r"^k: .*does not overlap"):
+        keyable.evaluate((500, 500, 600, 600))
+    assert keyable.evaluate().shape == (64, 96, 4)
+    with pytest.raises(idmatte.Error, match=r"^k: .*does not overlap"):
+        keyable.evaluate((500, 500, 600, 600))  # and that region still fails
+
+
 def test_two_keyers_on_one_source_decode_once(scene_exr):
     # The ranks come from the core's shared cache: the second Keyer (and a Keyable on the
     # same source) reuse the first one's decode.
