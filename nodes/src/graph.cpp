@@ -5,6 +5,9 @@
 #include <idmatte/nodes/crypto.h>
 #include <idmatte/nodes/graph.h>
 #include <idmatte/output.h>
+#include <idmatte/sequence.h>
+
+#include "source_io_pvt.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -321,25 +324,17 @@ void Graph::set_frame(int frame)
             src->set_frame(frame);
 }
 
-bool Graph::has_frame_token() const
-{
-    for (const NodeRef& n : m_nodes)
-        if (auto src = std::dynamic_pointer_cast<CryptoSource>(n))
-            if (src->param("file").get<std::string>().find('#') != std::string::npos)
-                return true;
-    return false;
-}
+bool Graph::has_frame_token() const { return !frame_pattern().empty(); }
 
 std::string Graph::frame_pattern() const
 {
+    // Any frame token the core's grammar knows (#, @, %0Nd, %d), joined to the graph's folder
+    // as the CryptoSource joins its file.
     for (const NodeRef& n : m_nodes)
         if (auto src = std::dynamic_pointer_cast<CryptoSource>(n)) {
             const std::string file = src->param("file").get<std::string>();
-            if (file.find('#') == std::string::npos)
-                continue;
-            if (src->base_dir().empty() || fs::path(file).is_absolute())
-                return file;
-            return (fs::path(src->base_dir()) / file).lexically_normal().string();
+            if (PathPattern(file).has_frame())
+                return join_base_dir(file, src->base_dir());
         }
     return {};
 }

@@ -16,12 +16,16 @@ namespace idmatte::nodes {
 
 namespace fs = std::filesystem;
 
+std::string join_base_dir(const std::string& path, const std::string& base_dir)
+{
+    if (base_dir.empty() || fs::path(path).is_absolute())
+        return path;
+    return (fs::path(base_dir) / path).lexically_normal().string();
+}
+
 std::string resolve_source_path(const std::string& text, const std::string& base_dir, int frame)
 {
-    std::string path = PathPattern(text).at(frame);
-    if (!base_dir.empty() && fs::path(path).is_relative())
-        path = (fs::path(base_dir) / path).lexically_normal().string();
-    return path;
+    return join_base_dir(PathPattern(text).at(frame), base_dir);
 }
 
 std::string file_identity(const std::string& path)

@@ -9,6 +9,8 @@
 
 namespace idmatte::nodes {
 
+/// `path` joined to `base_dir` when it is relative (and base_dir is set).
+std::string join_base_dir(const std::string& path, const std::string& base_dir);
 /// `text` with its frame token replaced by `frame`, joined to `base_dir` when relative.
 std::string resolve_source_path(const std::string& text, const std::string& base_dir, int frame);
 /// The identity of a file on disk as text (path, size, mtime, inode); throws Error when the
