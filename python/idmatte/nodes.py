@@ -48,6 +48,7 @@ __all__ = [
     "Merge",
     "Node",
     "Params",
+    "Preview",
 ]
 
 
