@@ -123,7 +123,8 @@ bool outputs_exist(const std::vector<Step>& chain, int frame)
             continue;
         if (s.text_value == "split")
             return false;
-        if (!fs::exists(s.path.at(frame)))
+        std::error_code ec;  // a folder we may not read: not skipped, the frame runs and says why
+        if (!fs::exists(s.path.at(frame), ec))
             return false;
         any = true;
     }

@@ -158,8 +158,10 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
         return written ? std::vector<std::string> { path } : std::vector<std::string> {};
     } catch (const Error& e) {
         // A failure while writing is an output error, whatever the layer below called it
-        // (the colour config, a channel that does not assemble), except for a usage error.
-        if (e.kind() == ErrorKind::Output || e.kind() == ErrorKind::Usage)
+        // (the colour config, a channel that does not assemble), except for a usage error and
+        // a result too large for the machine (resource).
+        if (e.kind() == ErrorKind::Output || e.kind() == ErrorKind::Usage
+            || e.kind() == ErrorKind::Resource)
             throw;
         throw Error(ErrorKind::Output, e.context(), e.message());
     }

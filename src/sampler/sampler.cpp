@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 #include <idmatte/error.h>
 #include <idmatte/filter.h>
+#include <idmatte/metadata.h>
 #include <idmatte/sampler.h>
 
 #include <OpenImageIO/imagebufalgo_util.h>
@@ -582,11 +583,7 @@ RenderResult render(const Scene& scene, OIIO::ROI roi, int nthreads)
         rspec.nchannels = 2 * scene.depth;
         rspec.channelnames = rank_channel_names(name, scene.depth);
         rspec.alpha_channel = -1;
-        const std::string prefix = "cryptomatte/" + layer_key(name) + "/";
-        rspec.attribute(prefix + "name", name);
-        rspec.attribute(prefix + "hash", hash_kind_name(scene.hash));
-        rspec.attribute(prefix + "conversion", "uint32_to_float32");
-        rspec.attribute(prefix + "manifest", layer_manifest(scene, layer).to_json());
+        set_cryptomatte_metadata(rspec.extra_attribs, name, scene.hash, layer_manifest(scene, layer));
         const OIIO::ImageBuf wrapped(rspec, ranks[layer].data());
         result.layers.push_back(Layer::from_imagebuf(wrapped, name));
         std::vector<RankSample>().swap(ranks[layer]);  // copied into the layer
