@@ -36,45 +36,6 @@ const char* const k_sentinel = "IDMATTE_FUZZ_OUTSIDE_SENTINEL";
 // malloc limit would report them as crashes. Files this large are covered by the corpus tests.
 constexpr size_t k_max_values = size_t(1) << 22;
 
-// OpenEXR 3.1's Imf::Header::readFrom allocates each attribute at the size the file declares
-// (up to 2 GiB) before reading it: an 800-byte file costs 2 GB of RSS and libFuzzer reports an
-// OOM inside OpenEXR. Inputs whose header declares an attribute larger than the bytes left are
-// skipped here; the same walk over the header is the check proposed for File::open.
-bool attribute_sizes_plausible(std::string_view d)
-{
-    if (d.size() < 8)
-        return true;
-    const bool multipart = (static_cast<unsigned char>(d[5]) & 0x10) != 0;
-    size_t pos = 8;
-    for (;;) {
-        if (pos >= d.size())
-            return true;
-        if (multipart && d[pos] == '\0')
-            return true;  // the empty header that ends a multi-part header list
-        for (;;) {
-            if (pos >= d.size())
-                return true;
-            if (d[pos] == '\0') {
-                ++pos;
-                break;
-            }
-            const size_t name_end = d.find('\0', pos);
-            if (name_end == std::string_view::npos)
-                return true;
-            const size_t type_end = d.find('\0', name_end + 1);
-            if (type_end == std::string_view::npos || type_end + 5 > d.size())
-                return true;
-            int32_t size;
-            std::memcpy(&size, d.data() + type_end + 1, 4);
-            if (size < 0 || size_t(size) > d.size() - (type_end + 5))
-                return false;
-            pos = type_end + 5 + size_t(size);
-        }
-        if (!multipart)
-            return true;
-    }
-}
-
 void write_file(const std::string& path, std::string_view text)
 {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -186,9 +147,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***)
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
-    const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-    if (!attribute_sizes_plausible(bytes))
-        return 0;
     write_file(g_path, std::string_view(reinterpret_cast<const char*>(data), size));
     FileRef file;
     if (!fuzz::expect_ok_or_error("File::open", [&] { file = File::open(g_path); }))

@@ -49,7 +49,7 @@ export TMPDIR=$work/tmp
 
 status=0
 summary=$work/summary.txt
-printf '%-18s %8s %12s %8s %8s %6s %s\n' target seconds executions exec/s crashes ooms result >"$summary.new"
+printf '%-18s %8s %12s %8s %8s %s\n' target seconds executions exec/s crashes result >"$summary.new"
 for t in "${targets[@]}"; do
     bin=$build/bin/$t
     [ -x "$bin" ] || { echo "run.sh: no $bin" >&2; status=1; continue; }
@@ -67,15 +67,12 @@ for t in "${targets[@]}"; do
         fi
     fi
     # 2. Fuzzing.
-    # fuzz_header runs in fork mode, ignoring OOMs: OpenEXR 3.1 allocates header attributes at
-    # their declared size (up to 2 GiB) before reading them, which no check of ours can stop
-    # (see README.md); the OOM count is reported, every other crash still stops the run.
+    # Whole EXR files need room; the other targets' inputs are short texts.
     maxlen=()
-    case "$t" in fuzz_header) maxlen=(-fork=1 -ignore_ooms=1) ;; *) maxlen=(-max_len=4096) ;; esac
+    [ "$t" = fuzz_header ] || maxlen=(-max_len=4096)
     dict=()
     [ -f "$here/$t.dict" ] && dict=(-dict="$here/$t.dict")
-    # Artefacts other than OOMs (an OOM of a non-fork run shows in its exit status).
-    count_artefacts() { ls "$art" | grep -vc '^oom-'; }
+    count_artefacts() { ls "$art" | wc -l; }
     before=$(count_artefacts)
     nice -n 10 "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$art/" "${maxlen[@]}" "${dict[@]}" \
@@ -84,13 +81,6 @@ for t in "${targets[@]}"; do
     after=$(count_artefacts)
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
     rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-    ooms=0
-    if [ -z "$execs" ]; then  # fork mode: "#N: cov: ... exec/s R oom/timeout/crash: O/T/C ..."
-        last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -1)
-        execs=$(echo "$last" | sed -n 's/^#\([0-9]*\):.*/\1/p')
-        rate=$(echo "$last" | sed -n 's/.*exec\/s \([0-9]*\).*/\1/p')
-        ooms=$(echo "$last" | sed -n 's/.*oom\/timeout\/crash: \([0-9]*\)\/.*/\1/p')
-    fi
     if [ $rc -ne 0 ] || [ "$after" -gt "$before" ]; then
         [ "$result" = ok ] && result=crash
         status=1
@@ -98,8 +88,8 @@ for t in "${targets[@]}"; do
         ls -t "$art" | head -3 >&2
         grep -E 'FUZZ CHECK|ERROR:|SUMMARY' "$log" | head -5 >&2
     fi
-    printf '%-18s %8s %12s %8s %8s %6s %s\n' "$t" "$seconds" "${execs:-?}" "${rate:-?}" \
-        "$((after - before))" "${ooms:-0}" "$result" | tee -a "$summary.new"
+    printf '%-18s %8s %12s %8s %8s %s\n' "$t" "$seconds" "${execs:-?}" "${rate:-?}" \
+        "$((after - before))" "$result" | tee -a "$summary.new"
 done
 mv "$summary.new" "$summary"
 [ $status -eq 0 ] && echo "fuzz: all targets clean ($summary)" || echo "fuzz: FAILURES ($summary)" >&2

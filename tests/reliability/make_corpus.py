@@ -236,6 +236,13 @@ def build(out):
                                  "oiio_unknown_pixel_type_abort.exr"), P("bad_pixel_type.exr"))
     c.error("bad_pixel_type", "bad_pixel_type.exr", [], layer="CryptoObject", matte_list="cube")
     c.info("bad_pixel_type_info", "bad_pixel_type.exr", 2, [])
+    # A string attribute declaring 1.8 GB in a 1.5 KB file, found by fuzz_header: OpenEXR 3.1
+    # allocates the declared size before reading (its channel list, read to its terminator, runs
+    # 6 bytes past its declared size, so only a walk with OpenEXR's rules finds the attribute).
+    shutil.copyfile(os.path.join(HERE, "..", "fuzz", "regressions", "fuzz_header",
+                                 "openexr31_string_size_past_the_end_oom.exr"), P("huge_attribute.exr"))
+    c.error("huge_attribute", "huge_attribute.exr", ["corrupt header", "manif_file", "past the end"])
+    c.info("huge_attribute_info", "huge_attribute.exr", 2, [])
     c.ok("multipart_part1", "multipart.exr", "CryptoMaterial", ["fur", "glass"], "fur, glass",
          subimage=1)
 

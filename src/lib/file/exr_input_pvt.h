@@ -19,6 +19,10 @@ std::string in_quotes(std::string_view s);
 /// no business seeing it, slow, and memory hungry. Null with `error` set on failure.
 std::unique_ptr<OIIO::ImageInput> open_exr(const std::string& path, std::string& error);
 
+/// Throws Error when a header attribute's value, as OpenEXR 3.1 would read it, runs past the end
+/// of the file (OpenEXR allocates what a header declares before reading it).
+void refuse_header_sizes_past_the_end(const std::string& path);
+
 /// Throws Error when a part of the file declares a channel of a pixel type OpenEXR does not
 /// define (OpenImageIO 2.4 aborts on those). Other problems are left for OIIO to report.
 void refuse_undefined_channel_types(const std::string& path);

@@ -17,6 +17,7 @@ namespace idmatte {
 
 using pvt::in_quotes;
 using pvt::open_exr;
+using pvt::refuse_header_sizes_past_the_end;
 using pvt::refuse_undefined_channel_types;
 
 // --------------------------------------------------------------------------------------------
@@ -35,6 +36,7 @@ FileRef File::open(const std::string& path)
     for (int attempt = 0;; ++attempt) {
         file->m_identity = FileIdentity::of(path);
         file->m_specs.clear();
+        refuse_header_sizes_past_the_end(path);
         refuse_undefined_channel_types(path);
         std::string err;
         auto in = open_exr(path, err);
