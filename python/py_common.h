@@ -61,10 +61,11 @@ struct ListArg {
         return given ? layer.select(entries) : Selection();
     }
 
-    /// The matte of this list over the layer's data window (call without the GIL).
+    /// The matte of this list over the layer's data window (call without the GIL): streamed
+    /// from the file the first time, from the cached ranks once the layer is asked again.
     OIIO::ImageBuf matte(const Layer& layer, int nthreads) const
     {
-        return idmatte::matte(*layer.ranks(nthreads), resolve(layer), {}, nthreads);
+        return idmatte::matte(layer, resolve(layer), nthreads);
     }
 };
 

@@ -238,8 +238,11 @@ names (escape_name() makes an entry that matches a name literally); an entry wit
 is hashed, so it works even when the manifest lacks the name; ``<number>`` is a raw float id.
 
 ``nthreads``: 0 uses OpenImageIO's thread setting, 1 runs in the calling thread only.
-The file is read on the first pixel call of a Layer; the GIL is released while reading and
-computing, so other Python threads run meanwhile. The array owns the C++ buffer (no copy).
+A layer's first matte is streamed from the file a band of rows at a time and nothing is kept
+(a one-off matte costs the matte's memory, not the layer's); a second matte of the same layer
+decodes its ranks into the shared cache, and later ones are re-extractions (milliseconds).
+Call ranks() first to cache from the start. The GIL is released while reading and computing,
+so other Python threads run meanwhile. The array owns the C++ buffer (no copy).
 Raises idmatte.Error for bad list text or a layer that cannot be decoded (e.g. half-float ids),
 TypeError for anything but str, list/tuple of str or Selection.
 )doc")

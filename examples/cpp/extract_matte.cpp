@@ -14,7 +14,7 @@ int main(int argc, char** argv)
         idmatte::FileRef file = idmatte::File::open(argv[1]);        // headers only
         idmatte::LayerRef layer = file->layer(argv[2]);               // exact name or suffix
         idmatte::Selection sel = layer->select(argv[3]);              // list -> sorted id bits
-        OIIO::ImageBuf matte = idmatte::matte(*layer->ranks(), sel);  // one float channel "A"
+        OIIO::ImageBuf matte = idmatte::matte(*layer, sel);  // "A", streamed from the file
         std::printf("%s: %zu id(s) selected in layer %s (%d ranks)\n", argv[1], sel.size(),
                     layer->name().c_str(), layer->depth());
         idmatte::WriteImageOptions out;                                // atomic, no time stamp

@@ -9,8 +9,8 @@
 //      coordinates and names files, checks that each -o has something to write and a format
 //      that can be written. Usage errors stop here (exit 2) and nothing is read or written.
 //   3. run_batch() runs the chain once per frame (one frame when the input is a plain file) on
-//      OIIO's thread pool. A frame reads its input once; every command of the chain works on
-//      the layer's cached ranks. Errors are caught per frame and become the exit code.
+//      OIIO's thread pool. A frame reads its input once: a chain with one matte streams the
+//      ranks (nothing kept), any other chain works on the layer's cached ranks. Errors are caught per frame and become the exit code.
 
 #include <idmatte/idmatte.h>
 #include <idmatte/sequence.h>
@@ -67,6 +67,7 @@ struct Options {
     bool dry_run = false;    ///< -n: print what would be read and written, touch nothing
     bool no_clobber = false; ///< --no-clobber: leave existing outputs alone (warning)
     bool help = false, version = false;
+    bool keep_ranks = false;  ///< set by planning: more than one step reads a layer's ranks
 };
 
 struct CommandLine {
@@ -129,6 +130,7 @@ struct PlanState {
     std::vector<std::string> outputs;  ///< output pattern texts, to refuse duplicates
     std::vector<std::string> inputs;
     Step* graph = nullptr;  ///< the last --graph step (its --set assignments go into its entries)
+    int rank_readers = 0;   ///< steps that read a layer's ranks (a matte, a pick, a decrypt, ...)
 };
 
 struct ModifierHelp {

@@ -154,7 +154,9 @@ void make_matte(FrameState& st)
     warn_unmatched(st, *layer, unmatched);
     Result r;
     r.kind = ResultKind::Matte;
-    r.image = matte(*layer->ranks(), sel);
+    // A chain that reads the ranks once streams them (the memory of the matte alone); one that
+    // reads them again decodes them once into the cache.
+    r.image = st.options->keep_ranks ? matte(*layer->ranks(), sel) : matte(*layer, sel);
     warn_empty(st, *layer, r.image);
     r.layer = layer;
     r.list_text = format_list(st.entries);
@@ -213,6 +215,7 @@ void run_layer(FrameState& st, const Step& step)
 void plan_matte(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
+    ++ps.rank_readers;
     step.entries = parse_list_arg("--matte", step.arg);
     if (step.entries.empty())
         ps.warnings.push_back("--matte " + quoted_arg(step.arg)
@@ -229,6 +232,7 @@ void run_matte(FrameState& st, const Step& step)
 void plan_matte_file(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
+    ++ps.rank_readers;
     // One entry per line, as a Python list holds one entry per item: no comma splitting, so
     // names pasted from a manifest need no quoting. Empty lines are skipped.
     std::ifstream in(step.arg, std::ios::binary);
@@ -282,6 +286,7 @@ void run_premult(FrameState& st, const Step&)
 void plan_keyable(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
+    ++ps.rank_readers;
     ps.kind = ResultKind::Color;
     ps.keyable = true;
 }
@@ -298,6 +303,7 @@ void run_keyable(FrameState& st, const Step&)
 void plan_preview(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
+    ++ps.rank_readers;
     step.text_value = word_modifier(step, "mode", "colors", { "colors", "colours", "edges" });
     if (auto it = step.mods.find("highlight"); it != step.mods.end()) {
         step.entries = parse_list_arg("--preview:highlight", it->second);
@@ -325,6 +331,7 @@ void run_preview(FrameState& st, const Step& step)
 void plan_pick(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
+    ++ps.rank_readers;
     const auto xy = OIIO::Strutil::splitsv(step.arg, ",");
     auto number = [&](std::string_view text, int& v) {
         OIIO::string_view s = OIIO::Strutil::strip(text);
@@ -388,6 +395,7 @@ void run_pick(FrameState& st, const Step& step)
 void plan_decrypt(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
+    ++ps.rank_readers;
     step.int_value = flag_modifier(step, "split", 0);
     ps.kind = ResultKind::Decrypt;
     ps.split = step.int_value != 0;
@@ -805,6 +813,7 @@ std::vector<std::string> plan_chain(CommandLine& cl)
         throw Error(ErrorKind::Usage, "--render", "needs -o after it");
     if (unwritten)
         throw never_written();
+    cl.options.keep_ranks = ps.rank_readers > 1;
     // Doubtful lists: warnings, or with --strict errors before any work.
     if (cl.options.strict && !ps.warnings.empty())
         throw Error(ErrorKind::Usage, {}, ps.warnings.front() + " (--strict)");

@@ -83,10 +83,23 @@ def test_format_is_2(run, tmp_path):
 
 
 def test_resource_is_2(run, tmp_path):
+    # The keyable image needs the decoded ranks: 60000x60000 of them do not fit. (A single matte
+    # streams them, and fails on the truncated pixel data instead; see below.)
+    f = huge_window(tmp_path / "huge.exr")
+    p = run(f, "--keyable", "-o", tmp_path / "k.exr", timeout=60)
+    assert p.returncode == 2
+    one_line(p, f, "layer 'CryptoObject'", "60000x60000 is too large to decode")
+    assert not (tmp_path / "k.exr").exists()
+
+
+def test_streamed_matte_of_a_huge_truncated_window_fails_on_its_pixels(run, tmp_path):
+    # One matte streams: it needs the matte's 14 GB, not the ranks', so this machine may hold
+    # it, and the truncated pixel data is what fails (quickly, before the matte is touched).
     f = huge_window(tmp_path / "huge.exr")
     p = run(f, "--matte", "a", "-o", tmp_path / "m.exr", timeout=60)
     assert p.returncode == 2
-    one_line(p, f, "layer 'CryptoObject'", "60000x60000 is too large to decode")
+    one_line(p, f, "layer 'CryptoObject'")
+    assert "too large" in p.stderr or "cannot read pixels" in p.stderr, p.stderr
     assert not (tmp_path / "m.exr").exists()
 
 

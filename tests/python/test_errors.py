@@ -107,7 +107,7 @@ def test_output(tmp_path):
 
 def test_resource(tmp_path):
     L = idmatte.open(huge_window(tmp_path / "huge.exr")).layer("CryptoObject")
-    e = raised(lambda: L.matte("a"), idmatte.ResourceError)
+    e = raised(lambda: L.keyable(), idmatte.ResourceError)  # needs the ranks (a matte streams)
     assert e.context == L.path + ": layer 'CryptoObject'" and "too large to decode" in str(e)
 
 

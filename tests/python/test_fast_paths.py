@@ -173,3 +173,24 @@ def test_decrypt_crops_and_dense_match_reference(idmatte, files):
             outside = want.copy()
             outside[by0 - y0:by1 - y0, bx0 - x0:bx1 - x0] = 0
             assert not outside.any(), (t.path, t.name, name)
+
+
+def test_streamed_matte_matches_reference_then_caches(idmatte, files):
+    """A layer's first matte is streamed from the file band by band (nothing cached); the
+    second decodes the ranks into the cache; later ones re-extract. All three are the
+    reference's matte, bit for bit."""
+    for t in _truth_layers(files):
+        idmatte.clear_cache()
+        L = _open(idmatte, t)
+        present = np.unique(t.ids)
+        ids = {int(present[-1])}
+        entry = idmatte.raw_id_entry(float(np.array(list(ids), np.uint32).view(np.float32)[0]))
+        want = ref.matte_of_ids(t.ids, t.coverage, ids).view(np.uint32)
+        decodes = [idmatte.cache_stats()["decodes"]]
+        for _ in range(3):
+            got = L.matte([entry])
+            assert np.array_equal(got.view(np.uint32), want), (t.path, t.name)
+            decodes.append(idmatte.cache_stats()["decodes"])
+        assert decodes[1] == decodes[0], (t.path, t.name, "the first matte cached the ranks")
+        assert decodes[2] == decodes[1] + 1, (t.path, t.name, "the second matte did not cache")
+        assert decodes[3] == decodes[2], (t.path, t.name, "the third matte decoded again")

@@ -5,6 +5,7 @@
 // multi-part, offset data windows, odd depths, half coverage, every lossless compression.
 #include <idmatte/cache.h>
 #include <idmatte/file.h>
+#include <idmatte/matte.h>
 
 #include <idmatte/sampler.h>
 #include <idmatte/scene.h>
@@ -13,6 +14,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cstring>
 
 using namespace idmatte;
@@ -72,12 +74,15 @@ std::vector<OIIO::ROI> regions(const OIIO::ROI& dw)
     return out;
 }
 
+void expect_streams_are_the_whole(const Layer& L, const RankImage& whole);
+
 void expect_roi_decodes_are_crops(const Layer& L)
 {
     SCOPED_TRACE(L.context());
     Cache::shared()->clear();
     const auto whole = L.ranks();
     expect_matches_reference(L, *whole);
+    expect_streams_are_the_whole(L, *whole);
     for (const OIIO::ROI& roi : regions(L.data_window())) {
         Cache::shared()->clear();  // so the ROI is decoded, not cropped from the cached whole
         const auto stats0 = Cache::shared()->stats();
@@ -96,6 +101,78 @@ void expect_roi_decodes_are_crops(const Layer& L)
                                                        whole->coverage(want.xbegin, y)) })
                 ASSERT_EQ(std::memcmp(a, b, size_t(want.width()) * size_t(L.depth()) * 4), 0)
                     << "row " << y << " of " << want.xbegin << ".." << want.xend;
+    }
+}
+
+// The same layer, opened afresh (a Layer that has streamed once caches from then on).
+LayerRef reopened(const Layer& L)
+{
+    const FileRef file = File::open(L.file_path());
+    for (const LayerRef& other : file->layers())
+        if (other->name() == L.name() && other->subimage() == L.subimage())
+            return other;
+    ADD_FAILURE() << "no layer " << L.name() << " (part " << L.subimage() << ") on reopening " << L.file_path();
+    return nullptr;
+}
+
+// Layer::stream_ranks gives the whole layer's rows, band after band from the top, for any band
+// height (aligned to the file's blocks), and the streamed mattes are the cached ranks' mattes
+// bit for bit.
+void expect_streams_are_the_whole(const Layer& L, const RankImage& whole)
+{
+    const OIIO::ROI dw = L.data_window();
+    const size_t row = size_t(dw.width()) * size_t(L.depth());
+    for (int rows : { 1, 5, 16, 40, 128, 100000 }) {
+        SCOPED_TRACE("rows " + std::to_string(rows));
+        Cache::shared()->clear();
+        const LayerRef fresh = reopened(L);
+        ASSERT_TRUE(fresh);
+        EXPECT_FALSE(fresh->was_streamed());
+        int next = dw.ybegin;
+        fresh->stream_ranks(
+            [&](const RankImage& band) {
+                ASSERT_EQ(band.roi().ybegin, next);
+                ASSERT_GT(band.roi().yend, band.roi().ybegin);
+                ASSERT_EQ(band.roi().xbegin, dw.xbegin);
+                ASSERT_EQ(band.roi().xend, dw.xend);
+                ASSERT_EQ(band.id_plane().size(), size_t(band.roi().height()) * row);
+                ASSERT_EQ(band.display_window(), whole.display_window());
+                for (int y = band.roi().ybegin; y < band.roi().yend; ++y) {
+                    ASSERT_EQ(std::memcmp(band.ids(dw.xbegin, y), whole.ids(dw.xbegin, y), row * 4), 0) << "row " << y;
+                    ASSERT_EQ(std::memcmp(band.coverage(dw.xbegin, y), whole.coverage(dw.xbegin, y), row * 4), 0)
+                        << "row " << y;
+                }
+                next = band.roi().yend;
+            },
+            rows, rows % 2 + 1);
+        EXPECT_EQ(next, dw.yend) << "the bands stop short";
+        EXPECT_TRUE(fresh->was_streamed());
+        EXPECT_FALSE(fresh->cached_ranks()) << "streaming kept the ranks";
+    }
+    // mattes(): streamed the first time (nothing cached), from the cache the second.
+    std::vector<Selection> selections;
+    std::vector<uint32_t> present(whole.id_plane().begin(), whole.id_plane().end());
+    std::sort(present.begin(), present.end());
+    present.erase(std::unique(present.begin(), present.end()), present.end());
+    selections.push_back(Selection(std::vector<uint32_t>{ present.front() }));
+    selections.push_back(Selection(std::vector<uint32_t>{ present.back() }));
+    selections.push_back(Selection(present));
+    Cache::shared()->clear();
+    const LayerRef fresh = reopened(L);
+    for (int pass = 0; pass < 3; ++pass) {
+        SCOPED_TRACE("mattes() pass " + std::to_string(pass));
+        const auto got = mattes(*fresh, selections, 2);
+        ASSERT_EQ(got.size(), selections.size());
+        EXPECT_EQ(bool(fresh->cached_ranks()), pass > 0) << "cached after the second pass only";
+        for (size_t i = 0; i < selections.size(); ++i) {
+            const OIIO::ImageBuf want = matte(whole, selections[i]);
+            ASSERT_EQ(got[i].spec().format, want.spec().format);
+            ASSERT_EQ(got[i].roi(), want.roi());
+            ASSERT_EQ(got[i].roi_full(), want.roi_full());
+            ASSERT_EQ(got[i].spec().channelnames, want.spec().channelnames);
+            ASSERT_EQ(std::memcmp(got[i].localpixels(), want.localpixels(),
+                                  size_t(want.spec().image_bytes())), 0) << "selection " << i;
+        }
     }
 }
 

@@ -16,7 +16,9 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -24,6 +26,10 @@
 #include <vector>
 
 namespace idmatte {
+
+namespace pvt {
+class RankDecoder;
+}
 
 class File;
 class Layer;
@@ -131,6 +137,20 @@ public:
     /// touches are read. Served from the cached whole window when that is already decoded.
     /// Throws Error when `roi` does not overlap the data window.
     std::shared_ptr<const RankImage> ranks(OIIO::ROI roi, int nthreads = 0) const;
+    /// The layer's pixels in one pass, for a file that will not be read again: decoded a band
+    /// of whole rows at a time (about `rows` each, aligned to the file's compressed blocks, top
+    /// to bottom) into one RankImage that is reused, `visit(band)` called on each; nothing is
+    /// cached or kept, so the memory is a band's, not the layer's. Served from the cached ranks
+    /// as one band when Cache::shared() holds them (and a layer from memory is one band).
+    /// Throws Error as ranks() does, and whatever `visit` throws.
+    void stream_ranks(const std::function<void(const RankImage& band)>& visit, int rows = 128,
+                      int nthreads = 0) const;
+    /// True once stream_ranks() has decoded this layer from its file: a second pass over the
+    /// same layer predicts more, so mattes() caches the ranks from then on.
+    bool was_streamed() const { return m_streamed.load(); }
+    /// The cached ranks of the whole layer if Cache::shared() (or the layer itself, from
+    /// memory) holds them; null otherwise. Never decodes.
+    std::shared_ptr<const RankImage> cached_ranks() const;
     /// The identity of the file when it was opened (empty path for a layer from memory).
     const FileIdentity& identity() const { return m_identity; }
 
@@ -148,6 +168,8 @@ public:
 private:
     void load_manifest() const;
     std::shared_ptr<const RankImage> decode(OIIO::ROI roi, int nthreads) const;
+    /// A decoder of this layer's part on `fd` (checked against the identity by the caller).
+    std::unique_ptr<pvt::RankDecoder> open_decoder(int fd, int nthreads) const;
     std::string m_path;
     FileIdentity m_identity;
     OIIO::ImageSpec m_spec;
@@ -161,6 +183,7 @@ private:
     mutable std::vector<std::string> m_manifest_warnings;
     mutable std::string m_manifest_error;
     std::shared_ptr<const RankImage> m_memory_ranks;  // a layer from memory: its ranks
+    mutable std::atomic<bool> m_streamed{ false };     // stream_ranks() decoded it once
 };
 
 class File {

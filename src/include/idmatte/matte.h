@@ -22,6 +22,7 @@
 ///   window get 0. It returns false
 ///   with the message on dst (dst.geterror()) instead of throwing. Messages name the layer.
 
+#include <idmatte/file.h>
 #include <idmatte/matte_list.h>
 #include <idmatte/rank_image.h>
 
@@ -38,6 +39,18 @@ OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::R
 /// The matte into channel roi.chbegin (0 by default) of `dst` over `roi` (see the shared rules).
 bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selection,
            OIIO::ROI roi = {}, int nthreads = 0);
+
+/// The mattes of `selections` straight from a layer, one "A" image each over its data window,
+/// all in one pass. From the cached ranks when Cache::shared() holds them (or the layer is from
+/// memory); else the first time streamed from the file (Layer::stream_ranks), nothing kept, so
+/// a one-off matte costs the memory of the mattes, not of the ranks; when the layer is asked
+/// again its ranks are decoded into the cache, and later mattes are re-extractions (a few
+/// milliseconds). Call layer.ranks() first to cache from the start (an interactive keyer).
+/// Throws Error (naming the layer) as Layer::ranks() does.
+std::vector<OIIO::ImageBuf> mattes(const Layer& layer, const std::vector<Selection>& selections,
+                                   int nthreads = 0);
+/// mattes() of one selection.
+OIIO::ImageBuf matte(const Layer& layer, const Selection& selection, int nthreads = 0);
 
 /// The keyable image (R, G, B): R and G are the coverage-weighted id colours, B is the rank-0 id
 /// itself, bit-exact, so an eyedropper sample of B is an id.

@@ -21,6 +21,10 @@
 
 namespace idmatte {
 
+namespace pvt {
+struct RankBand;
+}
+
 /// The allocator of the rank planes. A large plane is aligned to 2 MiB and advised for
 /// transparent huge pages before it is touched: a matte streams a whole plane, and with 4 KiB
 /// pages the page-table walks cost about a third of that stream (numpy's large arrays do the
@@ -91,6 +95,7 @@ public:
     const Plane<float>& coverage_plane() const { return m_coverage; }
 
 private:
+    friend struct pvt::RankBand;  // Layer::stream_ranks decodes band after band into one image
     static constexpr size_t npos = ~size_t(0);
     size_t index(int x, int y) const
     {

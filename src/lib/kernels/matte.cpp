@@ -2,6 +2,7 @@
 // The matte: per pixel, the summed coverage of the selected ids (integer compares only).
 #include <idmatte/matte.h>
 
+#include "../memory_pvt.h"
 #include "id_set_pvt.h"
 #include "kernel_pvt.h"
 
@@ -46,6 +47,43 @@ OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::R
     return pvt::returned(ranks, roi, [&](OIIO::ImageBuf& dst, OIIO::ROI r) {
         return matte(dst, ranks, selection, r, nthreads);
     });
+}
+
+std::vector<OIIO::ImageBuf> mattes(const Layer& layer, const std::vector<Selection>& selections,
+                                   int nthreads)
+{
+    std::shared_ptr<const RankImage> all = layer.cached_ranks();
+    if (!all && layer.was_streamed())
+        all = layer.ranks(nthreads);  // asked again: keep them this time
+    std::vector<OIIO::ImageBuf> out(selections.size());
+    if (all) {
+        for (size_t i = 0; i < selections.size(); ++i)
+            out[i] = matte(*all, selections[i], {}, nthreads);
+        return out;
+    }
+    const OIIO::ROI dw = layer.data_window();
+    const size_t bytes = selections.size() * size_t(dw.npixels()) * sizeof(float);
+    if (pvt::exceeds_physical_memory(bytes))
+        throw Error(ErrorKind::Resource, layer.context(), std::to_string(selections.size()) + " matte(s) of "
+                              + std::to_string(dw.width()) + "x" + std::to_string(dw.height())
+                              + " are too large to hold (" + std::to_string(bytes >> 20) + " MiB)");
+    // Every selection's kernel runs on each band while it is in cache, right after its decode.
+    layer.stream_ranks(
+        [&](const RankImage& band) {
+            for (size_t i = 0; i < selections.size(); ++i) {
+                if (!out[i].initialized())
+                    pvt::prepare_dst(out[i], band, dw, { "A" });
+                if (!matte(out[i], band, selections[i], band.roi(), nthreads))
+                    throw Error(ErrorKind::Usage, band.context(), out[i].geterror());
+            }
+        },
+        128, nthreads);
+    return out;
+}
+
+OIIO::ImageBuf matte(const Layer& layer, const Selection& selection, int nthreads)
+{
+    return std::move(mattes(layer, { selection }, nthreads).front());
 }
 
 }  // namespace idmatte

@@ -1,6 +1,8 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Cache: a bounded LRU of opened files and decoded ranks, keyed by file identity. Makers run
 // outside the lock; a second request for a key being made waits for the first.
+#include "../memory_pvt.h"
+
 #include <idmatte/cache.h>
 #include <idmatte/error.h>
 
@@ -45,10 +47,8 @@ size_t default_max_bytes()
         if (end && *end == '\0')
             return size_t(mb) << 20;
     }
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
-    if (pages > 0 && page_size > 0)
-        return size_t(pages) / 4 * size_t(page_size);
-    return size_t(2) << 30;
+    const size_t physical = pvt::physical_memory_bytes();
+    return physical > 0 ? physical / 4 : size_t(2) << 30;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // rules) and its ranks: from memory, or decoded from disk (rank_decode.cpp) through the cache.
 #include "../file/discovery_pvt.h"
 #include "../file/exr_input_pvt.h"
+#include "../memory_pvt.h"
 #include "rank_decode_pvt.h"
 
 #include <idmatte/cache.h>
@@ -16,6 +17,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -257,12 +259,43 @@ int exr_threads(int nthreads)
 
 struct Descriptor {
     int fd = -1;
+    Descriptor() = default;
+    Descriptor(Descriptor&& o) noexcept : fd(std::exchange(o.fd, -1)) {}
+    Descriptor(const Descriptor&) = delete;
     ~Descriptor()
     {
         if (fd >= 0)
             ::close(fd);
     }
 };
+
+// A descriptor whose identity is the one the headers were read with: a file replaced since
+// would give pixels that do not match them.
+Descriptor open_checked(const std::string& path, const FileIdentity& identity)
+{
+    Descriptor file;
+    file.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (file.fd < 0)
+        throw Error(ErrorKind::Input, path, std::string("cannot open: ") + std::strerror(errno));
+    if (!identity.path.empty() && FileIdentity::of_descriptor(file.fd, path) != identity)
+        throw Error(ErrorKind::Input, path, "changed on disk since it was opened (re-rendered?); open it again");
+    return file;
+}
+
+// Run `f` (the rank decoder), turning what OpenEXR throws into an Error naming the layer. A
+// std::bad_alloc passes through: the caller knows what it was allocating.
+template<class F> auto decoding(const std::string& context, F f) -> decltype(f())
+{
+    try {
+        return f();
+    } catch (const std::bad_alloc&) {
+        throw;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(ErrorKind::Format, context, std::string("cannot read pixels: ") + e.what());
+    }
+}
 
 }  // namespace
 
@@ -347,8 +380,7 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
                               + std::to_string(roi.height()) + " is too large to decode ("
                               + std::to_string(needed >> 20) + " MiB)");
     };
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
-    if (pages > 0 && page_size > 0 && needed / size_t(page_size) > size_t(pages))
+    if (pvt::exceeds_physical_memory(needed))
         throw too_large();
     Plane<uint32_t> ids;
     Plane<float> coverage;
@@ -359,37 +391,34 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
         throw too_large();
     }
 
-    // Decode from a descriptor whose identity is the one the headers were read with: a file
-    // replaced since would give pixels that do not match them.
-    Descriptor file;
-    file.fd = ::open(m_path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-    if (file.fd < 0)
-        throw Error(ErrorKind::Input, m_path, std::string("cannot open: ") + std::strerror(errno));
-    if (!m_identity.path.empty() && FileIdentity::of_descriptor(file.fd, m_path) != m_identity)
-        throw Error(ErrorKind::Input, m_path, "changed on disk since it was opened (re-rendered?); open it again");
-
-    pvt::RankDecodeRequest request;
-    request.name = m_path;
-    request.part = m_info.subimage;
-    for (const RankChannels& r : m_info.ranks)
-        request.ranks.push_back({ m_spec.channelnames[size_t(r.id)],
-                                  m_spec.channelnames[size_t(r.coverage)] });
-    request.xbegin = roi.xbegin, request.xend = roi.xend;
-    request.ybegin = roi.ybegin, request.yend = roi.yend;
-    request.id_base = reinterpret_cast<char*>(ids.data());
-    request.coverage_base = reinterpret_cast<char*>(coverage.data());
-    request.xstride = size_t(depth) * sizeof(float);
-    request.ystride = request.xstride * size_t(roi.width());
-    request.nthreads = exr_threads(nthreads);
+    Descriptor file = open_checked(m_path, m_identity);
+    pvt::RankRegion region;
+    region.xbegin = roi.xbegin, region.xend = roi.xend;
+    region.ybegin = roi.ybegin, region.yend = roi.yend;
+    region.id_base = reinterpret_cast<char*>(ids.data());
+    region.coverage_base = reinterpret_cast<char*>(coverage.data());
+    region.xstride = size_t(depth) * sizeof(float);
+    region.ystride = region.xstride * size_t(roi.width());
     try {
-        pvt::decode_ranks(file.fd, request);
+        const auto decoder = open_decoder(file.fd, nthreads);
+        decoding(ctx, [&] { decoder->decode(region); });
     } catch (const std::bad_alloc&) {
         throw too_large();
-    } catch (const std::exception& e) {
-        throw Error(ErrorKind::Format, ctx, std::string("cannot read pixels: ") + e.what());
     }
     return std::make_shared<const RankImage>(roi, display_window(), depth, std::move(ids),
                                              std::move(coverage), ctx);
+}
+
+std::unique_ptr<pvt::RankDecoder> Layer::open_decoder(int fd, int nthreads) const
+{
+    pvt::RankSource source;
+    source.name = m_path;
+    source.part = m_info.subimage;
+    for (const RankChannels& r : m_info.ranks)
+        source.ranks.push_back({ m_spec.channelnames[size_t(r.id)],
+                                 m_spec.channelnames[size_t(r.coverage)] });
+    source.nthreads = exr_threads(nthreads);
+    return decoding(context(), [&] { return std::make_unique<pvt::RankDecoder>(fd, source); });
 }
 
 std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
@@ -419,6 +448,82 @@ std::shared_ptr<const RankImage> Layer::ranks(OIIO::ROI roi, int nthreads) const
         if (auto all = cache->find_ranks(file, ranks_key(*this, dw)))
             return crop(*all, r);  // decoded already: cropping is cheaper than decoding
     return cache->ranks(file, ranks_key(*this, r), [&] { return decode(r, nthreads); });
+}
+
+std::shared_ptr<const RankImage> Layer::cached_ranks() const
+{
+    if (m_memory_ranks || m_identity.path.empty())
+        return m_memory_ranks;
+    return Cache::shared()->find_ranks(m_identity.fingerprint(), ranks_key(*this, data_window()));
+}
+
+namespace pvt {
+
+// One RankImage that a stream decodes band after band into: its planes are written in place
+// and its region moved down, so the stream allocates (and the kernel pages in) one band only.
+// Nobody else sees it while it changes.
+struct RankBand {
+    static uint32_t* ids(RankImage& band) { return band.m_ids.data(); }
+    static float* coverage(RankImage& band) { return band.m_coverage.data(); }
+    /// Rows [ybegin, yend): the same height or fewer (the last band), so the planes only shrink
+    /// (a vector keeps its storage).
+    static void move_to(RankImage& band, int ybegin, int yend)
+    {
+        band.m_roi.ybegin = ybegin, band.m_roi.yend = yend;
+        const size_t values = size_t(band.m_roi.npixels()) * size_t(band.m_depth);
+        band.m_ids.resize(values);
+        band.m_coverage.resize(values);
+    }
+};
+
+}  // namespace pvt
+
+void Layer::stream_ranks(const std::function<void(const RankImage& band)>& visit, int rows,
+                         int nthreads) const
+{
+    check_decodable();
+    if (const auto all = cached_ranks()) {
+        visit(*all);
+        return;
+    }
+    if (m_identity.path.empty()) {  // made without an identity: nothing to check the file by
+        visit(*decode(data_window(), nthreads));
+        return;
+    }
+    const std::string ctx = context();
+    const OIIO::ROI dw = data_window();
+    Descriptor file = open_checked(m_path, m_identity);
+    const auto decoder = open_decoder(file.fd, nthreads);
+    // Whole blocks per band, so that no block is decoded twice; about `rows` rows.
+    const int block = decoder->block_rows();
+    const int band_rows = std::min(dw.height(), std::max(1, (std::max(rows, 1) + block - 1) / block) * block);
+    const size_t depth = size_t(this->depth());
+    const size_t values = size_t(dw.width()) * size_t(band_rows) * depth;
+    OIIO::ROI first = dw;
+    first.yend = dw.ybegin + band_rows;
+    std::unique_ptr<RankImage> band;
+    try {
+        band = std::make_unique<RankImage>(first, display_window(), int(depth), Plane<uint32_t>(values),
+                                           Plane<float>(values), ctx);
+    } catch (const std::bad_alloc&) {
+        throw Error(ErrorKind::Resource, ctx, "a band of " + std::to_string(band_rows) + " rows of "
+                                                  + std::to_string(dw.width()) + " pixels is too large to hold");
+    }
+    m_streamed.store(true);
+    pvt::RankRegion region;  // the planes' storage stays where it is: shrinking keeps it
+    region.xbegin = dw.xbegin, region.xend = dw.xend;
+    region.id_base = reinterpret_cast<char*>(pvt::RankBand::ids(*band));
+    region.coverage_base = reinterpret_cast<char*>(pvt::RankBand::coverage(*band));
+    region.xstride = depth * sizeof(float);
+    region.ystride = region.xstride * size_t(dw.width());
+    // Bands start on block boundaries (counted from the top of the data window, as OpenEXR's
+    // blocks are).
+    for (int y = dw.ybegin; y < dw.yend; y += band_rows) {
+        region.ybegin = y, region.yend = std::min(dw.yend, y + band_rows);
+        pvt::RankBand::move_to(*band, region.ybegin, region.yend);
+        decoding(ctx, [&] { decoder->decode(region); });
+        visit(*band);
+    }
 }
 
 Selection Layer::select(const std::vector<std::string>& entries,

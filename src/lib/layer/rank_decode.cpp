@@ -3,6 +3,7 @@
 #include "rank_decode_pvt.h"
 
 #include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
@@ -77,7 +78,7 @@ struct Planes {
 };
 
 // Slices of every rank channel into `p`, `w` x `h` pixels.
-Imf::FrameBuffer rank_slices(const RankDecodeRequest& r, const Planes& p, int w, int h)
+Imf::FrameBuffer rank_slices(const RankSource& r, const Planes& p, int w, int h)
 {
     Imf::FrameBuffer fb;
     const IMATH_NAMESPACE::V2i origin(p.x0, p.y0);
@@ -91,11 +92,10 @@ Imf::FrameBuffer rank_slices(const RankDecodeRequest& r, const Planes& p, int w,
     return fb;
 }
 
-// A band's planes (decoded with band.x0 = its first column) copied into the request's planes,
+// A band's planes (decoded with band.x0 = its first column) copied into the region's planes,
 // rows [y0, y1) x columns [x0, x1).
-void copy_rows(const RankDecodeRequest& r, const Planes& band, int x0, int x1, int y0, int y1)
+void copy_rows(const RankRegion& r, size_t px, const Planes& band, int x0, int x1, int y0, int y1)
 {
-    const size_t px = r.ranks.size() * k_value;
     for (int y = y0; y < y1; ++y) {
         const size_t to = size_t(y - r.ybegin) * r.ystride + size_t(x0 - r.xbegin) * r.xstride;
         const size_t from = size_t(y - band.y0) * band.ystride + size_t(x0 - band.x0) * px;
@@ -120,85 +120,143 @@ void ensure_pool(int nthreads)
 void quiet_exr_errors(exr_const_context_t, exr_result_t, const char*) {}
 #endif
 
-}  // namespace
-
-void decode_ranks(int fd, const RankDecodeRequest& r)
+// Scanlines per compressed block (OpenEXR's numLinesInBuffer is not public in every version).
+int scanlines_per_block(Imf::Compression c)
 {
-    if (r.xend <= r.xbegin || r.yend <= r.ybegin)
-        return;
-    if (r.nthreads > 0)
-        ensure_pool(r.nthreads);
-    DescriptorStream stream(fd, r.name);
+    switch (c) {
+    case Imf::ZIP_COMPRESSION:
+    case Imf::PXR24_COMPRESSION: return 16;
+    case Imf::PIZ_COMPRESSION:
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION:
+    case Imf::DWAA_COMPRESSION: return 32;
+    case Imf::DWAB_COMPRESSION: return 256;
+    default: return 1;  // none, rle, zips
+    }
+}
+
+std::unique_ptr<Imf::MultiPartInputFile> open_parts(DescriptorStream& stream, const RankSource& r)
+{
 #if IDMATTE_EXR_HAS_CONTEXT_INIT
     Imf::ContextInitializer init;
     init.setInputStream(&stream).setErrorHandler(quiet_exr_errors);
-    Imf::MultiPartInputFile file(r.name.c_str(), init, std::max(0, r.nthreads));
+    return std::make_unique<Imf::MultiPartInputFile>(r.name.c_str(), init, std::max(0, r.nthreads));
 #else
-    Imf::MultiPartInputFile file(stream, std::max(0, r.nthreads));
+    return std::make_unique<Imf::MultiPartInputFile>(stream, std::max(0, r.nthreads));
 #endif
-    if (r.part < 0 || r.part >= file.parts())
-        throw std::runtime_error("the file has no part " + std::to_string(r.part));
-    const Imf::Header& header = file.header(r.part);
-    const IMATH_NAMESPACE::Box2i dw = header.dataWindow();
-    if (r.xbegin < dw.min.x || r.xend > dw.max.x + 1 || r.ybegin < dw.min.y || r.yend > dw.max.y + 1)
-        throw std::runtime_error("the region is outside the part's data window");
-    for (const auto& rank : r.ranks)
-        for (const std::string* name : { &rank.id, &rank.coverage }) {
-            const Imf::Channel* ch = header.channels().findChannel(*name);
-            if (!ch)
-                throw std::runtime_error("no channel '" + *name + "'");
-            if (ch->xSampling != 1 || ch->ySampling != 1)
-                throw std::runtime_error("channel '" + *name + "' is subsampled");
-        }
-    const std::string type = header.hasType() ? header.type() : std::string(Imf::SCANLINEIMAGE);
-    if (Imf::isDeepData(type))
-        throw std::runtime_error("deep data is not ranked ID-coverage data");
+}
 
-    const size_t px = r.ranks.size() * k_value;
-    if (r.xstride != px)
-        throw std::logic_error("decode_ranks: pixels must be contiguous (xstride = 4 * ranks)");
-    const int dw_x0 = dw.min.x, dw_x1 = dw.max.x + 1;
-    if (Imf::isTiled(type)) {
+}  // namespace
+
+struct RankDecoder::Impl {
+    Impl(int fd, const RankSource& r) : source(r), stream(fd, r.name)
+    {
+        if (r.nthreads > 0)
+            ensure_pool(r.nthreads);
+        file = open_parts(stream, r);
+        if (r.part < 0 || r.part >= file->parts())
+            throw std::runtime_error("the file has no part " + std::to_string(r.part));
+        const Imf::Header& header = file->header(r.part);
+        dw = header.dataWindow();
+        for (const auto& rank : r.ranks)
+            for (const std::string* name : { &rank.id, &rank.coverage }) {
+                const Imf::Channel* ch = header.channels().findChannel(*name);
+                if (!ch)
+                    throw std::runtime_error("no channel '" + *name + "'");
+                if (ch->xSampling != 1 || ch->ySampling != 1)
+                    throw std::runtime_error("channel '" + *name + "' is subsampled");
+            }
+        const std::string type = header.hasType() ? header.type() : std::string(Imf::SCANLINEIMAGE);
+        if (Imf::isDeepData(type))
+            throw std::runtime_error("deep data is not ranked ID-coverage data");
+        if (Imf::isTiled(type)) {
+            tiled = std::make_unique<Imf::TiledInputPart>(*file, r.part);
+            rows = int(tiled->tileYSize());
+        } else {
+            scanlines = std::make_unique<Imf::InputPart>(*file, r.part);
+            rows = scanlines_per_block(header.compression());
+        }
+    }
+
+    void decode_tiles(const RankRegion& r, size_t px)
+    {
         // Only the tiles the region touches, a row of tiles at a time into a band buffer (tiles
         // extend past the region, and OpenEXR writes whole tiles).
-        Imf::TiledInputPart in(file, r.part);
-        const int tw = int(in.tileXSize()), th = int(in.tileYSize());
+        const int dw_x0 = dw.min.x, dw_x1 = dw.max.x + 1;
+        const int tw = int(tiled->tileXSize()), th = int(tiled->tileYSize());
         const int tx0 = (r.xbegin - dw_x0) / tw, tx1 = (r.xend - 1 - dw_x0) / tw;
         const int ty0 = (r.ybegin - dw.min.y) / th, ty1 = (r.yend - 1 - dw.min.y) / th;
         const int bx = dw_x0 + tx0 * tw, bw = std::min(dw_x1, dw_x0 + (tx1 + 1) * tw) - bx;
         const size_t plane = size_t(bw) * size_t(th) * px;
-        std::vector<char> band(2 * plane);
+        band.resize(2 * plane);
         for (int ty = ty0; ty <= ty1; ++ty) {
             const int by = dw.min.y + ty * th, bh = std::min(dw.max.y + 1, by + th) - by;
             const Planes p { band.data(), band.data() + plane, bx, by, px, size_t(bw) * px };
-            in.setFrameBuffer(rank_slices(r, p, bw, bh));
-            in.readTiles(tx0, tx1, ty, ty);
-            copy_rows(r, p, r.xbegin, r.xend, std::max(by, r.ybegin), std::min(by + bh, r.yend));
+            tiled->setFrameBuffer(rank_slices(source, p, bw, bh));
+            tiled->readTiles(tx0, tx1, ty, ty);
+            copy_rows(r, px, p, r.xbegin, r.xend, std::max(by, r.ybegin), std::min(by + bh, r.yend));
         }
+    }
+
+    void decode_scanlines(const RankRegion& r, size_t px)
+    {
+        const int dw_x0 = dw.min.x, dw_x1 = dw.max.x + 1;
+        if (r.xbegin == dw_x0 && r.xend == dw_x1) {
+            // Full rows: every scanline decodes straight into place.
+            const Planes p { r.id_base, r.coverage_base, r.xbegin, r.ybegin, r.xstride, r.ystride };
+            scanlines->setFrameBuffer(rank_slices(source, p, r.xend - r.xbegin, r.yend - r.ybegin));
+            scanlines->readPixels(r.ybegin, r.yend - 1);
+            return;
+        }
+        // Part of each row: OpenEXR writes whole scanlines, so decode bands of full rows (aligned
+        // to the 16 and 32 line blocks of zip and piz, each block decoded once) and copy the columns.
+        constexpr int band_rows = 64;
+        const size_t band_ystride = size_t(dw_x1 - dw_x0) * px;
+        const size_t plane = band_ystride * size_t(band_rows);
+        band.resize(2 * plane);
+        for (int y = r.ybegin; y < r.yend;) {
+            const int y1 = std::min(r.yend, dw.min.y + ((y - dw.min.y) / band_rows + 1) * band_rows);
+            const Planes p { band.data(), band.data() + plane, dw_x0, y, px, band_ystride };
+            scanlines->setFrameBuffer(rank_slices(source, p, dw_x1 - dw_x0, y1 - y));
+            scanlines->readPixels(y, y1 - 1);
+            copy_rows(r, px, p, r.xbegin, r.xend, y, y1);
+            y = y1;
+        }
+    }
+
+    RankSource source;
+    DescriptorStream stream;
+    std::unique_ptr<Imf::MultiPartInputFile> file;
+    std::unique_ptr<Imf::InputPart> scanlines;
+    std::unique_ptr<Imf::TiledInputPart> tiled;
+    IMATH_NAMESPACE::Box2i dw;
+    int rows = 1;
+    std::vector<char> band;  // rows of whole tiles or scanlines, for regions narrower than them
+};
+
+RankDecoder::RankDecoder(int fd, const RankSource& source) : m_impl(std::make_unique<Impl>(fd, source)) {}
+RankDecoder::~RankDecoder() = default;
+
+int RankDecoder::xbegin() const { return m_impl->dw.min.x; }
+int RankDecoder::xend() const { return m_impl->dw.max.x + 1; }
+int RankDecoder::ybegin() const { return m_impl->dw.min.y; }
+int RankDecoder::yend() const { return m_impl->dw.max.y + 1; }
+int RankDecoder::block_rows() const { return std::max(1, m_impl->rows); }
+
+void RankDecoder::decode(const RankRegion& r)
+{
+    if (r.xend <= r.xbegin || r.yend <= r.ybegin)
         return;
-    }
-    Imf::InputPart in(file, r.part);
-    if (r.xbegin == dw_x0 && r.xend == dw_x1) {
-        // Full rows: every scanline decodes straight into place.
-        const Planes p { r.id_base, r.coverage_base, r.xbegin, r.ybegin, r.xstride, r.ystride };
-        in.setFrameBuffer(rank_slices(r, p, r.xend - r.xbegin, r.yend - r.ybegin));
-        in.readPixels(r.ybegin, r.yend - 1);
-        return;
-    }
-    // Part of each row: OpenEXR writes whole scanlines, so decode bands of full rows (aligned
-    // to the 16 and 32 line blocks of zip and piz, each block decoded once) and copy the columns.
-    constexpr int rows = 64;
-    const size_t band_ystride = size_t(dw_x1 - dw_x0) * px;
-    const size_t plane = band_ystride * size_t(rows);
-    std::vector<char> band(2 * plane);
-    for (int y = r.ybegin; y < r.yend;) {
-        const int y1 = std::min(r.yend, dw.min.y + ((y - dw.min.y) / rows + 1) * rows);
-        const Planes p { band.data(), band.data() + plane, dw_x0, y, px, band_ystride };
-        in.setFrameBuffer(rank_slices(r, p, dw_x1 - dw_x0, y1 - y));
-        in.readPixels(y, y1 - 1);
-        copy_rows(r, p, r.xbegin, r.xend, y, y1);
-        y = y1;
-    }
+    const IMATH_NAMESPACE::Box2i& dw = m_impl->dw;
+    if (r.xbegin < dw.min.x || r.xend > dw.max.x + 1 || r.ybegin < dw.min.y || r.yend > dw.max.y + 1)
+        throw std::runtime_error("the region is outside the part's data window");
+    const size_t px = m_impl->source.ranks.size() * k_value;
+    if (r.xstride != px)
+        throw std::logic_error("RankDecoder: pixels must be contiguous (xstride = 4 * ranks)");
+    if (m_impl->tiled)
+        m_impl->decode_tiles(r, px);
+    else
+        m_impl->decode_scanlines(r, px);
 }
 
 }  // namespace idmatte::pvt

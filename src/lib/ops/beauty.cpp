@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Reading the beauty RGBA through the checked EXR path, and premultiplying it by a matte.
 #include "../file/exr_input_pvt.h"
+#include "../memory_pvt.h"
 
 #include <idmatte/beauty.h>
 #include <idmatte/error.h>
@@ -66,11 +67,10 @@ OIIO::ImageBuf read_part(const File& file, const BeautyChannels& ch, OIIO::ROI r
     const size_t rows_bytes = size_t(x1 - x0) * size_t(y1 - y0) * size_t(nch) * sizeof(float);
     const size_t out_bytes = size_t(roi.width()) * size_t(roi.height()) * 4 * sizeof(float);
     const auto too_large = [&] {
-        return Error(ErrorKind::Format, file.path(), part + ": beauty window " + std::to_string(roi.width()) + "x"
+        return Error(ErrorKind::Resource, file.path(), part + ": beauty window " + std::to_string(roi.width()) + "x"
                                       + std::to_string(roi.height()) + " is too large to read");
     };
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
-    if (pages > 0 && page_size > 0 && (rows_bytes + out_bytes) / size_t(page_size) > size_t(pages))
+    if (pvt::exceeds_physical_memory(rows_bytes + out_bytes))
         throw too_large();
     std::vector<float> rows;
     try {
