@@ -371,6 +371,7 @@ int run_batch(const CommandLine& cl)
         FrameRecord rec;
         FrameState st;
         st.options = &o;
+        st.chain = &cl.chain;
         st.frame = to_run[i];
         st.batch = batch;
         if (o.skip_existing && batch && outputs_exist(cl.chain, st.frame)) {

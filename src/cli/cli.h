@@ -68,6 +68,7 @@ struct Options {
     bool no_clobber = false; ///< --no-clobber: leave existing outputs alone (warning)
     bool help = false, version = false;
     bool keep_ranks = false;  ///< set by planning: more than one step reads a layer's ranks
+    bool one_pass_mattes = false;  ///< set by planning: they are all mattes of one layer
 };
 
 struct CommandLine {
@@ -99,6 +100,7 @@ struct Result {
 /// Everything one frame's run of the chain knows. One per frame; never shared.
 struct FrameState {
     const Options* options = nullptr;
+    const std::vector<Step>* chain = nullptr;  ///< the whole chain (one-pass mattes look ahead)
     int frame = 0;
     bool batch = false;
     std::string input;  ///< the current input path (this frame's)
@@ -112,6 +114,7 @@ struct FrameState {
     std::vector<std::string> written;
     std::vector<std::string> inputs_seen;  ///< files this frame read, never to be overwritten
     int status = 0;  ///< 1 when a check found problems
+    std::map<const Step*, OIIO::ImageBuf> prepared_mattes;  ///< made in one pass, taken in turn
 
     const File& open_file();
     LayerRef layer();
@@ -131,6 +134,7 @@ struct PlanState {
     std::vector<std::string> inputs;
     Step* graph = nullptr;  ///< the last --graph step (its --set assignments go into its entries)
     int rank_readers = 0;   ///< steps that read a layer's ranks (a matte, a pick, a decrypt, ...)
+    bool only_mattes_read_ranks = true;  ///< ... and they are all --matte / --matte-file of one layer
 };
 
 struct ModifierHelp {

@@ -145,8 +145,25 @@ void warn_empty(FrameState& st, const Layer& layer, const OIIO::ImageBuf& matte)
         warn(st, layer.context(), "'" + format_list(st.entries) + "' selects no pixel");
 }
 
-// The matte of the current list, as the current result.
-void make_matte(FrameState& st)
+// The mattes of every --matte and --matte-file step of the chain, in one pass over the layer
+// (Options::one_pass_mattes), kept for the steps to take in turn.
+void prepare_mattes(FrameState& st, const Layer& layer)
+{
+    std::vector<const Step*> steps;
+    std::vector<Selection> selections;
+    for (const Step& s : *st.chain)
+        if (s.name == "--matte" || s.name == "--matte-file") {
+            steps.push_back(&s);
+            selections.push_back(layer.select(s.entries));
+        }
+    std::vector<OIIO::ImageBuf> images = mattes(layer, selections);
+    for (size_t i = 0; i < steps.size(); ++i)
+        st.prepared_mattes[steps[i]] = std::move(images[i]);
+}
+
+// The matte of the current list, as the current result. `step` is the --matte or --matte-file
+// step that set the list (null when a pick edited it).
+void make_matte(FrameState& st, const Step* step = nullptr)
 {
     LayerRef layer = st.layer();
     std::vector<std::string> unmatched;
@@ -154,9 +171,16 @@ void make_matte(FrameState& st)
     warn_unmatched(st, *layer, unmatched);
     Result r;
     r.kind = ResultKind::Matte;
-    // A chain that reads the ranks once streams them (the memory of the matte alone); one that
-    // reads them again decodes them once into the cache.
-    r.image = st.options->keep_ranks ? matte(*layer->ranks(), sel) : matte(*layer, sel);
+    // A chain that reads the ranks once streams them (the memory of the matte alone), and so
+    // does one of several mattes of one layer (all made in the same pass); any other decodes
+    // them once into the cache.
+    if (step && st.options->one_pass_mattes && st.chain) {
+        if (st.prepared_mattes.empty())
+            prepare_mattes(st, *layer);
+        r.image = std::move(st.prepared_mattes.at(step));
+    } else {
+        r.image = st.options->keep_ranks ? matte(*layer->ranks(), sel) : matte(*layer, sel);
+    }
     warn_empty(st, *layer, r.image);
     r.layer = layer;
     r.list_text = format_list(st.entries);
@@ -200,10 +224,12 @@ void run_info(FrameState& st, const Step& step)
     st.out += step.text_value == "json" ? to_json(info) + "\n" : to_text(info);
 }
 
-void plan_layer(PlanState&, Step& step)
+void plan_layer(PlanState& ps, Step& step)
 {
     if (step.arg.empty())
         throw Error(ErrorKind::Usage, "--layer", "empty layer name");
+    if (ps.rank_readers > 0)
+        ps.only_mattes_read_ranks = false;  // mattes of two layers: not one pass over one
 }
 void run_layer(FrameState& st, const Step& step)
 {
@@ -226,7 +252,7 @@ void run_matte(FrameState& st, const Step& step)
 {
     st.entries = step.entries;
     st.has_list = true;
-    make_matte(st);
+    make_matte(st, &step);
 }
 
 void plan_matte_file(PlanState& ps, Step& step)
@@ -287,6 +313,7 @@ void plan_keyable(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     ++ps.rank_readers;
+    ps.only_mattes_read_ranks = false;
     ps.kind = ResultKind::Color;
     ps.keyable = true;
 }
@@ -304,6 +331,7 @@ void plan_preview(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     ++ps.rank_readers;
+    ps.only_mattes_read_ranks = false;
     step.text_value = word_modifier(step, "mode", "colors", { "colors", "colours", "edges" });
     if (auto it = step.mods.find("highlight"); it != step.mods.end()) {
         step.entries = parse_list_arg("--preview:highlight", it->second);
@@ -332,6 +360,7 @@ void plan_pick(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     ++ps.rank_readers;
+    ps.only_mattes_read_ranks = false;
     const auto xy = OIIO::Strutil::splitsv(step.arg, ",");
     auto number = [&](std::string_view text, int& v) {
         OIIO::string_view s = OIIO::Strutil::strip(text);
@@ -396,6 +425,7 @@ void plan_decrypt(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     ++ps.rank_readers;
+    ps.only_mattes_read_ranks = false;
     step.int_value = flag_modifier(step, "split", 0);
     ps.kind = ResultKind::Decrypt;
     ps.split = step.int_value != 0;
@@ -813,7 +843,12 @@ std::vector<std::string> plan_chain(CommandLine& cl)
         throw Error(ErrorKind::Usage, "--render", "needs -o after it");
     if (unwritten)
         throw never_written();
-    cl.options.keep_ranks = ps.rank_readers > 1;
+    // How the frames read the ranks: several mattes of one layer of one input are made in one
+    // pass over the file (nothing kept); any other chain that reads them more than once keeps
+    // them in the cache.
+    const int inputs = int(std::count_if(chain.begin(), chain.end(), [](const Step& s) { return s.name == "input"; }));
+    cl.options.one_pass_mattes = ps.rank_readers > 1 && ps.only_mattes_read_ranks && inputs == 1;
+    cl.options.keep_ranks = ps.rank_readers > 1 && !cl.options.one_pass_mattes;
     // Doubtful lists: warnings, or with --strict errors before any work.
     if (cl.options.strict && !ps.warnings.empty())
         throw Error(ErrorKind::Usage, {}, ps.warnings.front() + " (--strict)");

@@ -390,6 +390,26 @@ def test_chain_three_outputs(run, render_file, tmp_path):
         assert f"wrote {o}" in p.stderr
 
 
+def test_chain_of_mattes_of_one_layer(run, psyop, tmp_path):
+    # Mattes only, of one layer: made in one pass over the file (each output its own list,
+    # the invert of the right one), on a data window off the origin.
+    f = psyop / "cornellBox_CryptoWildcard.0001.exr"
+    truth = Layer(f, "uCryptoWildcard")
+    names = sorted(truth.manifest)
+    lst = tmp_path / "names.txt"
+    lst.write_text("\n".join(names[2:4]) + "\n")
+    outs = [tmp_path / f"{n}.exr" for n in ("a", "inv", "b", "c")]
+    run(f, "--layer", "uCryptoWildcard", "--matte", "rect*", "-o", outs[0], "--invert", "-o", outs[1],
+        "--matte-file", lst, "-o", outs[2], "--matte", names[0], "-o", outs[3], check=0)
+    rect = truth.matte(v for n, v in truth.manifest.items() if n.startswith("rect"))
+    np.testing.assert_array_equal(read_matte(outs[0])[0], rect)
+    np.testing.assert_allclose(read_matte(outs[1])[0], 1.0 - rect, atol=1e-7)
+    np.testing.assert_array_equal(read_matte(outs[2])[0], truth.matte_of_names(names[2:4]))
+    m, spec = read_matte(outs[3])
+    np.testing.assert_array_equal(m, truth.matte_of_names([names[0]]))
+    assert (spec.x, spec.y, spec.full_width) == (167, 0, 960)
+
+
 def test_existing_output_is_overwritten(run, render_file, tmp_path):
     out = tmp_path / "m.exr"
     out.write_bytes(b"old")
