@@ -58,6 +58,8 @@ target_compile_options(idmatte_rank_decode PRIVATE -Wall -Wextra)
 target_sources(idmatte PRIVATE $<TARGET_OBJECTS:idmatte_rank_decode>)
 target_link_libraries(idmatte PRIVATE $<BUILD_INTERFACE:idmatte::fast_openexr>)
 target_compile_options(idmatte PRIVATE -Wall -Wextra)
+include(${PROJECT_SOURCE_DIR}/cmake/idmatte_load_order.cmake)
+idmatte_load_heavy_dependencies_first(idmatte)
 idmatte_install_library(idmatte EXPORT_NAME idmatte HEADERS ${PROJECT_SOURCE_DIR}/src/include)
 install(FILES ${PROJECT_BINARY_DIR}/include/idmatte/version.h
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/idmatte COMPONENT devel)
