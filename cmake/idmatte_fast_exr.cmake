@@ -2,7 +2,7 @@
 # `openexr` source distribution on PyPI, as static libraries private to idmatte.
 #
 # Why: Debian's OpenEXR 3.1 inflates ZIP blocks with zlib; 3.3 uses libdeflate, which decodes
-# the rank channels about twice as fast (bench/README.md has the measured floors). OpenImageIO
+# the rank channels about twice as fast (README.md, Benchmarks, has the measured floors). OpenImageIO
 # keeps using Debian's shared OpenEXR 3.1 for everything else.
 #
 # Two copies of OpenEXR in one process must not see each other:

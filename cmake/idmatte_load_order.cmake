@@ -2,10 +2,11 @@
 # and theirs: OpenVDB, GDAL, Xerces, GEOS, ...), and the dynamic loader binds every symbol they
 # import by walking the libraries in load order until one defines it. The few that bind tens of
 # thousands of their own symbols that way (libopenvdb alone: 57,000) sit deep in that order, so
-# each of their lookups walks ~150 libraries first: a third of a second of CPU on every start of
-# the command and every `import idmatte`, before any work (measured with LD_DEBUG=statistics,
-# bench/README.md). Naming them first in libidmatte's DT_NEEDED puts them near the front of the
-# order; nothing else changes (they are loaded anyway, and define what they defined before).
+# each of their lookups walks ~150 libraries first: most of the start-up of the command and of
+# `import idmatte`, before any work (62 M cycles of relocation for `idmatte --version`, by
+# LD_DEBUG=statistics; 32 M with this). Naming them first in libidmatte's DT_NEEDED puts them
+# near the front of the order; nothing else changes (they are loaded anyway, and define what
+# they defined before).
 #
 # idmatte_load_heavy_dependencies_first(target): for a shared library linking OpenImageIO.
 function(idmatte_load_heavy_dependencies_first target)
