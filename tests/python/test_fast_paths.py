@@ -70,7 +70,7 @@ def _synthetic(tmp):
     ref.write_exr(p, [dict(layers=[layer("CryptoObject", 6, 6)], width=70, height=45,
                            origin=(-13, 21), display=(0, 0, 100, 80))])
     out.append(p)
-    for depth in (1, 3, 5, 7):
+    for depth in (1, 3, 5, 7, 11):  # 11: past the kernels' unrolled depths
         p = tmp / f"odd{depth}.exr"
         ref.write_exr(p, [dict(layers=[layer("CryptoObject", depth, 10 + depth)], width=70,
                                height=45, origin=(5, 3))])

@@ -9,6 +9,7 @@
 #include <OpenImageIO/parallel.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <unordered_map>
 
 namespace idmatte {
@@ -55,14 +56,17 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
     // Neighbouring pixels mostly hold the same id at the same rank, so each rank remembers its
     // last lookup: the hash map is consulted where an object's edge is crossed, not per sample.
     constexpr int64_t unknown = -2, unlisted = -1;
-    const auto for_each_listed = [&](int y0, int y1, auto&& f) {
-        std::vector<uint32_t> last_id(size_t(depth), 0);
-        std::vector<int64_t> last_slot(size_t(depth), unknown);
+    const auto scan = [&](int y0, int y1, auto fixed_depth, auto&& f) {
+        // A depth known at compile time (the common 1 to 8) unrolls the rank loop.
+        constexpr int fixed = decltype(fixed_depth)::value;
+        const int d = fixed > 0 ? fixed : depth;
+        std::vector<uint32_t> last_id(size_t(d), 0);
+        std::vector<int64_t> last_slot(size_t(d), unknown);
         for (int y = y0; y < y1; ++y) {
             const uint32_t* ids = ranks.ids(roi.xbegin, y);
             const float* cov = ranks.coverage(roi.xbegin, y);
-            for (int x = roi.xbegin; x < roi.xend; ++x, ids += depth, cov += depth)
-                for (int k = 0; k < depth; ++k) {
+            for (int x = roi.xbegin; x < roi.xend; ++x, ids += d, cov += d)
+                for (int k = 0; k < d; ++k) {
                     if (cov[k] == 0.f)
                         continue;
                     if (last_slot[size_t(k)] == unknown || last_id[size_t(k)] != ids[k]) {
@@ -73,6 +77,19 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
                     if (last_slot[size_t(k)] != unlisted)
                         f(x, y, uint32_t(last_slot[size_t(k)]), cov[k]);
                 }
+        }
+    };
+    const auto for_each_listed = [&](int y0, int y1, auto&& f) {
+        switch (depth) {
+        case 1: return scan(y0, y1, std::integral_constant<int, 1>(), f);
+        case 2: return scan(y0, y1, std::integral_constant<int, 2>(), f);
+        case 3: return scan(y0, y1, std::integral_constant<int, 3>(), f);
+        case 4: return scan(y0, y1, std::integral_constant<int, 4>(), f);
+        case 5: return scan(y0, y1, std::integral_constant<int, 5>(), f);
+        case 6: return scan(y0, y1, std::integral_constant<int, 6>(), f);
+        case 7: return scan(y0, y1, std::integral_constant<int, 7>(), f);
+        case 8: return scan(y0, y1, std::integral_constant<int, 8>(), f);
+        default: return scan(y0, y1, std::integral_constant<int, 0>(), f);
         }
     };
 
