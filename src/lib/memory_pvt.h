@@ -5,9 +5,7 @@
 // (with an Error naming what was asked), never attempted.
 
 #include <cstddef>
-#include <cstdint>
 
-#include <sys/mman.h>
 #include <unistd.h>
 
 namespace idmatte::pvt {
@@ -24,19 +22,6 @@ inline bool exceeds_physical_memory(size_t bytes)
 {
     const size_t physical = physical_memory_bytes();
     return physical > 0 && bytes > physical;
-}
-
-/// Ask for transparent huge pages on the whole 2 MiB pages inside [p, p + bytes), before they
-/// are touched: a fresh large result (a UHD matte is 33 MB, past malloc's mmap threshold, so
-/// every one is new memory) then takes a fault per 2 MiB instead of per 4 KiB, a third of the
-/// time of writing it. Advice only: nothing changes where it is not taken.
-inline void advise_huge_pages(void* p, size_t bytes)
-{
-    constexpr uintptr_t huge = uintptr_t(2) << 20;
-    const uintptr_t begin = (uintptr_t(p) + huge - 1) & ~(huge - 1);
-    const uintptr_t end = (uintptr_t(p) + bytes) & ~(huge - 1);
-    if (end > begin)
-        ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
 }  // namespace idmatte::pvt

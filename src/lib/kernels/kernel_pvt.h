@@ -3,8 +3,6 @@
 // Shared plumbing of the pixel kernels: ROI resolution, result allocation, the parallel row and
 // band loops.
 
-#include "../memory_pvt.h"
-
 #include <idmatte/error.h>
 #include <idmatte/rank_image.h>
 
@@ -63,7 +61,6 @@ inline OIIO::ROI prepare_dst(OIIO::ImageBuf& dst, const RankImage& ranks, OIIO::
         spec.channelnames.assign(channels.begin(), channels.end());
         spec.alpha_channel = -1;
         dst.reset(spec, OIIO::InitializePixels::No);
-        advise_huge_pages(dst.localpixels(), size_t(spec.image_bytes()));
         r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = nch;
         return r;
     }

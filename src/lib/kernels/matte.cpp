@@ -2,6 +2,7 @@
 // The matte: per pixel, the summed coverage of the selected ids (integer compares only).
 #include <idmatte/matte.h>
 
+#include "../memory_pvt.h"
 #include "id_set_pvt.h"
 #include "kernel_pvt.h"
 
