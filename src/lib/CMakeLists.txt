@@ -20,6 +20,7 @@ add_library(idmatte
     selection/suggest.cpp
     # kernels: pixel loops over decoded ranks (integer compares only)
     kernels/matte.cpp
+    kernels/rank_index.cpp
     kernels/keyable.cpp
     kernels/pick.cpp
     kernels/decrypt.cpp

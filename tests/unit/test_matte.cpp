@@ -232,6 +232,40 @@ TEST(Matte, RandomImagesAgainstReference)
     }
 }
 
+// Kept ranks are matched through an index: tiles of 8 pixels without coverage past rank 0 on
+// the rank-0 ids alone. Every kind of tile (empty, rank 0 only, deeper, rank 0 empty but a later
+// rank covered, matching ids with zero or -0 coverage), a width that is not a multiple of 8 and
+// an offset origin; bit for bit the reference sum, first call (which makes the index) and later.
+TEST(Matte, IndexedTilesAreTheFullScan)
+{
+    const OIIO::ROI roi(5, 66, 2, 15);
+    std::mt19937 rng(7);
+    const RankImage r = make_ranks(roi, OIIO::ROI(0, 70, 0, 20), 6, [&](int x, int y, int k) -> Rank {
+        const uint32_t id = kPool[rng() % kPool.size()];
+        const float c = float(int(rng() % 1200) - 200) / 1000.f;
+        switch ((x / 9 + y / 4) % 5) {
+        case 0: return { 0u, 0.f };                                      // empty
+        case 1: return k == 0 ? Rank{ id, x % 7 == 0 ? -0.f : c } : Rank{ id, 0.f };  // rank 0 only
+        case 2: return { id, c };                                        // deeper
+        case 3: return k == 2 ? Rank{ id, c } : Rank{ id, 0.f };          // rank 0 not covered
+        default: return k < 2 ? Rank{ id, c } : Rank{ 0u, 0.f };
+        }
+    });
+    for (const std::vector<uint32_t>& set :
+         { std::vector<uint32_t> { A }, { 0u }, { B, C }, { A, D, E, F, 0u }, kPool }) {
+        for (int pass = 0; pass < 2; ++pass) {
+            const OIIO::ImageBuf m = matte(r, Selection(set));
+            for (int y = roi.ybegin; y < roi.yend; ++y)
+                for (int x = roi.xbegin; x < roi.xend; ++x) {
+                    const float expected = ref_matte(ranks_at(r, x, y).data(), 6, set);
+                    const float got = at(m, x, y);
+                    ASSERT_EQ(std::memcmp(&got, &expected, 4), 0)
+                        << x << "," << y << ": " << got << " vs " << expected << " pass " << pass;
+                }
+        }
+    }
+}
+
 TEST(Matte, RoiDefaultIntersectedAndRefused)
 {
     const OIIO::ROI roi(167, 193, 0, 20);

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <new>
 #include <string>
 #include <vector>
@@ -23,6 +24,8 @@ namespace idmatte {
 
 namespace pvt {
 struct RankBand;
+struct RankIndex;
+struct RankIndexer;
 }
 
 /// The allocator of the rank planes. A large plane is aligned to 2 MiB and advised for
@@ -95,7 +98,8 @@ public:
     const Plane<float>& coverage_plane() const { return m_coverage; }
 
 private:
-    friend struct pvt::RankBand;  // Layer::stream_ranks decodes band after band into one image
+    friend struct pvt::RankBand;     // Layer::stream_ranks decodes band after band into one image
+    friend struct pvt::RankIndexer;  // the matte kernel's index, made on first use
     static constexpr size_t npos = ~size_t(0);
     size_t index(int x, int y) const
     {
@@ -111,6 +115,12 @@ private:
     Plane<uint32_t> m_ids;
     Plane<float> m_coverage;
     std::string m_context;
+    // Which runs of pixels hold coverage beyond rank 0, and the rank-0 ids on their own: a
+    // re-extracted matte reads a fraction of the id plane (src/lib/kernels/rank_index.cpp).
+    // Made on first use, shared (atomically) by every kernel after; never for a band of a
+    // stream, which is read once.
+    mutable std::shared_ptr<const pvt::RankIndex> m_index;
+    bool m_transient = false;
 };
 
 }  // namespace idmatte

@@ -5,8 +5,69 @@
 #include "../memory_pvt.h"
 #include "id_set_pvt.h"
 #include "kernel_pvt.h"
+#include "rank_index_pvt.h"
+
+#include <algorithm>
 
 namespace idmatte {
+
+namespace {
+
+// The matte over `roi` (inside the ranks' region, of a local float dst) through the index:
+// a tile without coverage past rank 0 is matched on the rank-0 plane alone.
+template<class Match>
+void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankIndex& index,
+                   OIIO::ROI roi, int nthreads, Match match)
+{
+    constexpr int tile = pvt::RankIndex::kTile;
+    const size_t depth = size_t(ranks.depth());
+    const OIIO::ROI& held = ranks.roi();
+    const size_t width = size_t(held.width());
+    const size_t step = size_t(dst.pixel_stride()) / sizeof(float);
+    OIIO::ImageBufAlgo::parallel_image(roi, OIIO::paropt(nthreads), [&](OIIO::ROI r) {
+        for (int y = r.ybegin; y < r.yend; ++y) {
+            float* out = static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin)) + roi.chbegin;
+            const size_t row = size_t(y - held.ybegin);
+            const uint32_t* first = index.first_ids.data() + row * width;
+            const uint8_t* tiles = index.tiles.data() + row * size_t(index.tiles_per_row);
+            const uint32_t* ids = ranks.ids(held.xbegin, y);
+            const float* cov = ranks.coverage(held.xbegin, y);
+            for (int x = r.xbegin; x < r.xend;) {
+                const int t = (x - held.xbegin) / tile;
+                const int end = std::min(r.xend, held.xbegin + (t + 1) * tile);
+                switch (tiles[t]) {
+                case pvt::RankIndex::Empty:
+                    for (; x < end; ++x, out += step)
+                        *out = 0.f;
+                    break;
+                case pvt::RankIndex::FirstOnly:
+                    for (; x < end; ++x, out += step) {
+                        const size_t i = size_t(x - held.xbegin);
+                        *out = match(first[i]) ? 0.f + cov[i * depth] : 0.f;  // the full sum's 0 + c
+                    }
+                    break;
+                default:
+                    for (; x < end; ++x, out += step) {
+                        const size_t i = size_t(x - held.xbegin) * depth;
+                        float sum = 0.f;
+                        for (size_t k = 0; k < depth; ++k)
+                            if (match(ids[i + k]))
+                                sum += cov[i + k];
+                        *out = sum;
+                    }
+                }
+            }
+        }
+    });
+}
+
+bool inside(const OIIO::ROI& roi, const OIIO::ROI& held)
+{
+    return roi.xbegin >= held.xbegin && roi.xend <= held.xend && roi.ybegin >= held.ybegin
+           && roi.yend <= held.yend;
+}
+
+}  // namespace
 
 bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selection, OIIO::ROI roi,
            int nthreads)
@@ -15,11 +76,18 @@ bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selecti
         roi = pvt::prepare_dst(dst, ranks, roi, { "A" });
         const int depth = ranks.depth();
         const std::vector<uint32_t>& ids = selection.ids();
+        // Kept ranks (a cache's, a keyer's) are matched through their index; a band of a stream,
+        // or a region the ranks do not hold all of, pixel by pixel.
+        const pvt::RankIndex* index = nullptr;
+        if (dst.localpixels() && dst.spec().format == OIIO::TypeDesc::FLOAT && inside(roi, ranks.roi()))
+            index = pvt::RankIndexer::of(ranks, nthreads);
         // Per rank an integer compare; coverage is read only where an id matches, so the loop
         // streams the id plane alone (the coverage plane is touched inside the selected
         // objects only). Coverage is added in rank order, whatever the ids.
         if (ids.size() == 1) {
             const uint32_t id = ids.front();
+            if (index)
+                return indexed_matte(dst, ranks, *index, roi, nthreads, [id](uint32_t v) { return v == id; });
             pvt::for_each_pixel(ranks, dst, roi, nthreads,
                                 [=](const uint32_t* px, const float* cov, float* out) {
                                     float sum = 0.f;
@@ -30,6 +98,9 @@ bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selecti
                                 });
         } else {
             const pvt::IdSet set(ids);
+            if (index)
+                return indexed_matte(dst, ranks, *index, roi, nthreads,
+                                     [&set](uint32_t v) { return set.contains(v); });
             pvt::for_each_pixel(ranks, dst, roi, nthreads,
                                 [&set, depth](const uint32_t* px, const float* cov, float* out) {
                                     float sum = 0.f;

@@ -469,6 +469,7 @@ struct RankBand {
     /// (a vector keeps its storage).
     static void move_to(RankImage& band, int ybegin, int yend)
     {
+        band.m_transient = true;  // read once: no kernel index
         band.m_roi.ybegin = ybegin, band.m_roi.yend = yend;
         const size_t values = size_t(band.m_roi.npixels()) * size_t(band.m_depth);
         band.m_ids.resize(values);
