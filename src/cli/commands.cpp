@@ -135,13 +135,24 @@ void warn_unmatched(FrameState& st, const Layer& layer, const std::vector<std::s
     }
 }
 
+// Whether every pixel of `image` is 0. A matte is local float: scanned until its first
+// covered pixel (ImageBufAlgo::nonzero_region walks all of it with iterators, ~40 ms at UHD).
+bool all_zero(const OIIO::ImageBuf& image)
+{
+    if (!image.localpixels() || image.spec().format != OIIO::TypeDesc::FLOAT)
+        return OIIO::ImageBufAlgo::nonzero_region(image).npixels() == 0;  // all zero: an empty ROI
+    const float* p = static_cast<const float*>(image.localpixels());
+    const size_t n = size_t(image.spec().image_pixels()) * size_t(image.nchannels());
+    return std::all_of(p, p + n, [](float v) { return v == 0.f; });
+}
+
 // Entries that select nothing: a warning naming them (a typo in a pipeline must not pass as
 // an empty matte).
 void warn_empty(FrameState& st, const Layer& layer, const OIIO::ImageBuf& matte)
 {
     if (st.entries.empty())
         return;  // planning warned about the empty list already
-    if (OIIO::ImageBufAlgo::nonzero_region(matte).npixels() == 0)  // all zero: an empty ROI
+    if (all_zero(matte))
         warn(st, layer.context(), "'" + format_list(st.entries) + "' selects no pixel");
 }
 

@@ -138,15 +138,43 @@ std::vector<OIIO::ImageBuf> mattes(const Layer& layer, const std::vector<Selecti
         throw Error(ErrorKind::Resource, layer.context(), std::to_string(selections.size()) + " matte(s) of "
                               + std::to_string(dw.width()) + "x" + std::to_string(dw.height())
                               + " are too large to hold (" + std::to_string(bytes >> 20) + " MiB)");
-    // Every selection's kernel runs on each band while it is in cache, right after its decode.
+    // Each band is matched right after its decode, while it is in cache; several selections
+    // in one scan of it (a pixel's ids are read once, compared against every selection).
+    std::vector<pvt::IdSet> sets;
+    for (const Selection& sel : selections)
+        sets.emplace_back(sel.ids());
     layer.stream_ranks(
         [&](const RankImage& band) {
-            for (size_t i = 0; i < selections.size(); ++i) {
-                if (!out[i].initialized())
-                    pvt::prepare_dst(out[i], band, dw, { "A" });
-                if (!matte(out[i], band, selections[i], band.roi(), nthreads))
-                    throw Error(ErrorKind::Usage, band.context(), out[i].geterror());
+            for (OIIO::ImageBuf& o : out)
+                if (!o.initialized())
+                    pvt::prepare_dst(o, band, dw, { "A" });  // local float over the data window
+            if (selections.size() == 1) {
+                if (!matte(out[0], band, selections[0], band.roi(), nthreads))
+                    throw Error(ErrorKind::Usage, band.context(), out[0].geterror());
+                return;
             }
+            const int depth = band.depth();
+            const OIIO::ROI& r = band.roi();
+            OIIO::ImageBufAlgo::parallel_image(r, OIIO::paropt(nthreads), [&](OIIO::ROI part) {
+                std::vector<float*> rows(out.size());
+                for (int y = part.ybegin; y < part.yend; ++y) {
+                    for (size_t s = 0; s < out.size(); ++s)
+                        rows[s] = static_cast<float*>(out[s].pixeladdr(part.xbegin, y));
+                    const uint32_t* ids = band.ids(part.xbegin, y);
+                    const float* cov = band.coverage(part.xbegin, y);
+                    // A rank without coverage adds nothing (+0 stays +0): skipped before the
+                    // compares, which are many here (every rank against every selection).
+                    for (int x = 0; x < part.width(); ++x, ids += depth, cov += depth) {
+                        for (size_t s = 0; s < sets.size(); ++s)
+                            rows[s][x] = 0.f;
+                        for (int k = 0; k < depth; ++k)
+                            if (cov[k] != 0.f)
+                                for (size_t s = 0; s < sets.size(); ++s)
+                                    if (sets[s].contains(ids[k]))
+                                        rows[s][x] += cov[k];
+                    }
+                }
+            });
         },
         128, nthreads);
     return out;
