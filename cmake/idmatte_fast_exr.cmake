@@ -69,6 +69,22 @@ if(CMAKE_CXX_COMPILER_LAUNCHER)
                       -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
 endif()
 
+# OpenEXRCore undoes ZIP's byte predictor with SSE4.1 when it is compiled for it, else one byte
+# at a time: on a file of several layers that scalar loop was 42% of a batch's CPU (perf), more
+# than the inflate itself. x86-64's baseline has no SSE4.1, so ask for it when this machine has
+# it (the library is built here, for here).
+set(_exr_simd)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND EXISTS /proc/cpuinfo)
+    file(STRINGS /proc/cpuinfo _exr_flags REGEX "^flags" LIMIT_COUNT 1)
+    if(_exr_flags MATCHES " sse4_1( |$)")
+        set(_exr_simd -DCMAKE_C_FLAGS=-msse4.1 -DCMAKE_CXX_FLAGS=-msse4.1)
+    endif()
+endif()
+option(IDMATTE_FAST_EXR_SSE41 "Build the private OpenEXR with SSE4.1 when this CPU has it" ON)
+if(NOT IDMATTE_FAST_EXR_SSE41)
+    set(_exr_simd)
+endif()
+
 ExternalProject_Add(openexr_fast
     URL ${_exr_url}
     URL_HASH SHA256=${IDMATTE_FAST_EXR_SHA256}
@@ -85,6 +101,7 @@ ExternalProject_Add(openexr_fast
         -DCMAKE_INSTALL_LIBDIR=lib
         -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
         ${_exr_launcher}
+        ${_exr_simd}
         -DBUILD_SHARED_LIBS=OFF
         -DBUILD_TESTING=OFF
         -DOPENEXR_BUILD_TOOLS=OFF
