@@ -4,6 +4,8 @@
 // or are analytic for hand-made pixels.
 #include <idmatte/matte.h>
 
+#include <idmatte/decrypt.h>
+
 #include <idmatte/error.h>
 #include <idmatte/hash.h>
 #include <idmatte/rank_image.h>
@@ -232,15 +234,12 @@ TEST(Matte, RandomImagesAgainstReference)
     }
 }
 
-// Kept ranks are matched through an index: tiles of 8 pixels without coverage past rank 0 on
-// the rank-0 ids alone. Every kind of tile (empty, rank 0 only, deeper, rank 0 empty but a later
-// rank covered, matching ids with zero or -0 coverage), a width that is not a multiple of 8 and
-// an offset origin; bit for bit the reference sum, first call (which makes the index) and later.
-TEST(Matte, IndexedTilesAreTheFullScan)
+// Depth-6 ranks with every kind of 8-pixel tile the kernels' index tells apart: empty, rank 0
+// only, deeper, rank 0 empty but a later rank covered, matching ids with zero or -0 coverage.
+RankImage tile_kinds(OIIO::ROI roi)
 {
-    const OIIO::ROI roi(5, 66, 2, 15);
     std::mt19937 rng(7);
-    const RankImage r = make_ranks(roi, OIIO::ROI(0, 70, 0, 20), 6, [&](int x, int y, int k) -> Rank {
+    return make_ranks(roi, OIIO::ROI(0, 70, 0, 20), 6, [&](int x, int y, int k) -> Rank {
         const uint32_t id = kPool[rng() % kPool.size()];
         const float c = float(int(rng() % 1200) - 200) / 1000.f;
         switch ((x / 9 + y / 4) % 5) {
@@ -251,6 +250,16 @@ TEST(Matte, IndexedTilesAreTheFullScan)
         default: return k < 2 ? Rank{ id, c } : Rank{ 0u, 0.f };
         }
     });
+}
+
+// Kept ranks are matched through an index: tiles of 8 pixels without coverage past rank 0 on
+// the rank-0 ids alone. Every kind of tile (empty, rank 0 only, deeper, rank 0 empty but a later
+// rank covered, matching ids with zero or -0 coverage), a width that is not a multiple of 8 and
+// an offset origin; bit for bit the reference sum, first call (which makes the index) and later.
+TEST(Matte, IndexedTilesAreTheFullScan)
+{
+    const OIIO::ROI roi(5, 66, 2, 15);
+    const RankImage r = tile_kinds(roi);
     for (const std::vector<uint32_t>& set :
          { std::vector<uint32_t> { A }, { 0u }, { B, C }, { A, D, E, F, 0u }, kPool }) {
         for (int pass = 0; pass < 2; ++pass) {
@@ -262,6 +271,34 @@ TEST(Matte, IndexedTilesAreTheFullScan)
                     ASSERT_EQ(std::memcmp(&got, &expected, 4), 0)
                         << x << "," << y << ": " << got << " vs " << expected << " pass " << pass;
                 }
+        }
+    }
+}
+
+// Decrypt through the index (made on first use) and over a region: every name's crop is the
+// reference matte there, bit for bit, and nothing is outside its box.
+TEST(Decrypt, IndexedTilesAndRegionsAreTheFullScan)
+{
+    const OIIO::ROI roi(5, 66, 2, 15);
+    const RankImage r = tile_kinds(roi);
+    std::vector<Manifest::Entry> entries;
+    for (size_t i = 1; i < kPool.size(); ++i)
+        entries.push_back({ "n" + std::to_string(i), kPool[i] });
+    const Manifest manifest(entries);
+    for (const OIIO::ROI& region : { roi, OIIO::ROI(12, 47, 4, 13) }) {
+        for (const SparseMatte& m : decrypt(r, manifest, region)) {
+            for (int y = region.ybegin; y < region.yend; ++y)
+                for (int x = region.xbegin; x < region.xend; ++x) {
+                    const float expected = ref_matte(ranks_at(r, x, y).data(), 6, { m.id });
+                    const float got = m.at(x, y);
+                    ASSERT_EQ(std::memcmp(&got, &expected, 4), 0) << m.name << " at " << x << "," << y;
+                }
+            if (!m.pixels.empty()) {
+                ASSERT_GE(m.bbox.xbegin, region.xbegin);
+                ASSERT_LE(m.bbox.xend, region.xend);
+                ASSERT_GE(m.bbox.ybegin, region.ybegin);
+                ASSERT_LE(m.bbox.yend, region.yend);
+            }
         }
     }
 }
