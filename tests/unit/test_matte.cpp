@@ -275,9 +275,9 @@ TEST(Matte, IndexedTilesAreTheFullScan)
     }
 }
 
-// Decrypt through the index (made on first use) and over a region: every name's crop is the
-// reference matte there, bit for bit, and nothing is outside its box.
-TEST(Decrypt, IndexedTilesAndRegionsAreTheFullScan)
+// Decrypt over every kind of tile and over a region: every name's crop is the reference matte
+// there, bit for bit, and nothing is outside its box.
+TEST(Decrypt, EveryTileKindAndRegionsAreTheReference)
 {
     const OIIO::ROI roi(5, 66, 2, 15);
     const RankImage r = tile_kinds(roi);

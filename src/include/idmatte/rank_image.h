@@ -78,8 +78,8 @@ public:
     int depth() const { return m_depth; }
     /// Where the ranks come from, for messages ("ranks" when the maker named nothing).
     const std::string& context() const { return m_context; }
-    /// Bytes held: the two planes and, once made, the kernels' index of them.
-    size_t bytes() const;
+    /// Bytes held by the two planes.
+    size_t bytes() const { return m_ids.size() * sizeof(uint32_t) + m_coverage.size() * sizeof(float); }
 
     /// The `depth` ids of pixel (x, y), or null outside roi().
     const uint32_t* ids(int x, int y) const
@@ -115,10 +115,10 @@ private:
     Plane<uint32_t> m_ids;
     Plane<float> m_coverage;
     std::string m_context;
-    // Which runs of pixels hold coverage beyond rank 0, and rank 0 on its own: a kernel reads
-    // a fraction of the planes (src/lib/kernels/rank_index_pvt.h). Made as the planes are
-    // decoded, or on first use; shared (atomically) by every kernel after; never for a band of
-    // a stream, which is read once.
+    // Which runs of pixels hold coverage beyond rank 0, and the rank-0 ids on their own: a
+    // re-extracted matte reads a fraction of the id plane (src/lib/kernels/rank_index.cpp).
+    // Made on first use, shared (atomically) by every kernel after; never for a band of a
+    // stream, which is read once.
     mutable std::shared_ptr<const pvt::RankIndex> m_index;
     bool m_transient = false;
 };

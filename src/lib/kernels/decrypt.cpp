@@ -5,7 +5,6 @@
 #include <idmatte/decrypt.h>
 
 #include "kernel_pvt.h"
-#include "rank_index_pvt.h"
 
 #include <OpenImageIO/parallel.h>
 
@@ -57,56 +56,27 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
     // Neighbouring pixels mostly hold the same id at the same rank, so each rank remembers its
     // last lookup: the hash map is consulted where an object's edge is crossed, not per sample.
     constexpr int64_t unknown = -2, unlisted = -1;
-    // Through the kernels' index when the ranks are kept (made now if they have none: one pass,
-    // repaid by the two below): tiles covered in rank 0 only are read from the rank-0 planes.
-    const pvt::RankIndex* index = pvt::RankIndexer::of(ranks, nthreads);
-    const OIIO::ROI& held = ranks.roi();
     const auto scan = [&](int y0, int y1, auto fixed_depth, auto&& f) {
         // A depth known at compile time (the common 1 to 8) unrolls the rank loop.
         constexpr int fixed = decltype(fixed_depth)::value;
         const int d = fixed > 0 ? fixed : depth;
         std::vector<uint32_t> last_id(size_t(d), 0);
         std::vector<int64_t> last_slot(size_t(d), unknown);
-        const auto sample = [&](int k, uint32_t id, float c, int x, int y) {
-            if (last_slot[size_t(k)] == unknown || last_id[size_t(k)] != id) {
-                const auto it = slot_of.find(id);
-                last_id[size_t(k)] = id;
-                last_slot[size_t(k)] = it == slot_of.end() ? unlisted : int64_t(it->second);
-            }
-            if (last_slot[size_t(k)] != unlisted)
-                f(x, y, uint32_t(last_slot[size_t(k)]), c);
-        };
-        const auto pixels = [&](int y, int x0, int x1) {  // every rank of pixels [x0, x1)
-            const uint32_t* ids = ranks.ids(x0, y);
-            const float* cov = ranks.coverage(x0, y);
-            for (int x = x0; x < x1; ++x, ids += d, cov += d)
-                for (int k = 0; k < d; ++k)
-                    if (cov[k] != 0.f)
-                        sample(k, ids[k], cov[k], x, y);
-        };
         for (int y = y0; y < y1; ++y) {
-            if (!index) {
-                pixels(y, roi.xbegin, roi.xend);
-                continue;
-            }
-            const size_t row = size_t(y - held.ybegin) * size_t(index->width);
-            const uint32_t* first_ids = index->first_ids.data() + row;  // from x = held.xbegin
-            const float* first_cov = index->first_coverage.data() + row;
-            const uint8_t* tiles = index->tiles.data() + size_t(y - held.ybegin) * size_t(index->tiles_per_row);
-            for (int x = roi.xbegin; x < roi.xend;) {
-                const int t = (x - held.xbegin) / pvt::RankIndex::kTile;
-                const int end = std::min(roi.xend, held.xbegin + (t + 1) * pvt::RankIndex::kTile);
-                if (tiles[t] == pvt::RankIndex::FirstOnly) {
-                    for (; x < end; ++x) {
-                        const size_t i = size_t(x - held.xbegin);
-                        if (first_cov[i] != 0.f)
-                            sample(0, first_ids[i], first_cov[i], x, y);
+            const uint32_t* ids = ranks.ids(roi.xbegin, y);
+            const float* cov = ranks.coverage(roi.xbegin, y);
+            for (int x = roi.xbegin; x < roi.xend; ++x, ids += d, cov += d)
+                for (int k = 0; k < d; ++k) {
+                    if (cov[k] == 0.f)
+                        continue;
+                    if (last_slot[size_t(k)] == unknown || last_id[size_t(k)] != ids[k]) {
+                        const auto it = slot_of.find(ids[k]);
+                        last_id[size_t(k)] = ids[k];
+                        last_slot[size_t(k)] = it == slot_of.end() ? unlisted : int64_t(it->second);
                     }
-                } else if (tiles[t] == pvt::RankIndex::Deeper) {
-                    pixels(y, x, end);
+                    if (last_slot[size_t(k)] != unlisted)
+                        f(x, y, uint32_t(last_slot[size_t(k)]), cov[k]);
                 }
-                x = end;
-            }
         }
     };
     const auto for_each_listed = [&](int y0, int y1, auto&& f) {

@@ -29,7 +29,6 @@ void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankI
             float* out = static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin)) + roi.chbegin;
             const size_t row = size_t(y - held.ybegin);
             const uint32_t* first = index.first_ids.data() + row * width;
-            const float* first_cov = index.first_coverage.data() + row * width;
             const uint8_t* tiles = index.tiles.data() + row * size_t(index.tiles_per_row);
             const uint32_t* ids = ranks.ids(held.xbegin, y);
             const float* cov = ranks.coverage(held.xbegin, y);
@@ -44,7 +43,7 @@ void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankI
                 case pvt::RankIndex::FirstOnly:
                     for (; x < end; ++x, out += step) {
                         const size_t i = size_t(x - held.xbegin);
-                        *out = match(first[i]) ? 0.f + first_cov[i] : 0.f;  // the full sum's 0 + c
+                        *out = match(first[i]) ? 0.f + cov[i * depth] : 0.f;  // the full sum's 0 + c
                     }
                     break;
                 default:

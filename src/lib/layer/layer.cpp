@@ -4,7 +4,6 @@
 #include "../file/discovery_pvt.h"
 #include "../file/exr_input_pvt.h"
 #include "../memory_pvt.h"
-#include "../kernels/rank_index_pvt.h"
 #include "rank_decode_pvt.h"
 
 #include <idmatte/cache.h>
@@ -12,7 +11,6 @@
 #include <idmatte/file.h>
 
 #include <OpenImageIO/imagebufalgo_util.h>
-#include <OpenImageIO/parallel.h>
 #include <OpenImageIO/strutil.h>
 
 #include <algorithm>
@@ -396,40 +394,19 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     Descriptor file = open_checked(m_path, m_identity);
     pvt::RankRegion region;
     region.xbegin = roi.xbegin, region.xend = roi.xend;
+    region.ybegin = roi.ybegin, region.yend = roi.yend;
+    region.id_base = reinterpret_cast<char*>(ids.data());
+    region.coverage_base = reinterpret_cast<char*>(coverage.data());
     region.xstride = size_t(depth) * sizeof(float);
     region.ystride = region.xstride * size_t(roi.width());
-    // Decoded a band at a time, each band indexed for the kernels while it is still in cache
-    // (rank_index_pvt.h): the index then costs next to nothing.
-    std::shared_ptr<pvt::RankIndex> index;
     try {
         const auto decoder = open_decoder(file.fd, nthreads);
-        if (depth >= 2)
-            index = std::make_shared<pvt::RankIndex>(roi.width(), roi.height());
-        const int block = decoder->block_rows();
-        const int band = std::max(1, (128 + block - 1) / block) * block;
-        for (int y = roi.ybegin; y < roi.yend;) {
-            // Bands end on block boundaries of the file (counted from its data window's top).
-            const int y1 = std::min(roi.yend, decoder->ybegin() + ((y - decoder->ybegin()) / band + 1) * band);
-            region.ybegin = y, region.yend = y1;
-            const size_t offset = size_t(y - roi.ybegin) * region.ystride;
-            region.id_base = reinterpret_cast<char*>(ids.data()) + offset;
-            region.coverage_base = reinterpret_cast<char*>(coverage.data()) + offset;
-            decoding(ctx, [&] { decoder->decode(region); });
-            if (index)
-                OIIO::parallel_for(
-                    y - roi.ybegin, y1 - roi.ybegin,
-                    [&](int row) { index->index_rows(ids.data(), coverage.data(), depth, row, row + 1); },
-                    OIIO::paropt(nthreads));
-            y = y1;
-        }
+        decoding(ctx, [&] { decoder->decode(region); });
     } catch (const std::bad_alloc&) {
         throw too_large();
     }
-    auto ranks = std::make_shared<const RankImage>(roi, display_window(), depth, std::move(ids),
-                                                   std::move(coverage), ctx);
-    if (index)
-        pvt::RankIndexer::attach(*ranks, std::move(index));
-    return ranks;
+    return std::make_shared<const RankImage>(roi, display_window(), depth, std::move(ids),
+                                             std::move(coverage), ctx);
 }
 
 std::unique_ptr<pvt::RankDecoder> Layer::open_decoder(int fd, int nthreads) const

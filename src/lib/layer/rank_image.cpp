@@ -1,10 +1,6 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-#include "../kernels/rank_index_pvt.h"
-
 #include <idmatte/error.h>
 #include <idmatte/rank_image.h>
-
-#include <atomic>
 
 namespace idmatte {
 
@@ -18,13 +14,6 @@ RankImage::RankImage(OIIO::ROI roi, OIIO::ROI display, int depth, Plane<uint32_t
     const size_t n = depth < 0 ? 0 : size_t(m_roi.npixels()) * size_t(depth);
     if (depth < 0 || m_ids.size() != n || m_coverage.size() != n)
         throw Error(ErrorKind::Usage, m_context, "sample count does not match region and depth");
-}
-
-size_t RankImage::bytes() const
-{
-    const auto index = std::atomic_load(&m_index);
-    return m_ids.size() * sizeof(uint32_t) + m_coverage.size() * sizeof(float)
-           + (index ? index->bytes() : 0);
 }
 
 }  // namespace idmatte
