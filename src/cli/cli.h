@@ -97,6 +97,12 @@ struct Result {
     std::optional<Scene> scene;           ///< Render: parsed, rendered by -o
 };
 
+/// A matte made ahead, in the one pass over the layer, for its step to take.
+struct PreparedMatte {
+    OIIO::ImageBuf image;
+    std::vector<std::string> unmatched;  ///< entries naming nothing in the manifest
+};
+
 /// Everything one frame's run of the chain knows. One per frame; never shared.
 struct FrameState {
     const Options* options = nullptr;
@@ -114,7 +120,7 @@ struct FrameState {
     std::vector<std::string> written;
     std::vector<std::string> inputs_seen;  ///< files this frame read, never to be overwritten
     int status = 0;  ///< 1 when a check found problems
-    std::map<const Step*, OIIO::ImageBuf> prepared_mattes;  ///< made in one pass, taken in turn
+    std::map<const Step*, PreparedMatte> prepared_mattes;  ///< made in one pass, taken in turn
 
     const File& open_file();
     LayerRef layer();

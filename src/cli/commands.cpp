@@ -162,14 +162,16 @@ void prepare_mattes(FrameState& st, const Layer& layer)
 {
     std::vector<const Step*> steps;
     std::vector<Selection> selections;
+    std::vector<std::vector<std::string>> unmatched;
     for (const Step& s : *st.chain)
         if (s.name == "--matte" || s.name == "--matte-file") {
             steps.push_back(&s);
-            selections.push_back(layer.select(s.entries));
+            unmatched.emplace_back();
+            selections.push_back(layer.select(s.entries, &unmatched.back()));
         }
     std::vector<OIIO::ImageBuf> images = mattes(layer, selections);
     for (size_t i = 0; i < steps.size(); ++i)
-        st.prepared_mattes[steps[i]] = std::move(images[i]);
+        st.prepared_mattes[steps[i]] = { std::move(images[i]), std::move(unmatched[i]) };
 }
 
 // The matte of the current list, as the current result. `step` is the --matte or --matte-file
@@ -177,19 +179,21 @@ void prepare_mattes(FrameState& st, const Layer& layer)
 void make_matte(FrameState& st, const Step* step = nullptr)
 {
     LayerRef layer = st.layer();
-    std::vector<std::string> unmatched;
-    const Selection sel = layer->select(st.entries, &unmatched);
-    warn_unmatched(st, *layer, unmatched);
     Result r;
     r.kind = ResultKind::Matte;
     // A chain that reads the ranks once streams them (the memory of the matte alone), and so
-    // does one of several mattes of one layer (all made in the same pass); any other decodes
-    // them once into the cache.
+    // does one of several mattes of one layer (all made in the same pass, each list resolved
+    // there once); any other decodes them once into the cache.
     if (step && st.options->one_pass_mattes && st.chain) {
         if (st.prepared_mattes.empty())
             prepare_mattes(st, *layer);
-        r.image = std::move(st.prepared_mattes.at(step));
+        PreparedMatte& prepared = st.prepared_mattes.at(step);
+        r.image = std::move(prepared.image);
+        warn_unmatched(st, *layer, prepared.unmatched);
     } else {
+        std::vector<std::string> unmatched;
+        const Selection sel = layer->select(st.entries, &unmatched);
+        warn_unmatched(st, *layer, unmatched);
         r.image = st.options->keep_ranks ? matte(*layer->ranks(), sel) : matte(*layer, sel);
     }
     warn_empty(st, *layer, r.image);
