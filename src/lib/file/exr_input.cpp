@@ -18,6 +18,12 @@ namespace idmatte::pvt {
 
 std::string in_quotes(std::string_view s) { return "'" + one_line(s) + "'"; }
 
+std::string roi_text(const OIIO::ROI& r)
+{
+    return "[" + std::to_string(r.xbegin) + "," + std::to_string(r.xend) + ")x["
+           + std::to_string(r.ybegin) + "," + std::to_string(r.yend) + ")";
+}
+
 
 std::unique_ptr<OIIO::ImageInput> open_exr(const std::string& path, std::string& error)
 {

@@ -14,6 +14,9 @@ namespace idmatte::pvt {
 /// Names come from files: quoted with control characters escaped, so a message stays one line.
 std::string in_quotes(std::string_view s);
 
+/// A region in messages: "[xbegin,xend)x[ybegin,yend)".
+std::string roi_text(const OIIO::ROI& r);
+
 /// Files we were sent go to the OpenEXR reader only. OIIO's ImageInput::open() hands a file its
 /// extension's reader rejects to every other plugin (DICOM, FFmpeg, RAW, ...): parsers that have
 /// no business seeing it, slow, and memory hungry. Null with `error` set on failure.

@@ -3,6 +3,8 @@
 // Shared plumbing of the pixel kernels: ROI resolution, result allocation, the parallel row and
 // band loops.
 
+#include "../file/exr_input_pvt.h"
+
 #include <idmatte/error.h>
 #include <idmatte/rank_image.h>
 
@@ -17,12 +19,6 @@
 #include <vector>
 
 namespace idmatte::pvt {
-
-inline std::string roi_text(const OIIO::ROI& r)
-{
-    return "[" + std::to_string(r.xbegin) + "," + std::to_string(r.xend) + ")x["
-           + std::to_string(r.ybegin) + "," + std::to_string(r.yend) + ")";
-}
 
 // The returning kernels cover the ranks' data window: a default ROI means all of it; any other
 // is clipped to it, and must overlap it.

@@ -27,6 +27,7 @@ namespace fs = std::filesystem;
 namespace idmatte {
 
 using pvt::in_quotes;
+using pvt::roi_text;
 
 const char* manifest_source_name(ManifestSource source)
 {
@@ -219,12 +220,6 @@ std::string ranks_key(const Layer& layer, const OIIO::ROI& roi)
            + std::to_string(layer.name().size()) + ":" + layer.name() + "\n"
            + std::to_string(roi.xbegin) + "," + std::to_string(roi.xend) + ","
            + std::to_string(roi.ybegin) + "," + std::to_string(roi.yend);
-}
-
-std::string roi_text(const OIIO::ROI& r)
-{
-    return "[" + std::to_string(r.xbegin) + "," + std::to_string(r.xend) + ")x["
-           + std::to_string(r.ybegin) + "," + std::to_string(r.yend) + ")";
 }
 
 // `roi` of `ranks` (which holds it) as ranks of their own.
