@@ -13,6 +13,16 @@ namespace idmatte {
 
 namespace {
 
+// A pixel's matte: the coverage of its ranks whose id matches, added in rank order.
+template<class Match> inline float covered_sum(const uint32_t* ids, const float* cov, size_t depth, Match match)
+{
+    float sum = 0.f;
+    for (size_t k = 0; k < depth; ++k)
+        if (match(ids[k]))
+            sum += cov[k];
+    return sum;
+}
+
 // The matte over `roi` (inside the ranks' region, of a local float dst) through the index:
 // a tile without coverage past rank 0 is matched on the rank-0 plane alone.
 template<class Match>
@@ -49,11 +59,7 @@ void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankI
                 default:
                     for (; x < end; ++x, out += step) {
                         const size_t i = size_t(x - held.xbegin) * depth;
-                        float sum = 0.f;
-                        for (size_t k = 0; k < depth; ++k)
-                            if (match(ids[i + k]))
-                                sum += cov[i + k];
-                        *out = sum;
+                        *out = covered_sum(ids + i, cov + i, depth, match);
                     }
                 }
             }
@@ -84,31 +90,20 @@ bool matte(OIIO::ImageBuf& dst, const RankImage& ranks, const Selection& selecti
         // Per rank an integer compare; coverage is read only where an id matches, so the loop
         // streams the id plane alone (the coverage plane is touched inside the selected
         // objects only). Coverage is added in rank order, whatever the ids.
+        const auto run = [&](auto match) {
+            if (index)
+                return indexed_matte(dst, ranks, *index, roi, nthreads, match);
+            pvt::for_each_pixel(ranks, dst, roi, nthreads,
+                                [&](const uint32_t* px, const float* cov, float* out) {
+                                    out[0] = covered_sum(px, cov, size_t(depth), match);
+                                });
+        };
         if (ids.size() == 1) {
             const uint32_t id = ids.front();
-            if (index)
-                return indexed_matte(dst, ranks, *index, roi, nthreads, [id](uint32_t v) { return v == id; });
-            pvt::for_each_pixel(ranks, dst, roi, nthreads,
-                                [=](const uint32_t* px, const float* cov, float* out) {
-                                    float sum = 0.f;
-                                    for (int k = 0; k < depth; ++k)
-                                        if (px[k] == id)
-                                            sum += cov[k];
-                                    out[0] = sum;
-                                });
+            run([id](uint32_t v) { return v == id; });
         } else {
             const pvt::IdSet set(ids);
-            if (index)
-                return indexed_matte(dst, ranks, *index, roi, nthreads,
-                                     [&set](uint32_t v) { return set.contains(v); });
-            pvt::for_each_pixel(ranks, dst, roi, nthreads,
-                                [&set, depth](const uint32_t* px, const float* cov, float* out) {
-                                    float sum = 0.f;
-                                    for (int k = 0; k < depth; ++k)
-                                        if (set.contains(px[k]))
-                                            sum += cov[k];
-                                    out[0] = sum;
-                                });
+            run([&set](uint32_t v) { return set.contains(v); });
         }
     });
 }
