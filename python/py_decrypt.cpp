@@ -121,10 +121,9 @@ void declare_decrypt(py::module_& m)
             auto out = std::make_shared<SparseMattes>();
             {
                 py::gil_scoped_release release;
-                auto ranks = l.layer->ranks(nthreads);
-                out->mattes = idmatte::decrypt(*ranks, l.layer->manifest(), {}, nthreads);
-                out->region = ranks->roi();
-                out->display = ranks->display_window();
+                out->mattes = idmatte::decrypt(*l.layer, nthreads);
+                out->region = l.layer->data_window();
+                out->display = l.layer->display_window();
                 out->layer = l.layer;
                 out->index.reserve(out->mattes.size());
                 for (size_t i = 0; i < out->mattes.size(); ++i)

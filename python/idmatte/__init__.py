@@ -124,7 +124,9 @@ def _layer_decrypt(self, *, nthreads=0):
 
     One pass over the pixels finds, for every manifest name, the bounding box of the pixels
     its id covers and keeps the matte cropped to that box, so the result stays small (a
-    1,500-name UHD layer costs megabytes, not tens of gigabytes). Looking a name up expands
+    1,500-name UHD layer costs megabytes, not tens of gigabytes). As with matte(), the first
+    decrypt of a layer streams it from the file (its ranks are not kept) unless they are
+    cached already; a second one caches them. Looking a name up expands
     its matte to a full float32 (height, width) array over the data window, each time it is
     looked up (nothing full-size is cached). Mattes.crop(name) gives the cropped view without
     expanding. Names sharing an id (hash collisions) get the same matte. Iterates in manifest

@@ -451,12 +451,11 @@ void run_decrypt(FrameState& st, const Step& step)
     const Manifest& manifest = layer->manifest();
     if (manifest.empty())
         throw Error(ErrorKind::Input, layer->context(), "has no manifest names: nothing to decrypt");
-    const auto ranks = layer->ranks();
     Result r;
     r.kind = ResultKind::Decrypt;
-    r.mattes = decrypt(*ranks, manifest);
-    r.region = ranks->roi();
-    r.display = ranks->display_window();
+    r.mattes = st.options->keep_ranks ? decrypt(*layer->ranks(), manifest) : decrypt(*layer);
+    r.region = layer->data_window();
+    r.display = layer->display_window();
     r.layer = layer;
     r.split = step.int_value != 0;
     st.result = std::move(r);

@@ -154,25 +154,37 @@ def test_matte_kernels_match_reference(idmatte, files):
 
 
 def test_decrypt_crops_and_dense_match_reference(idmatte, files):
+    """A layer's first decrypt is streamed from the file (nothing cached), the second decodes
+    the ranks into the cache and decrypts them: both are the reference's mattes, bit for bit,
+    each crop exactly its matte's covered part."""
     for t in _truth_layers(files):
-        mattes = _open(idmatte, t).decrypt()
-        manifest = t.manifest()
-        for name in mattes:
-            want = ref.matte_of_ids(t.ids, t.coverage, {manifest[name]})
-            dense = mattes[name]
-            assert dense.dtype == np.float32 and dense.shape == want.shape
-            assert np.array_equal(dense, want), (t.path, t.name, name)
-            crop, bbox = mattes.crop(name)
-            if bbox is None:
-                assert not want.any(), (t.path, t.name, name)
-                continue
-            x0, y0, _, _ = mattes.data_window
-            bx0, by0, bx1, by1 = bbox
-            inside = want[by0 - y0:by1 - y0, bx0 - x0:bx1 - x0]
-            assert np.array_equal(crop, inside), (t.path, t.name, name)
-            outside = want.copy()
-            outside[by0 - y0:by1 - y0, bx0 - x0:bx1 - x0] = 0
-            assert not outside.any(), (t.path, t.name, name)
+        idmatte.clear_cache()
+        L = _open(idmatte, t)
+        decodes = idmatte.cache_stats()["decodes"]
+        _check_decrypt(t, L.decrypt())
+        assert idmatte.cache_stats()["decodes"] == decodes, (t.path, t.name, "streaming cached")
+        _check_decrypt(t, L.decrypt())
+        assert idmatte.cache_stats()["decodes"] == decodes + 1, (t.path, t.name, "not cached")
+
+
+def _check_decrypt(t, mattes):
+    manifest = t.manifest()
+    for name in mattes:
+        want = ref.matte_of_ids(t.ids, t.coverage, {manifest[name]})
+        dense = mattes[name]
+        assert dense.dtype == np.float32 and dense.shape == want.shape
+        assert np.array_equal(dense, want), (t.path, t.name, name)
+        crop, bbox = mattes.crop(name)
+        if bbox is None:
+            assert not want.any(), (t.path, t.name, name)
+            continue
+        x0, y0, _, _ = mattes.data_window
+        bx0, by0, bx1, by1 = bbox
+        inside = want[by0 - y0:by1 - y0, bx0 - x0:bx1 - x0]
+        assert np.array_equal(crop, inside), (t.path, t.name, name)
+        outside = want.copy()
+        outside[by0 - y0:by1 - y0, bx0 - x0:bx1 - x0] = 0
+        assert not outside.any(), (t.path, t.name, name)
 
 
 def test_streamed_matte_matches_reference_then_caches(idmatte, files):

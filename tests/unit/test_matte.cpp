@@ -303,6 +303,58 @@ TEST(Decrypt, EveryTileKindAndRegionsAreTheReference)
     }
 }
 
+// Decrypt cuts the rows into strips, shares them among tasks and stitches each id's pieces:
+// frames of objects (runs of one id, edges where ranks change, uncovered gaps, -0, negative
+// coverage, ranks covered only past an uncovered one) over many strips, at depths of the
+// unrolled and the general rank scan, on 1 to 3 threads and over regions that cut strips. Each
+// crop is the reference matte bit for bit and its box is exactly the covered samples' extent.
+TEST(Decrypt, StripsAndThreadsAreTheReference)
+{
+    const OIIO::ROI roi(3, 64, 5, 78);
+    // 200 objects, each in a small part of the frame (so each box is its own), every seventh
+    // one not in the manifest, one sharing another's id.
+    std::vector<uint32_t> objects;
+    std::vector<Manifest::Entry> entries;
+    for (int i = 0; i < 200; ++i) {
+        objects.push_back(hash_name("object" + std::to_string(i)));
+        if (i % 7 != 3)
+            entries.push_back({ "object" + std::to_string(i), objects.back() });
+    }
+    entries.push_back({ "same id as object1", objects[1] });
+    const Manifest manifest(entries);
+    for (int depth : { 1, 3, 6, 11 }) {
+        std::mt19937 rng { uint32_t(depth) };
+        const RankImage r = make_ranks(roi, OIIO::ROI(0, 64, 0, 80), depth, [&](int x, int y, int k) -> Rank {
+            // Objects of 5 to 9 pixels across and 7 rows high, rank k shifted against rank 0.
+            const uint32_t id = objects[size_t((x / (5 + k % 5) + 13 * (y / 7) + k) % 200)];
+            const int roll = int(rng() % 10);
+            const float c = roll == 0 ? 0.f : roll == 1 ? -0.f : float(int(rng() % 1200) - 200) / 1000.f;
+            return { id, (k > 2 && y % 9 == 0) ? 0.f : c };
+        });
+        for (int threads : { 1, 2, 3 })
+            for (const OIIO::ROI& region : { roi, OIIO::ROI(10, 50, 9, 61) }) {
+                for (const SparseMatte& m : decrypt(r, manifest, region, threads)) {
+                    OIIO::ROI box;  // the covered samples of m.id
+                    for (int y = region.ybegin; y < region.yend; ++y)
+                        for (int x = region.xbegin; x < region.xend; ++x) {
+                            const std::vector<Rank> px = ranks_at(r, x, y);
+                            const float expected = ref_matte(px.data(), depth, { m.id });
+                            const float got = m.at(x, y);
+                            ASSERT_EQ(std::memcmp(&got, &expected, 4), 0)
+                                << m.name << " at " << x << "," << y << " depth " << depth
+                                << " threads " << threads;
+                            for (const Rank& rank : px)
+                                if (rank.id == m.id && rank.coverage != 0.f)
+                                    box = box.defined() ? OIIO::roi_union(box, OIIO::ROI(x, x + 1, y, y + 1))
+                                                        : OIIO::ROI(x, x + 1, y, y + 1);
+                        }
+                    ASSERT_EQ(m.bbox, box) << m.name << " depth " << depth << " threads " << threads;
+                    ASSERT_EQ(m.pixels.size(), box.defined() ? size_t(box.npixels()) : 0u);
+                }
+            }
+    }
+}
+
 TEST(Matte, RoiDefaultIntersectedAndRefused)
 {
     const OIIO::ROI roi(167, 193, 0, 20);

@@ -7,6 +7,7 @@
 /// id has non-zero coverage: a 1,500-name UHD layer then costs megabytes, not tens of gigabytes.
 /// Shared rules as in matte.h (ROI, nthreads, float32, exact id comparison).
 
+#include <idmatte/file.h>
 #include <idmatte/manifest.h>
 #include <idmatte/rank_image.h>
 
@@ -34,6 +35,13 @@ struct SparseMatte {
 /// name order, over `roi` (default: everything the ranks hold).
 std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifest,
                                  OIIO::ROI roi = {}, int nthreads = 0);
+
+/// decrypt() of every name of `layer`'s manifest over its data window. From the cached ranks
+/// when Cache::shared() holds them (or the layer is from memory); else streamed from the file
+/// band by band (Layer::stream_ranks), nothing kept, so the memory is the crops' and a band's,
+/// not the layer's; a layer decrypted again is cached first, as mattes() does (matte.h).
+/// Throws Error (naming the layer) as Layer::ranks() does.
+std::vector<SparseMatte> decrypt(const Layer& layer, int nthreads = 0);
 
 /// A sparse matte expanded to a full one-channel "A" image over `region` with display window
 /// `display` (the same layout matte() produces).
