@@ -17,6 +17,7 @@ Every number is measured in this run (no stored baseline).
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -50,7 +51,7 @@ def run(cmd, timeout):
     dt = time.perf_counter() - t0
     if p.returncode != 0:
         sys.exit(f"failed ({p.returncode}): {' '.join(map(str, cmd))}\n{p.stderr}")
-    return dt
+    return dt, p.stderr
 
 
 def main():
@@ -81,19 +82,28 @@ def main():
         if missing:
             print(f"rendering {n} frames of {args.width}x{args.height}, {args.samples} spp ...",
                   flush=True)
-            dt = run([binary, "-q", "--render", work / "scene.####.json", "--frames", frames,
-                      "-o", seq], args.timeout)
+            dt, _ = run([binary, "-q", "--render", work / "scene.####.json", "--frames", frames,
+                         "-o", seq], args.timeout)
             print(f"  render: {dt:.1f} s ({n / dt:.2f} frames/s)")
         out = work / "out"
 
+        loop_fps = {}
+
         def measure(threads, chain):
-            best = None
+            """Frames/s of the whole process (the goal's figure), best of the runs; also keeps
+            the frame loop's own rate, from the batch's summary line (no start-up or exit)."""
+            best, best_loop = None, None
             for _ in range(args.repeat):
                 shutil.rmtree(out, ignore_errors=True)
                 out.mkdir()
-                dt = run([binary, "-q", seq, "--frames", frames, "--threads", str(threads),
-                          "--layer", "CryptoObject"] + chain, args.timeout)
+                dt, err = run([binary, seq, "--frames", frames, "--threads", str(threads),
+                               "--layer", "CryptoObject"] + chain, args.timeout)
                 best = dt if best is None else min(best, dt)
+                m = re.search(r"([0-9.]+) s, [0-9.]+ frames/s", err)
+                if m:
+                    loop = float(m.group(1))
+                    best_loop = loop if best_loop is None else min(best_loop, loop)
+            loop_fps[(threads, tuple(chain))] = n / best_loop if best_loop else None
             return n / best
 
         one = ["--matte", "obj1, obj5", "-o", out / "a.####.exr"]
@@ -106,10 +116,14 @@ def main():
                 print(f"  {label:8s} threads={threads}: {fps[(threads, label)]:7.2f} frames/s",
                       flush=True)
         print()
-        for label in ("1 matte", "3 mattes"):
+        for label, chain in (("1 matte", one), ("3 mattes", three)):
             r = fps[(2, label)] / fps[(1, label)]
             print(f"speed-up 1 -> 2 threads, {label}: {r:.2f}x  (goal >= 1.8x) "
                   f"{'ok' if r >= 1.8 else 'MISSED'}")
+            l1, l2 = loop_fps[(1, tuple(chain))], loop_fps[(2, tuple(chain))]
+            if l1 and l2:
+                print(f"  the frame loop alone (the process without its start-up and exit): "
+                      f"{l2 / l1:.2f}x ({l1:.1f} -> {l2:.1f} frames/s)")
         for threads in (1, 2):
             r = fps[(threads, "1 matte")] / fps[(threads, "3 mattes")]
             print(f"cost of 3 outputs vs 1, threads={threads}: {r:.2f}x  (goal < 1.3x) "
