@@ -93,7 +93,9 @@ std::string hex(uint32_t id) { return id_hex(id); }
 
 void make_read_only(py::array& array)
 {
-    array.attr("setflags")(py::arg("write") = false);
+    // The flag cleared in place, as numpy's setflags(write=False) does, without a Python call:
+    // decrypt's crop() makes one such view per name (a micro-second each this way, not three).
+    py::detail::array_proxy(array.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
 }
 
 }  // namespace idmatte::python

@@ -56,9 +56,14 @@ void declare_decrypt(py::module_& m)
                  return window_tuple(sm.bbox);
              })
         .def("crop",
-             [](py::object self, py::ssize_t i) {
+             [](py::object self, const std::string& name) -> py::object {
+                 // One call per name (index, view and box): a loop over 1,500 names pays the
+                 // crossing into C++ once a name, not three times.
                  const SparseMattes& s = self.cast<const SparseMattes&>();
-                 const SparseMatte& sm = s.at(i);
+                 auto it = s.index.find(name);
+                 if (it == s.index.end())
+                     throw py::key_error(name);
+                 const SparseMatte& sm = s.at(py::ssize_t(it->second));
                  const py::ssize_t f = sizeof(float);
                  const py::ssize_t h = sm.pixels.empty() ? 0 : sm.bbox.height();
                  const py::ssize_t w = sm.pixels.empty() ? 0 : sm.bbox.width();
@@ -66,7 +71,8 @@ void declare_decrypt(py::module_& m)
                  py::array a(py::dtype::of<float>(), { h, w }, { w * f, f }, sm.pixels.data(),
                              self);
                  make_read_only(a);
-                 return a;
+                 return py::make_tuple(a, sm.pixels.empty() ? py::object(py::none())
+                                                            : py::object(window_tuple(sm.bbox)));
              })
         .def("expand",
              [](const SparseMattes& s, py::ssize_t i) {

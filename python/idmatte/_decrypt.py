@@ -51,8 +51,9 @@ class Mattes(Mapping):
         decrypted storage; ``bbox`` is (xbegin, ybegin, xend, yend) in image coordinates, or
         None (with a (0, 0) array) when the id covers no pixel. Outside the box the matte is 0.
         """
-        i = self._index(name)
-        return self._sparse.crop(i), self._sparse.bbox(i)
+        if not isinstance(name, str):
+            raise KeyError(name)
+        return self._sparse.crop(name)
 
     def bbox(self, name):
         """The bounding box (xbegin, ybegin, xend, yend) of the pixels ``name`` covers, or None."""
