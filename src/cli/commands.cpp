@@ -547,7 +547,8 @@ void plan_output(PlanState& ps, Step& step)
                                                "cannot hold: write float");
     }
     if (auto it = step.mods.find("compression"); it != step.mods.end()) {
-        const std::string c = it->second.substr(0, it->second.find(':'));
+        const size_t colon = it->second.find(':');
+        const std::string c = it->second.substr(0, colon);
         static const std::vector<std::string> lossless = { "none", "rle", "zips", "zip", "piz" };
         static const std::vector<std::string> lossy = { "pxr24", "b44", "b44a", "dwaa", "dwab" };
         const bool is_lossless = std::count(lossless.begin(), lossless.end(), c) > 0;
@@ -558,6 +559,23 @@ void plan_output(PlanState& ps, Step& step)
             throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
                              "unknown EXR compression" + did_you_mean(c, all) + " (known: "
                                  + OIIO::Strutil::join(all, ", ") + ")");
+        if (colon != std::string::npos) {
+            // zip and zips take zlib's effort (OpenEXR's default is 4; 1 writes about twice as
+            // fast for files about a third larger), dwaa and dwab a quality; nothing else a
+            // level, and a level OpenImageIO would ignore must not pass silently.
+            const std::string level = it->second.substr(colon + 1);
+            const bool zlib = c == "zip" || c == "zips", dwa = c == "dwaa" || c == "dwab";
+            const bool ok = zlib ? OIIO::Strutil::string_is_int(level)
+                                       && OIIO::Strutil::stoi(level) >= 1
+                                       && OIIO::Strutil::stoi(level) <= 9
+                                 : dwa && OIIO::Strutil::string_is_float(level)
+                                       && OIIO::Strutil::stof(level) > 0.f;
+            if (!ok)
+                throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
+                            zlib  ? "the zip level is 1 to 9 (1: fastest to write)"
+                            : dwa ? "the dwa level is a positive number (default 45)"
+                                  : "'" + c + "' takes no level");
+        }
         if (format != "openexr")
             throw Error(ErrorKind::Usage, "-o:compression=" + it->second, "applies to .exr outputs only");
         if (ps.kind == ResultKind::Render)
@@ -727,7 +745,8 @@ std::vector<Command> make_table()
                { "type", "float, half, uint8 or uint16 (default: float for EXR, uint16 for "
                          "PNG/TIFF, uint8 for JPEG; EXR has no uint8/uint16; -d TYPE sets it for "
                          "the outputs that follow)" },
-               { "compression", "EXR compression: none, rle, zips, zip (default), piz, or the "
+               { "compression", "EXR compression: none, rle, zips[:level], zip[:level] (default; "
+                                "level 1-9, 1 writes about twice as fast), piz, or the "
                                 "lossy pxr24, b44, b44a, dwaa[:level], dwab[:level], which only "
                                 "colour images (--preview, --premult) may use", true } },
              "Write the current result. Several -o in one chain are fine; the input is read once. "

@@ -243,6 +243,22 @@ def test_compression(run, render_file, tmp_path):
     run(*base, "--preview", "-o:compression=dwaa:45", out, check=0)
     assert oiio.ImageInput.open(str(out)).spec().getattribute("compression").startswith("dwaa")
     error(run(*base, "--preview", "-o:compression=pizz", out), "did you mean 'piz'?")
+    # A zlib level changes the bytes, never the matte; a level nothing takes is refused.
+    want = read_matte(tmp_path / "m_piz.exr")[0]
+    sizes = {}
+    for level in (1, 9):
+        out = tmp_path / f"m_zip{level}.exr"
+        run(*base, "--matte", "ground", f"-o:compression=zip:{level}", out, check=0)
+        assert oiio.ImageInput.open(str(out)).spec().getattribute("compression") == "zip"
+        assert np.array_equal(read_matte(out)[0], want)
+        sizes[level] = out.stat().st_size
+    assert sizes[1] > sizes[9], sizes  # the level reached the writer
+    for bad, words in (("zip:0", "1 to 9"), ("zip:10", "1 to 9"), ("zips:fast", "1 to 9"),
+                       ("piz:3", "'piz' takes no level"), ("dwaa:-5", "positive")):
+        out = tmp_path / "bad.exr"
+        cmd = ["--preview"] if bad.startswith("dwa") else ["--matte", "ground"]
+        error(run(*base, *cmd, f"-o:compression={bad}", out), f"-o:compression={bad}", words)
+        assert not out.exists()
 
 
 def test_keyable_to_a_picture_is_refused(run, render_file, tmp_path):
