@@ -560,7 +560,7 @@ void plan_output(PlanState& ps, Step& step)
                              "unknown EXR compression" + did_you_mean(c, all) + " (known: "
                                  + OIIO::Strutil::join(all, ", ") + ")");
         if (colon != std::string::npos) {
-            // zip and zips take zlib's effort (OpenEXR's default is 4; 1 writes about twice as
+            // zip and zips take zlib's effort (plain zip: OpenEXR's default; 1 writes about twice as
             // fast for files about a third larger), dwaa and dwab a quality; nothing else a
             // level, and a level OpenImageIO would ignore must not pass silently.
             const std::string level = it->second.substr(colon + 1);
