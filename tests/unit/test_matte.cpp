@@ -235,19 +235,21 @@ TEST(Matte, RandomImagesAgainstReference)
 }
 
 // Depth-6 ranks with every kind of 8-pixel tile the kernels' index tells apart: empty, rank 0
-// only, deeper, rank 0 empty but a later rank covered, matching ids with zero or -0 coverage.
+// only, ranks 0 and 1 only (with rank 0 uncovered in places), deeper, rank 0 empty but a later
+// rank covered, matching ids with zero or -0 coverage.
 RankImage tile_kinds(OIIO::ROI roi)
 {
     std::mt19937 rng(7);
     return make_ranks(roi, OIIO::ROI(0, 70, 0, 20), 6, [&](int x, int y, int k) -> Rank {
         const uint32_t id = kPool[rng() % kPool.size()];
         const float c = float(int(rng() % 1200) - 200) / 1000.f;
-        switch ((x / 9 + y / 4) % 5) {
+        switch ((x / 9 + y / 4) % 6) {
         case 0: return { 0u, 0.f };                                      // empty
         case 1: return k == 0 ? Rank{ id, x % 7 == 0 ? -0.f : c } : Rank{ id, 0.f };  // rank 0 only
         case 2: return { id, c };                                        // deeper
         case 3: return k == 2 ? Rank{ id, c } : Rank{ id, 0.f };          // rank 0 not covered
-        default: return k < 2 ? Rank{ id, c } : Rank{ 0u, 0.f };
+        case 4: return k == 1 || (k == 0 && x % 3 == 0) ? Rank{ id, c } : Rank{ id, 0.f };
+        default: return k < 2 ? Rank{ id, c } : Rank{ id, k == 3 ? -0.f : 0.f };  // ranks 0, 1
         }
     });
 }

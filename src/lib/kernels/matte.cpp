@@ -24,7 +24,8 @@ template<class Match> inline float covered_sum(const uint32_t* ids, const float*
 }
 
 // The matte over `roi` (inside the ranks' region, of a local float dst) through the index:
-// a tile without coverage past rank 0 is matched on the rank-0 plane alone.
+// a tile without coverage past rank 0 is matched on the rank-0 plane alone, one without
+// coverage past rank 1 on the rank-0 and rank-1 planes.
 template<class Match>
 void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankIndex& index,
                    OIIO::ROI roi, int nthreads, Match match)
@@ -39,6 +40,7 @@ void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankI
             float* out = static_cast<float*>(dst.pixeladdr(r.xbegin, y, roi.zbegin)) + roi.chbegin;
             const size_t row = size_t(y - held.ybegin);
             const uint32_t* first = index.first_ids.data() + row * width;
+            const uint32_t* second = index.second_ids.data() + row * width;
             const uint8_t* tiles = index.tiles.data() + row * size_t(index.tiles_per_row);
             const uint32_t* ids = ranks.ids(held.xbegin, y);
             const float* cov = ranks.coverage(held.xbegin, y);
@@ -54,6 +56,17 @@ void indexed_matte(OIIO::ImageBuf& dst, const RankImage& ranks, const pvt::RankI
                     for (; x < end; ++x, out += step) {
                         const size_t i = size_t(x - held.xbegin);
                         *out = match(first[i]) ? 0.f + cov[i * depth] : 0.f;  // the full sum's 0 + c
+                    }
+                    break;
+                case pvt::RankIndex::FirstTwo:
+                    for (; x < end; ++x, out += step) {
+                        const size_t i = size_t(x - held.xbegin);
+                        float sum = 0.f;  // ranks 0 then 1, as the full sum adds them
+                        if (match(first[i]))
+                            sum += cov[i * depth];
+                        if (match(second[i]))
+                            sum += cov[i * depth + 1];
+                        *out = sum;
                     }
                     break;
                 default:
