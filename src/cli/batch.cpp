@@ -424,6 +424,10 @@ int run_batch(const CommandLine& cl)
     } else if (to_run.size() == 1) {
         run_frame(0);  // one frame: the kernels get the whole pool
     } else {
+        // Frames in parallel, each decoded and written on its own thread: OpenEXR's pools
+        // (reads and writes) handing one frame's blocks to other threads would only move work
+        // between the threads that are already busy with the other frames.
+        OIIO::attribute("exr_threads", -1);
         OIIO::parallel_for_chunked(
             0, int64_t(to_run.size()), 1,
             [&](int64_t b, int64_t e) {

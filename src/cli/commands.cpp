@@ -560,9 +560,9 @@ void plan_output(PlanState& ps, Step& step)
                              "unknown EXR compression" + did_you_mean(c, all) + " (known: "
                                  + OIIO::Strutil::join(all, ", ") + ")");
         if (colon != std::string::npos) {
-            // zip and zips take zlib's effort (plain zip: OpenEXR's default; 1 writes about twice as
-            // fast for files about a third larger), dwaa and dwab a quality; nothing else a
-            // level, and a level OpenImageIO would ignore must not pass silently.
+            // zip and zips take zlib's effort (plain zip: OpenEXR's default; 1 writes about
+            // twice as fast for files about a third larger), dwaa and dwab a quality; nothing
+            // else a level, and a level OpenImageIO would ignore must not pass silently.
             const std::string level = it->second.substr(colon + 1);
             const bool zlib = c == "zip" || c == "zips", dwa = c == "dwaa" || c == "dwab";
             const bool ok = zlib ? OIIO::Strutil::string_is_int(level)
