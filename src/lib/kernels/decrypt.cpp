@@ -323,24 +323,32 @@ std::vector<SparseMatte> Decrypter::finish()
                         + std::to_string((total * sizeof(float)) >> 20)
                         + " MiB (their ids are spread over the frame); decrypt a smaller region "
                           "or extract fewer names with a matte list");
-    // Crop by crop, each piece copied in and then freed: the memory is the crops plus the
-    // pieces not yet copied, never twice the crops.
+    // Crop by crop (in parallel: at UHD the crops are tens of MB), each piece copied in and
+    // then freed: the memory is the crops plus the pieces not yet copied, never twice the crops.
     std::vector<std::vector<float>> crops(nslots);
-    for (size_t s = 0; s < nslots; ++s) {
-        if (boxes[s].empty())
-            continue;
-        const Box& b = boxes[s];
-        crops[s].assign(b.area(), 0.f);
-        const size_t width = size_t(b.x1 - b.x0);
-        for (uint32_t i = first[s]; i < first[s + 1]; ++i) {
-            Piece& p = m_pieces[order[i]];
-            const size_t pw = size_t(p.box.x1 - p.box.x0);
-            for (int y = p.box.y0; y < p.box.y1; ++y)
-                std::copy_n(p.pixels.data() + size_t(y - p.box.y0) * pw, pw,
-                            crops[s].data() + size_t(y - b.y0) * width + size_t(p.box.x0 - b.x0));
-            std::vector<float>().swap(p.pixels);
-        }
-    }
+    FirstException failed;
+    OIIO::parallel_for(
+        uint64_t(0), uint64_t(nslots),
+        [&](uint64_t s) {
+            if (boxes[s].empty())
+                return;
+            failed.run([&] {
+                const Box& b = boxes[s];
+                crops[s].assign(b.area(), 0.f);
+                const size_t width = size_t(b.x1 - b.x0);
+                for (uint32_t i = first[s]; i < first[s + 1]; ++i) {
+                    Piece& p = m_pieces[order[i]];
+                    const size_t pw = size_t(p.box.x1 - p.box.x0);
+                    for (int y = p.box.y0; y < p.box.y1; ++y)
+                        std::copy_n(p.pixels.data() + size_t(y - p.box.y0) * pw, pw,
+                                    crops[s].data() + size_t(y - b.y0) * width
+                                        + size_t(p.box.x0 - b.x0));
+                    std::vector<float>().swap(p.pixels);
+                }
+            });
+        },
+        OIIO::paropt(m_nthreads));
+    failed.rethrow();
     m_pieces.clear();
 
     // Names sharing an id (hash collisions) each get a copy; the last of them takes the crop.
