@@ -102,9 +102,9 @@ void declare_decrypt(py::module_& m)
                 const std::string& compression) {
                  const std::string path = path_argument(path_obj, "save");
                  require_exr(path);
+                 const OutputOptions options = exr_options(path, compression, s.layer->file_path(), 0);
                  py::gil_scoped_release release;
-                 return write_decrypt(s.mattes, s.region, s.display, *s.layer, path, split,
-                                      exr_options(compression, s.layer->file_path(), 0));
+                 return write_decrypt(s.mattes, s.region, s.display, *s.layer, path, split, options);
              },
              py::arg("path"), py::arg("split") = false, py::arg("compression") = "zip",
              "Write the mattes (internal; see idmatte.Mattes.save). GIL released.")

@@ -547,35 +547,8 @@ void plan_output(PlanState& ps, Step& step)
                                                "cannot hold: write float");
     }
     if (auto it = step.mods.find("compression"); it != step.mods.end()) {
-        const size_t colon = it->second.find(':');
-        const std::string c = it->second.substr(0, colon);
-        static const std::vector<std::string> lossless = { "none", "rle", "zips", "zip", "piz" };
-        static const std::vector<std::string> lossy = { "pxr24", "b44", "b44a", "dwaa", "dwab" };
-        const bool is_lossless = std::count(lossless.begin(), lossless.end(), c) > 0;
-        const bool is_lossy = std::count(lossy.begin(), lossy.end(), c) > 0;
-        std::vector<std::string> all = lossless;
-        all.insert(all.end(), lossy.begin(), lossy.end());
-        if (!is_lossless && !is_lossy)
-            throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
-                             "unknown EXR compression" + did_you_mean(c, all) + " (known: "
-                                 + OIIO::Strutil::join(all, ", ") + ")");
-        if (colon != std::string::npos) {
-            // zip and zips take zlib's effort (plain zip: OpenEXR's default; 1 writes about
-            // twice as fast for files about a third larger), dwaa and dwab a quality; nothing
-            // else a level, and a level OpenImageIO would ignore must not pass silently.
-            const std::string level = it->second.substr(colon + 1);
-            const bool zlib = c == "zip" || c == "zips", dwa = c == "dwaa" || c == "dwab";
-            const bool ok = zlib ? OIIO::Strutil::string_is_int(level)
-                                       && OIIO::Strutil::stoi(level) >= 1
-                                       && OIIO::Strutil::stoi(level) <= 9
-                                 : dwa && OIIO::Strutil::string_is_float(level)
-                                       && OIIO::Strutil::stof(level) > 0.f;
-            if (!ok)
-                throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
-                            zlib  ? "the zip level is 1 to 9 (1: fastest to write)"
-                            : dwa ? "the dwa level is a positive number (default 45)"
-                                  : "'" + c + "' takes no level");
-        }
+        const ExrCompression compression
+            = parse_exr_compression(it->second, "-o:compression=" + it->second);
         if (format != "openexr")
             throw Error(ErrorKind::Usage, "-o:compression=" + it->second, "applies to .exr outputs only");
         if (ps.kind == ResultKind::Render)
@@ -585,7 +558,7 @@ void plan_output(PlanState& ps, Step& step)
         // coverage (mattes, decrypts), which must stay exact.
         const bool colour = ps.kind == ResultKind::Rgba
                             || (ps.kind == ResultKind::Color && !ps.keyable);
-        if (is_lossy && !colour)
+        if (compression.lossy && !colour)
             throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
                              std::string("is lossy: only colour images (--preview, --premult) "
                                          "may use it, not a ")

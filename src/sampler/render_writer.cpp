@@ -20,27 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-    // Lossless OpenEXR compressions. PXR24 rounds float32 to 24 bits, B44 and DWA quantise:
-    // any of them would turn ids into other ids.
-    void check_compression(const std::string& compression, const std::string& path)
-    {
-        std::string name = compression.substr(0, compression.find(':'));
-        std::transform(name.begin(), name.end(), name.begin(),
-                       [](unsigned char c) { return char(std::tolower(c)); });
-        static const char* const lossless[] = { "none", "rle", "zip", "zips", "piz" };
-        static const char* const lossy[] = { "pxr24", "b44", "b44a", "dwaa", "dwab" };
-        for (const char* ok : lossless)
-            if (name == ok)
-                return;
-        for (const char* bad : lossy)
-            if (name == bad)
-                throw Error(ErrorKind::Usage, path, "compression '" + compression
-                                      + "' is lossy and would corrupt the id channels; use zip, "
-                                        "zips, piz, rle or none");
-        throw Error(ErrorKind::Usage, path, "unknown compression '" + compression
-                              + "' (expected zip, zips, piz, rle or none)");
-    }
-
     std::string exr_stem(const std::string& path)
     {
         const std::string ext = fs::path(path).extension().string();
@@ -111,7 +90,7 @@ namespace {
         }
         spec.nchannels = int(spec.channelnames.size());
         spec.alpha_channel = 3;
-        spec.attribute("compression", options.compression);
+        spec.attribute("compression", exact_exr_compression(options.compression, final_path).text());
         set_output_metadata(spec.extra_attribs, nullptr);
         // No time stamp (an empty DateTime writes none), as write_image: the same scene gives
         // byte-identical files whenever it is rendered.
@@ -193,7 +172,7 @@ std::vector<std::string> render_output_paths(const Scene& scene, const std::stri
 std::vector<std::string> write_render(const RenderResult& result, const Scene& scene,
                                       const std::string& path, const WriteOptions& options)
 {
-    check_compression(options.compression, path);
+    exact_exr_compression(options.compression, path);  // ids must stay ids
     if (scene.hash != result.hash)
         throw Error(ErrorKind::Usage, path, "the scene asks for hash " + std::string(hash_kind_name(scene.hash))
                               + " but the render was made with "
@@ -238,7 +217,7 @@ std::vector<std::string> render_to_file(const Scene& scene, const std::string& p
                                         int nthreads, const WriteOptions& options)
 {
     // Check what can be checked before spending the render time.
-    check_compression(options.compression, path);
+    exact_exr_compression(options.compression, path);  // ids must stay ids
     exr_stem(path);
     const RenderResult result = render(scene, {}, nthreads);
     return write_render(result, scene, path, options);

@@ -708,6 +708,33 @@ def test_save_matte_failures_leave_nothing(psyop_dir, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.exr"]
 
 
+def test_output_compression_is_checked_once_for_every_output(psyop_dir, tmp_path):
+    """Mattes and decrypts stay exact: a lossy codec, an unknown name or a level the codec does
+    not take is refused (one Error naming the file, nothing written), as the CLI refuses them;
+    a zlib level only changes the bytes."""
+    L = idmatte.open(str(psyop_dir / "cornellBox_CryptoWildcard.0001.exr")).layer()
+    mattes = L.decrypt()
+    out = tmp_path / "m.exr"
+    for bad, words in (("dwaa", "is lossy: ids and coverage must stay exact"),
+                       ("B44", "is lossy"), ("pizz", "did you mean 'piz'"),
+                       ("zip:0", "the zip level is 1 to 9"), ("piz:2", "'piz' takes no level")):
+        with pytest.raises(idmatte.Error, match=re.escape(str(out)) + ".*" + re.escape(words)):
+            L.save_matte("*", out, compression=bad)
+        with pytest.raises(idmatte.Error, match=re.escape(words)):
+            mattes.save(out, compression=bad)
+    assert list(tmp_path.iterdir()) == []
+    # Arrays may be pictures, so write_exr takes a lossy codec, but not a name OpenEXR lacks.
+    with pytest.raises(idmatte.Error, match="unknown EXR compression 'lz4'"):
+        idmatte.write_exr(out, np.zeros((4, 4), np.float32), compression="lz4")
+    import OpenImageIO as oiio
+
+    want = L.matte(["*"])
+    for level in ("zip:1", "ZIP:9", "zips:1"):
+        L.save_matte("*", out, compression=level)
+        buf = oiio.ImageBuf(str(out))
+        assert np.array_equal(buf.get_pixels(oiio.FLOAT)[..., 0], want), level
+
+
 def test_imagebuf_round_trip(psyop_dir):
     L = idmatte.open(str(psyop_dir / "cornellBox_CryptoWildcard.0001.exr")).layer()
     m = L.matte("*")

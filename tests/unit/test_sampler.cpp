@@ -831,11 +831,11 @@ TEST(Writer, LossyCompressionIsRefused)
         WriteOptions o;
         o.compression = lossy;
         EXPECT_ERROR_WITH(write_render(r, s, dir + "/out.exr", o), dir + "/out.exr: compression '",
-                          "' is lossy and would corrupt the id channels");
+                          "' is lossy: ids and coverage must stay exact");
     }
     WriteOptions bad;
     bad.compression = "lz4";
-    EXPECT_ERROR_WITH(write_render(r, s, dir + "/out.exr", bad), "unknown compression 'lz4'");
+    EXPECT_ERROR_WITH(write_render(r, s, dir + "/out.exr", bad), "unknown EXR compression 'lz4'");
     EXPECT_TRUE(fs::is_empty(dir));
     for (const char* ok : { "piz", "none", "zips", "rle" }) {
         WriteOptions o;

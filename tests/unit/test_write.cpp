@@ -91,6 +91,29 @@ OIIO::ImageBuf rgba_image(const Layer& layer, float r, float g, float b, float a
 
 }  // namespace
 
+// The compression every front end checks (CLI -o:compression=, Python's outputs, the sampler).
+TEST(ExrCompression, NamesLevelsAndLossyCodecs)
+{
+    const ExrCompression zip = parse_exr_compression("ZIP:1", "ctx");
+    EXPECT_EQ(zip.name, "zip");
+    EXPECT_EQ(zip.level, "1");
+    EXPECT_FALSE(zip.lossy);
+    EXPECT_TRUE(parse_exr_compression("zips", "ctx").level.empty());
+    EXPECT_TRUE(parse_exr_compression("dwaa:45", "ctx").lossy);
+    EXPECT_TRUE(parse_exr_compression("pxr24", "ctx").lossy);
+    for (const char* ok : { "none", "rle", "zips:9", "piz", "b44a", "dwab:2.5" })
+        EXPECT_NO_THROW(parse_exr_compression(ok, "ctx")) << ok;
+    EXPECT_ERROR_WITH(parse_exr_compression("pizz", "ctx"), "ctx: unknown EXR compression 'pizz'",
+                      "did you mean 'piz'?");
+    for (const char* bad : { "zip:0", "zip:10", "zip:", "zips:fast" })
+        EXPECT_ERROR_WITH(parse_exr_compression(bad, "ctx"), "ctx: the zip level is 1 to 9");
+    EXPECT_ERROR_WITH(parse_exr_compression("dwaa:0", "ctx"), "positive number");
+    EXPECT_ERROR_WITH(parse_exr_compression("rle:2", "ctx"), "'rle' takes no level");
+    EXPECT_EQ(exact_exr_compression("zip:4", "ctx").level, "4");
+    EXPECT_ERROR_WITH(exact_exr_compression("DWAA:45", "out.exr"),
+                      "out.exr: compression 'DWAA:45' is lossy");
+}
+
 TEST(WriteMatte, ExrHeaderAndPixels)
 {
     const Source s = source();

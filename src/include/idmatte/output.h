@@ -60,10 +60,29 @@ private:
     bool m_live = false;  // tracked, neither committed nor removed yet
 };
 
+/// An OpenEXR compression as outputs name it: "zip", "zip:1", "dwaa:45" (the name in any case).
+struct ExrCompression {
+    std::string name;    ///< lower case: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab
+    std::string level;   ///< what followed the colon; empty when nothing did
+    bool lossy = false;  ///< pxr24, b44, b44a, dwaa, dwab change values (never for ids, coverage)
+    /// "name" or "name:level", as OpenImageIO's "compression" attribute reads it.
+    std::string text() const { return level.empty() ? name : name + ":" + level; }
+};
+
+/// Parse and check an EXR compression: zip and zips take a zlib level 1-9 (plain: OpenEXR's
+/// default; 1 writes about twice as fast for files about a third larger), dwaa and dwab a
+/// positive quality, the others no level. Throws Error of kind Usage naming `context` for an
+/// unknown name (with the nearest known one) or a level the name does not take.
+ExrCompression parse_exr_compression(std::string_view text, std::string_view context);
+/// parse_exr_compression() for exact data (ids, coverage, renders): a lossy codec is an Error
+/// too, since it would turn ids into other ids and change mattes.
+ExrCompression exact_exr_compression(std::string_view text, std::string_view context);
+
 /// How write_image encodes a file.
 struct WriteImageOptions {
-    /// OpenEXR compression ("zip", "zips", "piz", "none", "zip:4", ...); other formats ignore
-    /// it. Empty: OpenImageIO's default.
+    /// OpenEXR compression ("zip", "zips", "piz", "none", "zip:4", ...: parse_exr_compression()
+    /// checks it, an Error naming the path otherwise); other formats ignore it. Empty:
+    /// OpenImageIO's default.
     std::string compression = "zip";
     /// The pixel type of the file; UNKNOWN writes the image's own.
     OIIO::TypeDesc type = OIIO::TypeDesc::UNKNOWN;
