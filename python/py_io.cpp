@@ -97,6 +97,7 @@ made from (``idmatte/matte_list``, list text), the layer (``idmatte/layer``) and
 (``idmatte/source``), the same header the CLI writes, and no DateTime stamp, so the same input
 and list always give the same bytes. Written to a temporary name in the same folder and renamed
 when complete: a failure leaves nothing behind, and the input file is never overwritten.
-``items`` as for matte(). GIL released.
+``items`` as for matte(). ``compression`` is lossless (zip, zip:1 to zip:9, zips, piz, rle,
+none): a lossy one is an Error, as for the CLI. GIL released.
 )doc");
 }

@@ -72,7 +72,9 @@ class Mattes(Mapping):
         name, at ``path`` with ``{name}`` replaced by the safe name, or else ``.<name>`` put
         before the extension; each has the matte header of the entry selecting that name
         (``idmatte/matte_list``). The same headers, byte for byte, as the CLI writes. Written
-        to temporary names and renamed; the input is never overwritten. GIL released.
+        to temporary names and renamed; the input is never overwritten. ``compression`` is
+        lossless (zip, zip:1 to zip:9, zips, piz, rle, none): a lossy one is an Error, as for
+        the CLI. GIL released.
         """
         return self._sparse.save(path, split, compression)
 

@@ -108,7 +108,9 @@ def write_exr(path, array, *, like=None, data_window=None, display_window=None, 
     ``array`` is any array-like of shape (h, w) or (h, w, c); windows and channel names as for
     to_imagebuf(); ``attributes`` a dict of str header attributes. Written to a temporary name
     in the same folder and renamed when complete, so a failure never leaves a partial file.
-    Does not need OpenImageIO's Python module. The GIL is released while writing.
+    ``compression`` is any OpenEXR codec ("zip", "zip:1", "piz", "dwaa:45", ...; lossy ones
+    only for pictures); an unknown one is an Error. Does not need OpenImageIO's Python module.
+    The GIL is released while writing.
 
     >>> idmatte.write_exr("bunny.exr", mattes["bunny"], like=L)
     """
