@@ -1,10 +1,10 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Decrypt: all mattes in one pass over the ranks. The rows are cut into strips of a few rows;
-// each strip is scanned twice while it is in cache, first for each id's box within the strip,
-// then to fill that box (a piece). When every strip is done, each id's pieces are copied into
-// its crop. The ranks are read from memory once (a 1080p layer of depth 6 is 100 MB, so two
-// whole passes were bound by memory bandwidth), and a layer can be decrypted as it is decoded,
-// band by band, without keeping its ranks.
+// each strip is scanned once for runs of one id, keeping each id's covered spans and its box
+// within the strip, and the spans then fill that box (a piece) while the strip is in cache.
+// When every strip is done, each id's pieces are copied into its crop. The ranks are read from
+// memory once (a 1080p layer of depth 6 is 100 MB; two whole passes cost twice the reading),
+// and a layer can be decrypted as it is decoded, band by band, without keeping its ranks.
 #include <idmatte/decrypt.h>
 
 #include "kernel_pvt.h"
