@@ -384,10 +384,7 @@ std::vector<SparseMatte> decrypt(const RankImage& ranks, const Manifest& manifes
 
 std::vector<SparseMatte> decrypt(const Layer& layer, int nthreads)
 {
-    std::shared_ptr<const RankImage> all = layer.cached_ranks();
-    if (!all && layer.was_streamed())
-        all = layer.ranks(nthreads);  // asked again: keep them this time, as mattes() does
-    if (all)
+    if (const auto all = pvt::ranks_to_reuse(layer, nthreads))
         return decrypt(*all, layer.manifest(), {}, nthreads);
     Decrypter decrypter(layer.manifest(), layer.context(), nthreads);
     layer.stream_ranks([&](const RankImage& band) { decrypter.add(band, band.roi()); }, 128,

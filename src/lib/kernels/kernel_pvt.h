@@ -6,6 +6,7 @@
 #include "../file/exr_input_pvt.h"
 
 #include <idmatte/error.h>
+#include <idmatte/file.h>
 #include <idmatte/rank_image.h>
 
 #include <OpenImageIO/imagebuf.h>
@@ -149,6 +150,17 @@ template<class F> OIIO::ImageBuf returned(const RankImage& ranks, OIIO::ROI roi,
     if (!into(dst, roi))
         throw Error(ErrorKind::Usage, ranks.context(), dst.geterror());
     return dst;
+}
+
+// The ranks a one-pass call over a whole layer (mattes(), decrypt()) works on: the cached
+// ones; or, when the layer was streamed once already (it is being asked again, and more will
+// likely follow), decoded into the cache now; null: stream the layer, keeping nothing.
+inline std::shared_ptr<const RankImage> ranks_to_reuse(const Layer& layer, int nthreads)
+{
+    std::shared_ptr<const RankImage> all = layer.cached_ranks();
+    if (!all && layer.was_streamed())
+        all = layer.ranks(nthreads);
+    return all;
 }
 
 // Run `f(band, ybegin, yend)` for `bands` contiguous, near-equal bands of roi's rows on OIIO's

@@ -131,11 +131,8 @@ OIIO::ImageBuf matte(const RankImage& ranks, const Selection& selection, OIIO::R
 std::vector<OIIO::ImageBuf> mattes(const Layer& layer, const std::vector<Selection>& selections,
                                    int nthreads)
 {
-    std::shared_ptr<const RankImage> all = layer.cached_ranks();
-    if (!all && layer.was_streamed())
-        all = layer.ranks(nthreads);  // asked again: keep them this time
     std::vector<OIIO::ImageBuf> out(selections.size());
-    if (all) {
+    if (const auto all = pvt::ranks_to_reuse(layer, nthreads)) {
         for (size_t i = 0; i < selections.size(); ++i)
             out[i] = matte(*all, selections[i], {}, nthreads);
         return out;
