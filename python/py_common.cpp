@@ -108,10 +108,9 @@ void require_exr(const std::string& path)
         throw Error(path, "output must be an .exr file");
 }
 
-OutputOptions exr_options(const std::string& path, const std::string& compression,
-                          const std::string& protect, int nthreads)
+OutputOptions exr_options(const std::string& compression, const std::string& protect,
+                          int nthreads)
 {
-    exact_exr_compression(compression, path);  // mattes and ids: never a lossy codec
     OutputOptions options;
     options.compression = compression;
     options.type = OIIO::TypeDesc::FLOAT;

@@ -98,11 +98,10 @@ void make_read_only(py::array& array);
 /// Throws Error naming `path` for any other extension.
 void require_exr(const std::string& path);
 
-/// The options of Python's outputs to `path`: float EXR, `compression` (lossless: mattes and
-/// ids stay exact; Error naming `path` otherwise), never replacing `protect` (the input the
-/// result was made from).
-OutputOptions exr_options(const std::string& path, const std::string& compression,
-                          const std::string& protect, int nthreads);
+/// The options of Python's outputs: float EXR, `compression`, never replacing `protect` (the
+/// input the result was made from).
+OutputOptions exr_options(const std::string& compression, const std::string& protect,
+                          int nthreads);
 
 }  // namespace idmatte::python
 

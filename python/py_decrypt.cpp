@@ -24,6 +24,12 @@ struct SparseMattes {
             throw py::index_error("matte index " + std::to_string(i) + " out of range");
         return mattes[size_t(i)];
     }
+    /// The position of `name`, -1 when the manifest has no such name.
+    py::ssize_t find(const std::string& name) const
+    {
+        auto it = index.find(name);
+        return it == index.end() ? -1 : py::ssize_t(it->second);
+    }
 };
 
 }  // namespace
@@ -43,10 +49,7 @@ void declare_decrypt(py::module_& m)
                 return names;
             })
         .def("index",
-             [](const SparseMattes& s, const std::string& name) -> py::ssize_t {
-                 auto it = s.index.find(name);
-                 return it == s.index.end() ? -1 : py::ssize_t(it->second);
-             })
+             [](const SparseMattes& s, const std::string& name) { return s.find(name); })
         .def("id", [](const SparseMattes& s, py::ssize_t i) { return id_hex(s.at(i).id); })
         .def("bbox",
              [](const SparseMattes& s, py::ssize_t i) -> py::object {
@@ -60,10 +63,10 @@ void declare_decrypt(py::module_& m)
                  // One call per name (index, view and box): a loop over 1,500 names pays the
                  // crossing into C++ once a name, not three times.
                  const SparseMattes& s = self.cast<const SparseMattes&>();
-                 auto it = s.index.find(name);
-                 if (it == s.index.end())
+                 const py::ssize_t i = s.find(name);
+                 if (i < 0)
                      throw py::key_error(name);
-                 const SparseMatte& sm = s.at(py::ssize_t(it->second));
+                 const SparseMatte& sm = s.at(i);
                  const py::ssize_t f = sizeof(float);
                  const py::ssize_t h = sm.pixels.empty() ? 0 : sm.bbox.height();
                  const py::ssize_t w = sm.pixels.empty() ? 0 : sm.bbox.width();
@@ -102,9 +105,9 @@ void declare_decrypt(py::module_& m)
                 const std::string& compression) {
                  const std::string path = path_argument(path_obj, "save");
                  require_exr(path);
-                 const OutputOptions options = exr_options(path, compression, s.layer->file_path(), 0);
                  py::gil_scoped_release release;
-                 return write_decrypt(s.mattes, s.region, s.display, *s.layer, path, split, options);
+                 return write_decrypt(s.mattes, s.region, s.display, *s.layer, path, split,
+                                      exr_options(compression, s.layer->file_path(), 0));
              },
              py::arg("path"), py::arg("split") = false, py::arg("compression") = "zip",
              "Write the mattes (internal; see idmatte.Mattes.save). GIL released.")

@@ -61,7 +61,6 @@ void declare_io(py::module_& m)
             spec.channelnames = channels;
             spec.alpha_channel = -1;
             WriteImageOptions options;
-            parse_exr_compression(compression, path);
             options.compression = compression;
             options.attributes = string_attributes(attrs);
             OIIO::ImageBuf buf(spec, OIIO::InitializePixels::No);
@@ -83,10 +82,9 @@ void declare_io(py::module_& m)
             ListArg arg = list_argument(items, "save_matte");
             const std::string path = path_argument(path_obj, "save_matte");
             require_exr(path);
-            const OutputOptions options = exr_options(path, compression, l.layer->file_path(), nthreads);
             py::gil_scoped_release release;
             write_matte(arg.matte(*l.layer, nthreads), *l.layer, format_list(arg.entries), path,
-                        options);
+                        exr_options(compression, l.layer->file_path(), nthreads));
         },
         py::arg("items"), py::arg("path"), py::kw_only(), py::arg("compression") = "zip",
         py::arg("nthreads") = 0,

@@ -147,6 +147,24 @@ TEST(WriteMatte, ExrHeaderAndPixels)
     EXPECT_EQ(read(s.dir + "/k.exr").spec.get_string_attribute("idmatte/matte_list"), text);
 }
 
+// Data must come back as written: write_output refuses a lossy codec for it, whoever calls;
+// a colour image may use one.
+TEST(WriteMatte, LossyCompressionIsRefusedForDataOnly)
+{
+    const Source s = source();
+    const OIIO::ImageBuf m = matte(*s.layer->ranks(), s.layer->select("a"));
+    OutputOptions lossy;
+    lossy.compression = "dwaa:45";
+    EXPECT_ERROR_WITH(write_matte(m, *s.layer, "a", s.dir + "/m.exr", lossy),
+                      s.dir + "/m.exr: compression 'dwaa:45' is lossy");
+    EXPECT_FALSE(fs::exists(s.dir + "/m.exr"));
+    OIIO::ImageBuf rgb = rgba_image(*s.layer, 0.2f, 0.05f, 0.8f, 1.f);
+    const int first3[3] = { 0, 1, 2 };
+    rgb = OIIO::ImageBufAlgo::channels(rgb, 3, first3);
+    ASSERT_TRUE(write_colour(rgb, *s.layer, s.dir + "/c.exr", lossy));
+    EXPECT_EQ(read(s.dir + "/c.exr").spec.get_string_attribute("compression").substr(0, 4), "dwaa");
+}
+
 TEST(WriteMatte, PngIsDataInTheDisplayWindow)
 {
     const Source s = source();

@@ -53,7 +53,9 @@ enum class ImageRole {
 std::string output_format(const std::string& path);
 
 /// Write `image` to `path` in the layout and type its format needs, colour through the display
-/// transform when the file is display-referred, with `options.attributes` in the header.
+/// transform when the file is display-referred, with `options.attributes` in the header. Data
+/// is never written with a lossy EXR compression (exact_exr_compression(): an Error naming
+/// `path`).
 /// Returns false when `options.kept` is set and `path` exists (left alone, added to kept).
 bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string& path,
                   const OutputOptions& options = {});

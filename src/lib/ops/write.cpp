@@ -92,6 +92,10 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
             throw Error(ErrorKind::Output, path, shown.geterror());
         src = &shown;
     }
+    // Data (mattes, ids, decrypts) must come back as written: a lossy codec is refused here,
+    // for every front end.
+    if (role == ImageRole::Data && format == "openexr" && !options.compression.empty())
+        exact_exr_compression(options.compression, path);
     WriteImageOptions write = options;
     if (write.type == OIIO::TypeDesc::UNKNOWN)
         write.type = default_type(format);
