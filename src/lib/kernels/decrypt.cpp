@@ -7,6 +7,7 @@
 // and a layer can be decrypted as it is decoded, band by band, without keeping its ranks.
 #include <idmatte/decrypt.h>
 
+#include "id_set_pvt.h"
 #include "kernel_pvt.h"
 #include "../memory_pvt.h"
 
@@ -85,24 +86,19 @@ void covered_ranks(const float* cov, size_t width, std::vector<bool>& covered)
     }
 }
 
-// Manifest id -> dense slot: open addressing over a power-of-two table at most half full, an
-// id found in about one probe (std::unordered_map's node walk was a fifth of decrypt's time).
+// Manifest id -> dense slot: open addressing (IdTableShape), an id found in about one probe
+// (std::unordered_map's node walk was a fifth of decrypt's time).
 class SlotTable {
 public:
     static constexpr uint32_t kNone = UINT32_MAX;
 
     explicit SlotTable(const Manifest& manifest)
+        : m_shape(manifest.size()), m_ids(m_shape.size, 0), m_slots(m_shape.size, kNone)
     {
-        size_t size = 16;
-        while (size < manifest.size() * 2)
-            size *= 2;
-        m_mask = size - 1;
-        m_ids.assign(size, 0);
-        m_slots.assign(size, kNone);
         for (const Manifest::Entry& e : manifest.entries()) {
-            size_t i = home(e.id);
+            uint32_t i = m_shape.home(e.id);
             while (m_slots[i] != kNone && m_ids[i] != e.id)
-                i = (i + 1) & m_mask;
+                i = m_shape.next(i);
             if (m_slots[i] == kNone)
                 m_ids[i] = e.id, m_slots[i] = m_count++;
         }
@@ -112,15 +108,13 @@ public:
     /// The slot of `id`, kNone when the manifest does not list it.
     uint32_t find(uint32_t id) const
     {
-        for (size_t i = home(id);; i = (i + 1) & m_mask)
+        for (uint32_t i = m_shape.home(id);; i = m_shape.next(i))
             if (m_slots[i] == kNone || m_ids[i] == id)
                 return m_slots[i];
     }
 
 private:
-    // Fibonacci hashing: writers' ids are not all well-mixed hashes.
-    size_t home(uint32_t id) const { return size_t((id * 2654435769u) >> 7) & m_mask; }
-    size_t m_mask = 0;
+    pvt::IdTableShape m_shape;
     std::vector<uint32_t> m_ids;
     std::vector<uint32_t> m_slots;
     uint32_t m_count = 0;

@@ -17,6 +17,27 @@
 
 namespace idmatte::pvt {
 
+// The shape of an open-addressing table of `count` ids: a power of two at most half full, and
+// an id's home slot by Fibonacci hashing (the top bits of id * 2^32/phi). Ids are already
+// hashes of names, but raw-id entries and hand-made files may be sequential: the multiply
+// spreads those too. IdSet and decrypt's id -> slot table share it.
+struct IdTableShape {
+    explicit IdTableShape(size_t count)
+    {
+        while (size < count * 2)
+            size *= 2;
+        mask = uint32_t(size - 1);
+        for (size_t s = size; s > 1; s >>= 1)
+            --shift;
+    }
+    uint32_t home(uint32_t id) const { return (id * 2654435769u) >> shift; }
+    uint32_t next(uint32_t slot) const { return (slot + 1) & mask; }
+
+    size_t size = 16;
+    uint32_t mask = 0;
+    int shift = 32;
+};
+
 class IdSet {
 public:
     static constexpr int kLinear = 8;
@@ -37,20 +58,14 @@ public:
                 m_small_empty = true;
             return;
         }
-        size_t size = 16;
-        while (size < ids.size() * 2)
-            size *= 2;
-        m_mask = uint32_t(size - 1);
-        m_shift = 32;
-        for (size_t s = size; s > 1; s >>= 1)
-            --m_shift;
-        m_table.assign(size, 0u);
+        m_shape = IdTableShape(ids.size());
+        m_table.assign(m_shape.size, 0u);
         for (uint32_t id : ids) {
             if (id == 0)
                 continue;
-            uint32_t slot = hash(id);
+            uint32_t slot = m_shape.home(id);
             while (m_table[slot] != 0 && m_table[slot] != id)
-                slot = (slot + 1) & m_mask;
+                slot = m_shape.next(slot);
             m_table[slot] = id;
         }
     }
@@ -68,30 +83,25 @@ public:
         }
         if (id == 0)
             return m_has_zero;
-        uint32_t slot = hash(id);
+        uint32_t slot = m_shape.home(id);
         for (;;) {
             const uint32_t t = m_table[slot];
             if (t == id)
                 return true;
             if (t == 0)
                 return false;
-            slot = (slot + 1) & m_mask;
+            slot = m_shape.next(slot);
         }
     }
 
 private:
-    // Fibonacci hashing: the top bits of id * 2^32/phi. Ids are already hashes of names, but
-    // raw-id entries and hand-made files may be sequential: the multiply spreads those too.
-    uint32_t hash(uint32_t id) const { return (id * 2654435769u) >> m_shift; }
-
     bool m_linear = false;
     bool m_has_zero = false;
     bool m_small_empty = false;
     int m_count = 0;
     uint32_t m_small[kLinear] = {};
     std::vector<uint32_t> m_table;
-    uint32_t m_mask = 0;
-    int m_shift = 0;
+    IdTableShape m_shape{ 0 };
 };
 
 }  // namespace idmatte::pvt
