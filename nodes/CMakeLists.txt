@@ -7,7 +7,11 @@ add_library(idmatte_nodes
     src/crypto_source.cpp
     src/keyer.cpp
     src/images.cpp
+    src/transform.cpp
+    src/ocio_cache.cpp
     src/color.cpp
+    src/matte_input.cpp
+    src/merge.cpp
     src/graph.cpp
 )
 target_include_directories(idmatte_nodes PUBLIC

@@ -55,7 +55,7 @@ py::object evaluate(N::Node& node, py::handle roi_obj, int nthreads)
         r = node.result(roi, nthreads);
     }
     if (!r.ok())
-        throw Error(r.error);
+        throw Error(r.error_kind, {}, r.error);
     // A cached image answers any region it was made for; one outside it holds no pixel.
     const OIIO::ROI inside = OIIO::roi_intersection(roi, r.image->roi());
     if (roi.defined() && (inside.width() <= 0 || inside.height() <= 0))
@@ -163,7 +163,7 @@ void declare_nodes(py::module_& parent)
                     r = n.result(roi, nthreads);
                 }
                 if (!r.ok())
-                    throw Error(r.error);
+                    throw Error(r.error_kind, {}, r.error);
                 const OIIO::ROI data = roi.defined() ? OIIO::roi_intersection(roi, r.image->roi())
                                                      : r.image->roi();
                 // Everything an OpenImageIO ImageBuf of the result needs besides its pixels:

@@ -42,7 +42,7 @@ std::string CryptoSource::resolved_path() const
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
     const std::string text = string_param("file");
     if (text.empty())
-        throw Error(context(), "parameter 'file' is empty");
+        throw Error(ErrorKind::Usage, context(), "parameter 'file' is empty");
     return resolve_source_path(text, m_base_dir, m_frame);
 }
 

@@ -4,6 +4,7 @@
 #include <idmatte/nodes/color.h>
 #include <idmatte/nodes/crypto.h>
 #include <idmatte/nodes/graph.h>
+#include <idmatte/nodes/merge.h>
 #include <idmatte/output.h>
 #include <idmatte/sequence.h>
 
@@ -54,12 +55,13 @@ std::string node_context(const std::string& context, const std::string& name)
 }
 
 // A node's own error inside a graph: "file: node 'name': ...", the node's name not repeated.
-Error node_error(const std::string& context, const std::string& name, const std::string& message)
+Error node_error(const std::string& context, const std::string& name, const Error& error)
 {
+    const std::string message = error.what();
     std::string m = message;
     if (m.compare(0, name.size() + 2, name + ": ") == 0)
         m = m.substr(name.size() + 2);
-    return Error(node_context(context, name), m);
+    return Error(error.kind(), node_context(context, name), m);
 }
 
 }  // namespace
@@ -68,7 +70,7 @@ NodeRef make_node(std::string_view type, std::string name)
 {
     auto it = factories().find(std::string(type));
     if (it == factories().end())
-        throw Error(name.empty() ? std::string("node") : name,
+        throw Error(ErrorKind::Usage, name.empty() ? std::string("node") : name,
                     "unknown type '" + std::string(type) + "' (types: " + join(node_types())
                         + ")");
     return it->second(std::move(name));
@@ -104,14 +106,14 @@ Graph Graph::load(const std::string& path)
 Graph Graph::from_json(const Value& json, const std::string& base_dir, const std::string& context)
 {
     if (!json.is_object())
-        throw Error(context, "a graph must be a JSON object");
+        throw Error(ErrorKind::Usage, context, "a graph must be a JSON object");
     for (auto it = json.begin(); it != json.end(); ++it)
         if (it.key() != "version" && it.key() != "nodes" && it.key() != "output")
-            throw Error(context, "unknown key '" + it.key() + "' (expected version, nodes, output)");
+            throw Error(ErrorKind::Usage, context, "unknown key '" + it.key() + "' (expected version, nodes, output)");
     if (json.contains("version") && json["version"] != 1)
-        throw Error(context, "unsupported version " + json["version"].dump() + " (expected 1)");
+        throw Error(ErrorKind::Usage, context, "unsupported version " + json["version"].dump() + " (expected 1)");
     if (!json.contains("nodes") || !json["nodes"].is_array())
-        throw Error(context, "a graph needs \"nodes\": an array");
+        throw Error(ErrorKind::Usage, context, "a graph needs \"nodes\": an array");
     Graph g;
     g.m_base_dir = base_dir;
     // Pass 1: make every node and set its parameters, so inputs may name later nodes.
@@ -120,27 +122,27 @@ Graph Graph::from_json(const Value& json, const std::string& base_dir, const std
     for (const Value& n : json["nodes"]) {
         const std::string where = context + ": nodes[" + std::to_string(index++) + "]";
         if (!n.is_object())
-            throw Error(where, "a node must be an object");
+            throw Error(ErrorKind::Usage, where, "a node must be an object");
         for (auto it = n.begin(); it != n.end(); ++it)
             if (it.key() != "name" && it.key() != "type" && it.key() != "inputs"
                 && it.key() != "params")
-                throw Error(where, "unknown key '" + it.key()
+                throw Error(ErrorKind::Usage, where, "unknown key '" + it.key()
                                        + "' (expected name, type, inputs, params)");
         if (!n.contains("name") || !n["name"].is_string() || n["name"].get<std::string>().empty())
-            throw Error(where, "a node needs a \"name\" (a non-empty string)");
+            throw Error(ErrorKind::Usage, where, "a node needs a \"name\" (a non-empty string)");
         const std::string name = n["name"].get<std::string>();
         const std::string ctx = node_context(context, name);
         if (!n.contains("type") || !n["type"].is_string())
-            throw Error(ctx, "needs a \"type\" (a string)");
+            throw Error(ErrorKind::Usage, ctx, "needs a \"type\" (a string)");
         if (g.find(name))
-            throw Error(ctx, "the name is used twice");
+            throw Error(ErrorKind::Usage, ctx, "the name is used twice");
         NodeRef node;
         try {
             node = make_node(n["type"].get<std::string>(), name);
             if (n.contains("params"))
                 node->set_params(n["params"]);
         } catch (const Error& e) {
-            throw node_error(context, name, e.what());
+            throw node_error(context, name, e);
         }
         if (auto src = std::dynamic_pointer_cast<CryptoSource>(node))
             src->set_base_dir(base_dir);
@@ -153,27 +155,27 @@ Graph Graph::from_json(const Value& json, const std::string& base_dir, const std
             continue;
         const std::string ctx = node_context(context, node->name());
         if (!inputs->is_object())
-            throw Error(ctx, "\"inputs\" must be an object {input: node name}");
+            throw Error(ErrorKind::Usage, ctx, "\"inputs\" must be an object {input: node name}");
         for (auto it = inputs->begin(); it != inputs->end(); ++it) {
             if (!it.value().is_string())
-                throw Error(ctx, "input '" + it.key() + "' must name a node (a string)");
+                throw Error(ErrorKind::Usage, ctx, "input '" + it.key() + "' must name a node (a string)");
             const std::string other = it.value().get<std::string>();
             NodeRef target = g.find(other);
             if (!target)
-                throw Error(ctx, "input '" + it.key() + "' names no node '" + other + "'");
+                throw Error(ErrorKind::Usage, ctx, "input '" + it.key() + "' names no node '" + other + "'");
             try {
                 node->set_input(it.key(), target);
             } catch (const Error& e) {
-                throw node_error(context, node->name(), e.what());
+                throw node_error(context, node->name(), e);
             }
         }
     }
     if (json.contains("output")) {
         if (!json["output"].is_string())
-            throw Error(context, "\"output\" must name a node");
+            throw Error(ErrorKind::Usage, context, "\"output\" must name a node");
         g.m_output = json["output"].get<std::string>();
         if (!g.find(g.m_output))
-            throw Error(context, "\"output\" names no node '" + g.m_output + "'");
+            throw Error(ErrorKind::Usage, context, "\"output\" names no node '" + g.m_output + "'");
     } else if (!g.m_nodes.empty()) {
         g.m_output = g.m_nodes.back()->name();
     }
@@ -189,11 +191,11 @@ void Graph::check(const std::string& context) const
     for (const NodeRef& n : m_nodes)
         for (const InputSpec& s : n->input_specs()) {
             NodeRef i = n->input(s.name);
-            if (!i && s.required)
-                throw Error(node_context(context, n->name()),
+            if (!i && n->input_required(s))
+                throw Error(ErrorKind::Usage, node_context(context, n->name()),
                             "input '" + s.name + "' is not connected");
             if (i && !in_graph.count(i.get()))
-                throw Error(node_context(context, n->name()),
+                throw Error(ErrorKind::Usage, node_context(context, n->name()),
                             "input '" + s.name + "' is a node outside the graph");
         }
     // Cycles: depth-first, reporting the path that closes.
@@ -209,7 +211,7 @@ void Graph::check(const std::string& context) const
             std::string cycle;
             for (auto it = first; it != path.end(); ++it)
                 cycle += (cycle.empty() ? "" : " -> ") + *it;
-            throw Error(node_context(context, n->name()), "is in a cycle: " + cycle);
+            throw Error(ErrorKind::Usage, node_context(context, n->name()), "is in a cycle: " + cycle);
         }
         s = 1;
         for (const InputSpec& spec : n->input_specs())
@@ -244,10 +246,18 @@ Value Graph::to_json() const
 
 void Graph::save(const std::string& path) const
 {
+    // Relative files name the same files from the new folder as they do now.
+    Value json = to_json();
+    const std::string folder = fs::path(path).parent_path().string();
+    for (Value& n : json["nodes"])
+        if (const auto src = std::dynamic_pointer_cast<CryptoSource>(find(n["name"].get<std::string>())))
+            for (const char* key : { "file", "manifest" })
+                n["params"][key] = rebase_path(n["params"][key].get<std::string>(),
+                                               src->base_dir(), folder.empty() ? "." : folder);
     TemporaryFile tmp(path);
     {
         std::ofstream out(tmp.path(), std::ios::binary);
-        out << to_json().dump(2) << "\n";
+        out << json.dump(2) << "\n";
         if (!out)
             throw Error(path, "cannot write the graph file");
     }
@@ -257,9 +267,9 @@ void Graph::save(const std::string& path) const
 NodeRef Graph::add(NodeRef node)
 {
     if (!node || node->name().empty())
-        throw Error("graph", "a node needs a name to be added");
+        throw Error(ErrorKind::Usage, "graph", "a node needs a name to be added");
     if (find(node->name()))
-        throw Error("graph", "a node named '" + node->name() + "' is already in the graph");
+        throw Error(ErrorKind::Usage, "graph", "a node named '" + node->name() + "' is already in the graph");
     if (auto src = std::dynamic_pointer_cast<CryptoSource>(node); src && !m_base_dir.empty()
                                                                   && src->base_dir().empty())
         src->set_base_dir(m_base_dir);
@@ -282,7 +292,7 @@ NodeRef Graph::node(std::string_view name) const
         std::vector<std::string> names;
         for (const NodeRef& m : m_nodes)
             names.push_back(m->name());
-        throw Error("graph", "no node '" + std::string(name) + "' (nodes: "
+        throw Error(ErrorKind::Usage, "graph", "no node '" + std::string(name) + "' (nodes: "
                                  + (names.empty() ? "none" : join(names)) + ")");
     }
     return n;
@@ -300,7 +310,7 @@ void Graph::set_from_text(std::string_view assignment)
     const size_t eq = text.find('=');
     const size_t dot = text.find('.');
     if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-        throw Error("--set " + text, "expected node.parameter=value");
+        throw Error(ErrorKind::Usage, "--set " + text, "expected node.parameter=value");
     NodeRef n = node(text.substr(0, dot));
     const std::string param = text.substr(dot + 1, eq - dot - 1);
     const std::string raw = text.substr(eq + 1);
@@ -310,7 +320,7 @@ void Graph::set_from_text(std::string_view assignment)
         try {
             v = Value::parse(raw);
         } catch (const nlohmann::json::exception&) {
-            throw Error("--set " + text, "the value is not JSON (the parameter is "
+            throw Error(ErrorKind::Usage, "--set " + text, "the value is not JSON (the parameter is "
                                              + std::string(value_type_name(current)) + ")");
         }
     }
@@ -337,6 +347,36 @@ std::string Graph::frame_pattern() const
                 return join_base_dir(file, src->base_dir());
         }
     return {};
+}
+
+namespace {
+
+// `node` and everything it reads, each once, inputs before the nodes that read them.
+void upstream(const NodeRef& node, std::vector<NodeRef>& out)
+{
+    if (std::find(out.begin(), out.end(), node) != out.end())
+        return;
+    for (const InputSpec& s : node->input_specs())
+        if (NodeRef i = node->input(s.name))
+            upstream(i, out);
+    out.push_back(node);
+}
+
+}  // namespace
+
+Value Graph::provenance(std::string_view name) const
+{
+    std::vector<NodeRef> used;
+    upstream(node(name.empty() ? m_output : name), used);
+    Value sources = Value::array(), lists = Value::object();
+    for (const NodeRef& n : used) {
+        if (auto src = std::dynamic_pointer_cast<CryptoSource>(n))
+            sources.push_back(src->resolved_path());
+        if (auto key = std::dynamic_pointer_cast<Keyer>(n))
+            lists[key->name()] = { { "list", key->param("matte_list") },
+                                   { "names", key->selected_names() } };
+    }
+    return { { "graph", to_json() }, { "sources", sources }, { "lists", lists } };
 }
 
 OIIO::ImageBuf Graph::evaluate(std::string_view name, OIIO::ROI roi, int nthreads) const

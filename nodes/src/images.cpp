@@ -56,7 +56,7 @@ void Preview::check_param(const std::string& name, const Value& v) const
         try {
             parse_preview_mode(v.get<std::string>());
         } catch (const Error& e) {
-            throw Error(context() + ".mode", "unknown mode '" + v.get<std::string>()
+            throw Error(ErrorKind::Usage, context() + ".mode", "unknown mode '" + v.get<std::string>()
                                                  + "' (expected colors or edges)");
         }
     }
@@ -70,7 +70,7 @@ OIIO::ImageBuf Preview::compute(OIIO::ROI roi, int nthreads)
     if (NodeRef h = input("highlight")) {
         auto keyer = std::dynamic_pointer_cast<Keyer>(h);
         if (!keyer)
-            throw Error(context(), "input 'highlight' must be a Keyer, not a "
+            throw Error(ErrorKind::Usage, context(), "input 'highlight' must be a Keyer, not a "
                                        + std::string(h->type()));
         highlight = keyer->selection();
     }

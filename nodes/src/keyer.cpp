@@ -19,7 +19,7 @@ std::shared_ptr<CryptoNode> crypto_input(const NodeRef& n, const std::string& co
 {
     auto c = std::dynamic_pointer_cast<CryptoNode>(n);
     if (!c)
-        throw Error(context, "input 'source' must be a CryptoSource or a Keyer, not a "
+        throw Error(ErrorKind::Usage, context, "input 'source' must be a CryptoSource or a Keyer, not a "
                                  + std::string(n->type()));
     return c;
 }
@@ -35,7 +35,9 @@ CryptoLayer source_layer(const Node& node, const NodeRef& source)
         throw;
     } catch (const std::exception& e) {
         // The source's failure (a file it cannot open) is that node's error.
-        throw InputFailed(named(source->name().empty() ? source->type() : source->name(),
+        const auto* err = dynamic_cast<const Error*>(&e);
+        throw InputFailed(err ? err->kind() : ErrorKind::Input,
+                          named(source->name().empty() ? source->type() : source->name(),
                                 e.what()));
     }
 }
@@ -57,12 +59,12 @@ void Keyer::check_param(const std::string& name, const Value& v) const
         try {
             parse_list(v.get<std::string>());  // unclosed quotes, a dangling '\'
         } catch (const std::exception& e) {
-            throw Error(context() + ".matte_list", e.what());
+            throw Error(ErrorKind::Usage, context() + ".matte_list", e.what());
         }
     } else if (name == "output") {
         const std::string o = v.get<std::string>();
         if (o != "rgba" && o != "matte_only" && o != "premult")
-            throw Error(context() + ".output",
+            throw Error(ErrorKind::Usage, context() + ".output",
                         "unknown output '" + o + "' (expected rgba, matte_only or premult)");
     }
 }
@@ -94,6 +96,19 @@ Selection Keyer::selection() const
         m_selection_layer = cl;
     }
     return m_selection;
+}
+
+std::vector<std::string> Keyer::selected_names() const
+{
+    std::lock_guard<std::recursive_mutex> lock(m_mutex);
+    const CryptoLayer cl = crypto_layer();
+    std::vector<std::string> out;
+    const Selection selected = selection();  // held: ids() is a view into it
+    for (uint32_t id : selected.ids()) {
+        const std::string* name = cl.manifest->find_name(id);
+        out.push_back(name ? *name : raw_id_entry(id));
+    }
+    return out;
 }
 
 Pick Keyer::edit(int x, int y, PickMode mode)

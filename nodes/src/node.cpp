@@ -55,7 +55,9 @@ std::string input_fingerprint(const Node& input)
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
-        throw InputFailed(Error(input.name().empty() ? input.type() : input.name(), e.what())
+        const auto* err = dynamic_cast<const Error*>(&e);
+        throw InputFailed(err ? err->kind() : ErrorKind::Input,
+                          Error(input.name().empty() ? input.type() : input.name(), e.what())
                               .what());
     }
 }
@@ -105,7 +107,7 @@ size_t Node::input_index(std::string_view input) const
     std::string known;
     for (const InputSpec& s : m_inputs)
         known += (known.empty() ? "" : ", ") + s.name;
-    throw Error(context(), std::string(type()) + " has no input '" + std::string(input)
+    throw Error(ErrorKind::Usage, context(), std::string(type()) + " has no input '" + std::string(input)
                                + "' (inputs: " + (known.empty() ? "none" : known) + ")");
 }
 
@@ -125,7 +127,8 @@ NodeRef Node::required_input(std::string_view input) const
 {
     NodeRef n = this->input(input);
     if (!n)
-        throw Error(context(), "input '" + std::string(input) + "' is not connected");
+        throw Error(ErrorKind::Usage, context(),
+                    "input '" + std::string(input) + "' is not connected");
     return n;
 }
 
@@ -137,7 +140,7 @@ const ParamSpec& Node::spec(std::string_view name) const
     std::string known;
     for (const ParamSpec& p : m_params)
         known += (known.empty() ? "" : ", ") + p.name;
-    throw Error(context(), std::string(type()) + " has no parameter '" + std::string(name)
+    throw Error(ErrorKind::Usage, context(), std::string(type()) + " has no parameter '" + std::string(name)
                                + "' (parameters: " + (known.empty() ? "none" : known) + ")");
 }
 
@@ -167,7 +170,7 @@ void Node::set_param(std::string_view name, const Value& v)
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
     const ParamSpec& s = spec(name);
     if (!same_kind(s.default_value, v))
-        throw Error(context() + "." + s.name,
+        throw Error(ErrorKind::Usage, context() + "." + s.name,
                     std::string("expected ") + value_type_name(s.default_value) + ", got "
                         + value_type_name(v) + " " + v.dump());
     check_param(s.name, v);
@@ -187,7 +190,7 @@ void Node::set_params(const Value& object)
 {
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
     if (!object.is_object())
-        throw Error(context(), std::string("parameters must be an object, got ")
+        throw Error(ErrorKind::Usage, context(), std::string("parameters must be an object, got ")
                                    + value_type_name(object));
     // Check everything first, so a refused set leaves the node as it was.
     const std::vector<Value> saved = m_values;
@@ -210,8 +213,9 @@ std::string Node::fingerprint() const
     for (size_t i = 0; i < m_inputs.size(); ++i) {
         if (m_connected[i])
             h = fnv1a(m_inputs[i].name + "<" + input_fingerprint(*m_connected[i]) + "\n", h);
-        else if (m_inputs[i].required)
-            throw Error(context(), "input '" + m_inputs[i].name + "' is not connected");
+        else if (input_required(m_inputs[i]))
+            throw Error(ErrorKind::Usage, context(),
+                        "input '" + m_inputs[i].name + "' is not connected");
     }
     char text[17];
     std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
@@ -246,6 +250,10 @@ Result Node::result(OIIO::ROI roi, int nthreads)
         r.image = m_cache_owned;
     } catch (const InputFailed& e) {
         r.error = e.what();  // an input's own error, already naming the node that failed
+        r.error_kind = e.kind();
+    } catch (const Error& e) {
+        r.error = named(context(), e.what());
+        r.error_kind = e.kind();
     } catch (const std::exception& e) {
         r.error = named(context(), e.what());
     }
@@ -301,7 +309,7 @@ std::shared_ptr<const OIIO::ImageBuf> Node::input_image(std::string_view input, 
     NodeRef n = required_input(input);
     Result r = n->result(roi, nthreads);
     if (!r.ok())
-        throw InputFailed(r.error);
+        throw InputFailed(r.error_kind, r.error);
     return r.image;
 }
 

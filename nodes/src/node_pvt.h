@@ -14,7 +14,7 @@ namespace idmatte::nodes {
 /// An input's error, passed on unchanged (it already names the node that failed).
 /// An idmatte::Error, so hosts calling a node's helpers directly see the one error type.
 struct InputFailed : Error {
-    explicit InputFailed(const std::string& message) : Error(std::string_view(message)) {}
+    InputFailed(ErrorKind kind, const std::string& message) : Error(kind, {}, message) {}
 };
 
 /// `message` as an error of the node `name`: prefixed "name: " unless it already starts with

@@ -23,6 +23,16 @@ std::string join_base_dir(const std::string& path, const std::string& base_dir)
     return (fs::path(base_dir) / path).lexically_normal().string();
 }
 
+std::string rebase_path(const std::string& path, const std::string& base_dir,
+                        const std::string& folder)
+{
+    if (path.empty() || fs::path(path).is_absolute())
+        return path;
+    const fs::path from = fs::absolute(join_base_dir(path, base_dir)).lexically_normal();
+    const fs::path rel = from.lexically_relative(fs::absolute(folder).lexically_normal());
+    return rel.empty() ? from.string() : rel.string();
+}
+
 std::string resolve_source_path(const std::string& text, const std::string& base_dir, int frame)
 {
     return join_base_dir(PathPattern(text).at(frame), base_dir);

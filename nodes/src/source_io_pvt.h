@@ -11,6 +11,11 @@ namespace idmatte::nodes {
 
 /// `path` joined to `base_dir` when it is relative (and base_dir is set).
 std::string join_base_dir(const std::string& path, const std::string& base_dir);
+/// A relative `path` (relative to `base_dir`, or to the current directory when that is empty)
+/// made relative to `folder` instead, so it names the same file from there; absolute paths
+/// and empty text are returned as they are. Purely lexical: frame tokens pass through.
+std::string rebase_path(const std::string& path, const std::string& base_dir,
+                        const std::string& folder);
 /// `text` with its frame token replaced by `frame`, joined to `base_dir` when relative.
 std::string resolve_source_path(const std::string& text, const std::string& base_dir, int frame);
 /// The identity of a file on disk as text (path, size, mtime, inode); throws Error when the

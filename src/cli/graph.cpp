@@ -57,6 +57,8 @@ void run_graph(FrameState& st, const Step& step)
     OIIO::ImageBuf out = g.evaluate({}, {}, st.options->threads);
     if (out.has_error())
         throw Error(ErrorKind::Input, step.arg, out.geterror());
+    // What the output was made from, as a matte records its list.
+    out.specmod().attribute("idmatte/graph", g.provenance().dump());
     Result r;
     r.kind = ResultKind::Color;
     r.image = std::move(out);

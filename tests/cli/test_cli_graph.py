@@ -32,3 +32,46 @@ def test_graph_sequence_with_any_frame_token(run, render_file, tmp_path, token, 
     for frame in (1, 2):
         pixels, _ = read_image(tmp_path / f"out.{frame:04d}.exr")
         np.testing.assert_allclose(pixels[..., 3], truth, atol=1e-6)
+
+
+def test_graph_output_records_its_provenance(run, render_file, tmp_path):
+    # As a matte records its list, a graph's output records the graph (with --set applied),
+    # the files it read and what each list resolved to (names from the file's own manifest).
+    shutil.copy(render_file, tmp_path / "render.exr")
+    graph = {"version": 1, "nodes": [
+        {"name": "src", "type": "CryptoSource",
+         "params": {"file": "render.exr", "layer": "CryptoObject"}},
+        {"name": "key", "type": "Keyer", "inputs": {"source": "src"},
+         "params": {"matte_list": "ground", "output": "matte_only"}}],
+        "output": "key"}
+    (tmp_path / "comp.json").write_text(json.dumps(graph))
+    p = run("--graph", tmp_path / "comp.json", "--set", "key.matte_list=b*, comma*",
+            "-o", tmp_path / "out.exr")
+    assert p.returncode == 0, p.stderr
+    import OpenImageIO as oiio
+    spec = oiio.ImageInput.open(str(tmp_path / "out.exr")).spec()
+    record = json.loads(spec.get_string_attribute("idmatte/graph"))
+    assert record["graph"]["nodes"][1]["params"]["matte_list"] == "b*, comma*"
+    assert record["graph"]["output"] == "key"
+    assert record["sources"] == [str(tmp_path / "render.exr")]
+    manifest = Layer(render_file, "CryptoObject").manifest
+    assert record["lists"]["key"]["list"] == "b*, comma*"
+    assert sorted(record["lists"]["key"]["names"]) \
+        == sorted(n for n in manifest if n.startswith(("b", "comma"))) == ["body", "comma, inside"]
+
+
+def test_graph_matte_grade_without_matte_is_a_usage_error(run, render_file, tmp_path):
+    shutil.copy(render_file, tmp_path / "render.exr")
+    graph = {"version": 1, "nodes": [
+        {"name": "src", "type": "CryptoSource",
+         "params": {"file": "render.exr", "layer": "CryptoObject"}},
+        {"name": "grade", "type": "MatteGrade", "inputs": {"image": "src"}}],
+        "output": "grade"}
+    (tmp_path / "comp.json").write_text(json.dumps(graph))
+    p = run("--graph", tmp_path / "comp.json", "-o", tmp_path / "out.exr")
+    assert p.returncode == 2 and "node 'grade'" in p.stderr and "'matte' is not connected" \
+        in p.stderr, p.stderr
+    assert not (tmp_path / "out.exr").exists()
+    graph["nodes"][1]["params"] = {"whole_image": True}
+    (tmp_path / "comp.json").write_text(json.dumps(graph))
+    assert run("--graph", tmp_path / "comp.json", "-o", tmp_path / "out.exr").returncode == 0

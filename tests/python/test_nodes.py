@@ -417,3 +417,43 @@ def test_evaluate_releases_the_gil(scene_exr):
     for t in threads:
         t.join()
     assert len(results) == 4 and len(set(results)) == 1
+
+
+# ----------------------------------------------------------------------------------------------
+# Refusals and saving (issue 19: 6, 19)
+
+
+def test_matte_grade_without_a_matte_is_refused_unless_asked(scene_exr):
+    # An unconnected matte used to grade the whole image silently.
+    src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject", name="src")
+    grade = nodes.MatteGrade(src, name="grade", transform={"type": "exposure_contrast",
+                                                           "exposure": 1.0})
+    with pytest.raises(idmatte.UsageError, match=r"^grade: input 'matte' is not connected"):
+        grade.evaluate()
+    graph = nodes.Graph([src, grade], output="grade")
+    with pytest.raises(idmatte.UsageError, match=r"node 'grade'.*input 'matte' is not connected"):
+        graph.check()
+    grade.params["whole_image"] = True
+    beauty, _ = read_image(str(scene_exr))
+    got = grade.evaluate()
+    np.testing.assert_allclose(got[..., :3], beauty[..., :3] * 2.0, rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(got[..., 3], beauty[..., 3])
+
+
+def test_save_elsewhere_rewrites_relative_files(tmp_path, monkeypatch):
+    render(tmp_path / "render.exr")
+    monkeypatch.chdir(tmp_path)
+    src = nodes.CryptoSource(file="render.exr", layer="CryptoObject", name="src")
+    key = nodes.Keyer(src, name="key", matte_list="bunny1:body")
+    (tmp_path / "sub").mkdir()
+    nodes.Graph([src, key], output="key").save("sub/comp.json")
+    saved = json.loads((tmp_path / "sub" / "comp.json").read_text())
+    assert saved["nodes"][0]["params"]["file"] == "../render.exr"
+    monkeypatch.chdir("/")
+    again = nodes.Graph.load(tmp_path / "sub" / "comp.json")
+    np.testing.assert_allclose(again.evaluate()[..., 3],
+                               truth_matte(tmp_path / "render.exr", ["bunny1:body"]), atol=1e-6)
+    # Saved beside its files, the path stays as it was.
+    again.save(tmp_path / "same.json")
+    assert json.loads((tmp_path / "same.json").read_text())["nodes"][0]["params"]["file"] \
+        == "render.exr"

@@ -209,12 +209,19 @@ INSTANTIATE_TEST_SUITE_P(Kinds, MatteGradeTest,
                              return info.param.kind + (info.param.premultiplied ? "_premult" : "");
                          });
 
-TEST(MatteGrade, WithoutMatteGradesEverywhereAndColorConvertAgrees)
+TEST(MatteGrade, WithoutMatteIsRefusedUnlessWholeImage)
 {
+    // An unconnected matte is a forgotten connection, not "everywhere", unless asked for.
     auto image = std::make_shared<ImageNode>("plate", test_image(true));
     auto grade = std::make_shared<MatteGrade>("grade");
     grade->set_input("image", image);
     grade->set_param("transform", node_transform("colorspace"));
+    const OIIO::ImageBuf refused = grade->evaluate();
+    ASSERT_TRUE(refused.has_error());
+    EXPECT_EQ(refused.geterror(), "grade: input 'matte' is not connected");
+    const Result r = grade->result();
+    EXPECT_EQ(r.error_kind, idmatte::ErrorKind::Usage);
+    grade->set_param("whole_image", true);
     auto convert = std::make_shared<ColorConvert>("convert");
     convert->set_input("image", image);
     convert->set_param("src", "linear");

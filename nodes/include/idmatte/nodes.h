@@ -5,7 +5,8 @@
 /// idmatte's compositing nodes for host applications (link idmatte::nodes):
 ///   node.h   the node interface (inputs, typed parameters, evaluate, fingerprints)
 ///   crypto.h CryptoSource, Keyer (with pick / unpick), Keyable, Preview, Decrypt
-///   color.h  MatteGrade, ColorConvert, Merge (OpenColorIO through a matte)
+///   color.h  MatteGrade, ColorConvert (OpenColorIO through a matte)
+///   merge.h  Merge (over, through an optional mask)
 ///   graph.h  Graph: nodes connected by name, JSON files, evaluate on demand
 ///
 ///   idmatte::nodes::Graph g = idmatte::nodes::Graph::load("comp.json");
@@ -14,4 +15,5 @@
 #include <idmatte/nodes/color.h>
 #include <idmatte/nodes/crypto.h>
 #include <idmatte/nodes/graph.h>
+#include <idmatte/nodes/merge.h>
 #include <idmatte/nodes/node.h>

@@ -4,6 +4,7 @@
 /// @file color.h
 /// Colour through OpenColorIO: a transform applied only through a matte (MatteGrade) and
 /// colour-space / display conversion (ColorConvert), plus the free function both run.
+/// (Merge, which is no colour node, is in merge.h.)
 ///
 /// Transforms are JSON objects:
 ///   {"type": "cdl", "slope": [r,g,b], "offset": [r,g,b], "power": [r,g,b], "sat": s}
@@ -37,11 +38,14 @@ OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* ma
 
 /// A transform only through a matte. Inputs `image` and `matte` (any node; its A channel).
 /// Parameters: `transform` (above), `premultiplied` (the image has associated alpha; default
-/// true, as renders and CryptoSource have), `config` (an .ocio path; empty: the default).
+/// true, as renders and CryptoSource have), `config` (an .ocio path; empty: the default),
+/// `whole_image` (grade everywhere: the only way to leave `matte` unconnected, which is
+/// otherwise refused, so a forgotten connection never grades the whole image unnoticed).
 class MatteGrade : public Node {
 public:
     explicit MatteGrade(std::string name = {});
     const char* type() const override { return "MatteGrade"; }
+    bool input_required(const InputSpec& input) const override;
 
 protected:
     OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
@@ -55,18 +59,6 @@ class ColorConvert : public Node {
 public:
     explicit ColorConvert(std::string name = {});
     const char* type() const override { return "ColorConvert"; }
-
-protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
-    void check_param(const std::string& name, const Value& value) const override;
-};
-
-/// `fg` over `bg` (associated alpha), optionally limited by `mask` (its A channel):
-/// out = bg + mask * (over(fg, bg) - bg). Inputs `fg`, `bg`, optional `mask`.
-class Merge : public Node {
-public:
-    explicit Merge(std::string name = {});
-    const char* type() const override { return "Merge"; }
 
 protected:
     OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;

@@ -94,6 +94,9 @@ public:
     Selection selection() const;
     /// The list as entries.
     std::vector<std::string> entries() const;
+    /// What the list selects, as the 3D side names it: each selected id's manifest name, else
+    /// its raw id entry (`<float>`), in the order of the selection's ids.
+    std::vector<std::string> selected_names() const;
 
     /// Eyedropper add at pixel (x, y): the highest-ranked id there that is not 0, has coverage
     /// > 0 and is not yet in the list is appended (by its manifest name, else as a raw id);

@@ -33,7 +33,9 @@ public:
                            const std::string& context = "graph");
     /// The graph as JSON (the format above; parameters equal to their default are kept).
     Value to_json() const;
-    /// Write to_json() to `path` (atomically). Throws Error naming the path.
+    /// Write to_json() to `path` (atomically), relative CryptoSource paths rewritten to be
+    /// relative to `path`'s folder (so a graph saved elsewhere still finds its files; the
+    /// graph in memory is unchanged). Throws Error naming the path.
     void save(const std::string& path) const;
 
     /// Add a node (its name must be unique and non-empty). Returns it.
@@ -59,6 +61,13 @@ public:
     /// The first CryptoSource file with a frame token, joined to the graph's folder (the
     /// pattern a batch run lists frames from); empty when none has one.
     std::string frame_pattern() const;
+
+    /// What an output of node `name` (empty: output()) was made from, as the header attribute
+    /// `idmatte/graph` records it: {"graph": to_json() (with any set_from_text applied),
+    /// "sources": [the resolved files of the CryptoSources it reads], "lists": {keyer name:
+    /// {"list": its list text, "names": [what the list selects, selected_names()]}}}. Only the
+    /// nodes `name` depends on are listed. Throws Error as evaluate() would fail.
+    Value provenance(std::string_view name = {}) const;
 
     /// Check connections (every required input connected, inputs in the graph, no cycle).
     /// Throws Error naming `context` and the node.

@@ -22,6 +22,8 @@
 ///   several threads (each node serialises its own evaluation and parameter edits).
 /// - `nthreads = 0` uses OpenImageIO's thread setting; the work runs on OIIO's thread pool.
 
+#include <idmatte/error.h>
+
 #include <nlohmann/json.hpp>
 
 #include <OpenImageIO/imagebuf.h>
@@ -59,6 +61,7 @@ struct InputSpec {
 struct Result {
     std::shared_ptr<const OIIO::ImageBuf> image;  ///< null when `error` is set
     std::string error;
+    ErrorKind error_kind = ErrorKind::Input;  ///< usage for a bad parameter or missing input
     std::string fingerprint;  ///< of the node state that made it
     bool ok() const { return image != nullptr; }
 };
@@ -117,6 +120,14 @@ protected:
     virtual std::string identity() const { return {}; }
     /// Check a value for a parameter (its JSON type is already checked); throw Error to refuse.
     virtual void check_param(const std::string& name, const Value& value) const;
+
+public:
+    /// Whether `input` must be connected now: its spec's `required`, unless a node's
+    /// parameters decide it (a MatteGrade without a matte needs `whole_image`). A graph and
+    /// the fingerprint refuse an unconnected required input as a usage error naming the node.
+    virtual bool input_required(const InputSpec& input) const { return input.required; }
+
+protected:
 
     /// The result of an input, throwing its error text when it failed (so it reaches the host
     /// unchanged, naming the node that failed). Throws Error naming this node when the input

@@ -1,0 +1,56 @@
+// Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
+// Merge: fg over bg (associated alpha), optionally limited by a mask, with ImageBufAlgo.
+#include <idmatte/error.h>
+#include <idmatte/nodes/merge.h>
+
+#include "node_pvt.h"
+
+#include <OpenImageIO/imagebufalgo.h>
+
+namespace idmatte::nodes {
+
+namespace IBA = OIIO::ImageBufAlgo;
+
+Merge::Merge(std::string name)
+    : Node(std::move(name),
+           { { "fg", true, "the foreground (associated alpha)" },
+             { "bg", true, "the background" },
+             { "mask", false, "limits the merge (its A channel)" } },
+           { { "operation", "over", "over" } })
+{
+}
+
+void Merge::check_param(const std::string& name, const Value& v) const
+{
+    if (name == "operation" && v.get<std::string>() != "over")
+        throw Error(ErrorKind::Usage, context() + ".operation",
+                    "unknown operation '" + v.get<std::string>() + "' (expected over)");
+}
+
+OIIO::ImageBuf Merge::compute(OIIO::ROI roi, int nthreads)
+{
+    std::shared_ptr<const OIIO::ImageBuf> fg = input_image("fg", roi, nthreads);
+    std::shared_ptr<const OIIO::ImageBuf> bg = input_image("bg", roi, nthreads);
+    const OIIO::ROI r = roi.defined() ? roi : OIIO::roi_union(fg->roi(), bg->roi());
+    OIIO::ImageBuf over = IBA::over(*fg, *bg, r, nthreads);
+    if (over.has_error())
+        throw Error(context(), over.geterror());
+    if (!input("mask"))
+        return over;
+    // bg + mask * (over - bg)
+    std::shared_ptr<const OIIO::ImageBuf> mask = input_image("mask", r, nthreads);
+    const OIIO::ImageBuf plane = matte_plane(*mask, over.roi(), nthreads);
+    const int spread[4] = { 0, 0, 0, 0 };
+    const OIIO::ImageBuf m4 = IBA::channels(plane, over.nchannels() < 4 ? over.nchannels() : 4,
+                                            spread, {}, {}, false, nthreads);
+    const OIIO::ImageBuf base = IBA::crop(*bg, over.roi(), nthreads);
+    const OIIO::ImageBuf diff = IBA::sub(over, base, {}, nthreads);
+    OIIO::ImageBuf out = IBA::mad(diff, m4, base, {}, nthreads);
+    if (out.has_error())
+        throw Error(context(), out.geterror());
+    out.specmod().channelnames = over.spec().channelnames;
+    out.specmod().alpha_channel = over.spec().alpha_channel;
+    return out;
+}
+
+}  // namespace idmatte::nodes
