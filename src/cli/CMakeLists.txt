@@ -4,6 +4,9 @@ add_executable(idmatte_cli
     main.cpp
     args.cpp
     commands.cpp
+    plan.cpp
+    run.cpp
+    help.cpp
     output.cpp
     batch.cpp
     graph.cpp

@@ -79,7 +79,8 @@ struct CommandLine {
 CommandLine parse_command_line(int argc, const char* const* argv);
 
 // ---------------------------------------------------------------------------------------------
-// Per-frame state and the command table (commands.cpp)
+// Per-frame state and the command table (commands.cpp; the steps: steps.h, plan.cpp, run.cpp;
+// help.cpp)
 
 enum class ResultKind { None, Matte, Color, Rgba, Decrypt, Render };
 const char* result_kind_name(ResultKind kind);
