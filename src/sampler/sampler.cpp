@@ -357,7 +357,7 @@ struct RankSample {
         void shade(Sample& s, double t, LensPoint& lens, std::vector<Hit>& hits) const
         {
             s.hit_begin = uint32_t(hits.size());
-            double transmitted = 1.0;
+            double transmitted = 1.0, held_out = 0.0;
             const int tx = std::clamp(int(std::floor((s.x - m_tx0) / k_tile)), 0, m_ntx - 1);
             const int ty = std::clamp(int(std::floor((s.y - m_ty0) / k_tile)), 0, m_nty - 1);
             for (uint32_t index : m_tiles[size_t(ty) * m_ntx + tx]) {
@@ -376,13 +376,17 @@ struct RankSample {
                 }
                 if (!inside(o, qx, qy))
                     continue;
-                hits.push_back({ index, transmitted * o.opacity });
+                // A holdout's share goes to the null id; it still hides what lies behind it.
+                if (so.holdout)
+                    held_out += transmitted * o.opacity;
+                else
+                    hits.push_back({ index, transmitted * o.opacity });
                 transmitted *= 1.0 - o.opacity;
                 if (transmitted == 0.0)
                     break;  // an opaque surface hides everything behind it
             }
             s.hit_count = uint32_t(hits.size()) - s.hit_begin;
-            s.null_weight = transmitted;
+            s.null_weight = transmitted + held_out;
         }
 
         void render_band(int x0, int x1, int y0, int y1, float* beauty,

@@ -1,5 +1,6 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 #include <idmatte/error.h>
+#include <idmatte/matte_list.h>
 #include <idmatte/scene.h>
 
 #include <nlohmann/json.hpp>
@@ -249,6 +250,7 @@ namespace {
         r.get("opacity", obj.opacity);
         r.get("motion", obj.motion);
         r.get("defocus", obj.defocus);
+        r.get("holdout", obj.holdout);
         obj.shape = parse_shape(r.require("shape"), r.key_path("shape"), context, limits);
         r.finish();
         return obj;
@@ -479,6 +481,26 @@ Scene load_scene(const std::string& path, const SceneLimits& limits)
     if (in.bad())
         throw Error(ErrorKind::Input, path, "cannot read scene file");
     return parse_scene(text.str(), path, limits);
+}
+
+void set_holdouts(Scene& scene, std::string_view list, std::string_view context)
+{
+    for (const std::string& entry : parse_list(list)) {
+        uint32_t raw = 0;
+        if (parse_raw_id_entry(entry, raw))
+            throw Error(ErrorKind::Usage, context,
+                        "holdout entry '" + entry + "': objects are held out by name, not by id");
+        const Pattern pattern(entry);
+        bool matched = false;
+        for (SceneObject& object : scene.objects)
+            if (pattern.matches(object.name)) {
+                object.holdout = true;
+                matched = true;
+            }
+        if (!matched)
+            throw Error(ErrorKind::Usage, context,
+                        "holdout entry '" + entry + "' matches no object of the scene");
+    }
 }
 
 }  // namespace idmatte

@@ -15,6 +15,7 @@
 //   deviation is at most sqrt(count) / (2N); 6 sigma of that is the statistical bound. Both are
 //   checked: the hard one can never fail, the statistical one would fail for a biased sampler.
 
+#include "holdout_scene.h"
 #include "test_util.h"
 
 #include <idmatte/file.h>
@@ -668,6 +669,80 @@ TEST(Sampler, SeedChangesTheNoiseOnly)
     const AreaBounds bound = convex_area_bounds(19.4, 19.4, 4);
     EXPECT_NEAR(matte_sum(a, "d"), k_pi * 9.7 * 9.7, bound.statistical);
     EXPECT_NEAR(matte_sum(b, "d"), k_pi * 9.7 * 9.7, bound.statistical);
+}
+
+// --- holdouts ---------------------------------------------------------------------------------
+
+TEST(Sampler, HoldoutHidesByItsOpacityAndCountsForTheNullId)
+{
+    // A 55%-opaque holdout over an opaque blue back: the back keeps 45%, the null id gets 55%,
+    // and the beauty is the back's 45% alone (the holdout is transparent black).
+    for (FilterType f : { FilterType::Box, FilterType::Gaussian }) {
+        Scene s = make_scene(5, 4, 16, f, f == FilterType::Box ? 1.0 : 3.0);
+        s.objects.push_back(rect("back", -5, -5, 20, 20, 1.0));
+        s.objects.push_back(rect("hold", -5, -5, 20, 20, 0.0, 0.55));
+        s.objects[0].color = { 0, 0, 1 };
+        s.objects[1].color = { 1, 1, 1 };
+        s.objects[1].holdout = true;
+        const RenderResult r = render(s);
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 5; ++x) {
+                EXPECT_NEAR(coverage(r, x, y, "back"), 0.45, 1e-6);
+                EXPECT_EQ(coverage(r, x, y, "hold"), 0.0);
+                EXPECT_NEAR(coverage(object_ranks(r), x, y, 0u), 0.55, 1e-6);
+                float px[4];
+                r.beauty.getpixel(x, y, px);
+                EXPECT_NEAR(px[0], 0.0, 1e-6);
+                EXPECT_NEAR(px[2], 0.45, 1e-6);
+                EXPECT_NEAR(px[3], 0.45, 1e-6);
+            }
+    }
+}
+
+TEST(Sampler, ComplementaryHoldoutRendersSumToTheFullRender)
+{
+    // The same samples whichever objects are held out: the coverage of every name and the
+    // beauty of the two split renders add up to the full render's.
+    const Scene full_scene = idtest::holdout_scene();
+    Scene no_fg = full_scene, no_bg = full_scene;
+    set_holdouts(no_fg, "fg*", "test");
+    set_holdouts(no_bg, "bg*", "test");
+    const RenderResult full = render(full_scene), a = render(no_fg), b = render(no_bg);
+    double largest = 0.0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+            for (const SceneObject& o : full_scene.objects) {
+                const double sum = coverage(a, x, y, o.name) + coverage(b, x, y, o.name);
+                ASSERT_NEAR(sum, coverage(full, x, y, o.name), 1e-6) << o.name << " " << x << "," << y;
+                largest = std::max(largest, coverage(full, x, y, o.name));
+            }
+            float pf[4], pa[4], pb[4];
+            full.beauty.getpixel(x, y, pf);
+            a.beauty.getpixel(x, y, pa);
+            b.beauty.getpixel(x, y, pb);
+            for (int c = 0; c < 4; ++c)
+                ASSERT_NEAR(pa[c] + pb[c], pf[c], 1e-6) << "channel " << c << " " << x << "," << y;
+        }
+    EXPECT_GT(largest, 0.9);  // the scene is not empty
+}
+
+TEST(Sampler, HoldoutListMatchesNamesAndRefusesTypos)
+{
+    Scene s = idtest::holdout_scene();
+    set_holdouts(s, "fg1, bg[02]", "--render:holdout");
+    for (const SceneObject& o : s.objects)
+        EXPECT_EQ(o.holdout, o.name == "fg1" || o.name == "bg0" || o.name == "bg2") << o.name;
+    EXPECT_ERROR_KIND(set_holdouts(s, "fg1, fgx*", "--render:holdout"), ErrorKind::Usage,
+                      "--render:holdout");
+    EXPECT_ERROR_WITH(set_holdouts(s, "fg1, fgx*", "--render:holdout"),
+                      "--render:holdout: holdout entry 'fgx*' matches no object of the scene");
+    EXPECT_ERROR_WITH(set_holdouts(s, "<0.5>", "--render:holdout"), "not by id");
+    const Scene parsed = parse_scene(R"({"width": 2, "height": 2, "objects": [{"name": "h",
+        "holdout": true, "shape": {"type": "disc", "center": [1, 1], "radius": 1}}]})", "s.json");
+    EXPECT_TRUE(parsed.objects[0].holdout);
+    EXPECT_ERROR_WITH(parse_scene(R"({"width": 2, "height": 2, "objects": [{"name": "h",
+        "holdout": 1, "shape": {"type": "disc", "center": [1, 1], "radius": 1}}]})", "s.json"),
+                      "s.json: objects[0].holdout");
 }
 
 // --- the writer ------------------------------------------------------------------------------

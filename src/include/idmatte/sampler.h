@@ -29,6 +29,9 @@
 /// with opacity a behind surfaces a1..ak gets weight a * prod(1 - ai); the remainder
 /// prod(1 - ai) over all surfaces hit goes to the null id 0. The sample adds filter(p - c) times
 /// each weight to every pixel centre c within the filter's reach (filter.h).
+/// A holdout object (SceneObject::holdout) hides what lies behind it like any surface, but its
+/// weight goes to the null id too; the random numbers never depend on which objects are
+/// holdouts, so two renders with complementary holdouts sum to the full render.
 ///
 /// Per pixel and layer the weights of equal ids are summed, ids are ranked by |weight|
 /// descending (ties: smaller id bits first), the first `depth` are kept, and coverage =

@@ -51,6 +51,11 @@ struct SceneObject {
     double opacity = 1.0;                        ///< in [0, 1]
     std::array<double, 2> motion { 0.0, 0.0 };  ///< displacement over one frame, pixels
     double defocus = 0.0;                        ///< blur radius in pixels, >= 0
+    /// A holdout occludes what lies behind it as its opacity says, but what it hides (and its
+    /// own weight) counts for the null id, and it is transparent black in the beauty. Sample
+    /// positions and times do not depend on it, so renders split by holdouts sum to the full
+    /// render (merge_layers' `plus`).
+    bool holdout = false;
     Shape shape;
 };
 
@@ -106,6 +111,12 @@ Scene load_scene(const std::string& path, const SceneLimits& limits = {});
 
 /// Check a Scene built in code by the same rules parse_scene applies to JSON.
 void validate_scene(const Scene& scene, std::string_view context, const SceneLimits& limits = {});
+
+/// Make every object whose name matches an entry of `list` (matte-list grammar, matte_list.h:
+/// wildcards or literal names, matched against SceneObject::name) a holdout. An entry that
+/// matches no object, or a raw id entry, is a Usage error naming `context` and the entry: a
+/// typo must not render the full scene as if it were a split.
+void set_holdouts(Scene& scene, std::string_view list, std::string_view context);
 
 /// The names an object contributes to the three layers, as the sampler writes them.
 /// With namespaces, "ns:obj" -> asset "ns" (text before the first ':'), object "obj" (text
