@@ -36,6 +36,11 @@ add_library(idmatte
     ops/decrypt_image.cpp
     ops/write.cpp
     ops/sequence.cpp
+    # author: layers made in comp (merge, encrypt) and written together (pack)
+    author/authored_layer.cpp
+    author/encrypt.cpp
+    author/merge.cpp
+    author/write_layers.cpp
     version.cpp
 )
 # The generated headers (version.h) sit beside the source ones in the build tree and are

@@ -28,3 +28,5 @@ idmatte_add_unit_test(test_metadata test_metadata.cpp)
 idmatte_add_unit_test(test_info test_info.cpp)
 idmatte_add_unit_test(test_color test_color.cpp)
 idmatte_add_unit_test(test_write test_write.cpp)
+# Authoring (src/lib/author): merge, encrypt, write_layers and pack against sampler truth.
+idmatte_add_unit_test(test_author test_author.cpp)

@@ -5,10 +5,12 @@
 /// Everything idmatte offers, in stages resolved once:
 ///   File (headers, layers) -> Layer (channels, manifest) -> Selection (a list resolved to
 ///   sorted id bits) -> kernels that compare integers (matte, keyable, preview, pick).
+/// Authoring makes layers in memory (merge, encrypt) and writes them (author.h).
 /// Around them: validate (a layer against FORMAT.md) and the operations every front end
 /// shares: the beauty, display colour, writing results and their headers, describing a file.
 /// Errors are idmatte::Error, whose message names the file, layer or entry at fault.
 
+#include <idmatte/author.h>
 #include <idmatte/beauty.h>
 #include <idmatte/color.h>
 #include <idmatte/decrypt.h>

@@ -97,6 +97,9 @@ struct WriteImageOptions {
     TemporaryFileHooks temporary_hooks;
 };
 
+/// True when `a` and `b` both exist and are the same file (under any spelling or link).
+bool same_file(const std::string& a, const std::string& b);
+
 /// Write `image` to `path` in the format its extension names, through a TemporaryFile: on any
 /// failure nothing is left behind and an existing file at `path` is untouched. The image's data
 /// and display windows and channel names are written as they are.

@@ -32,13 +32,13 @@ std::string temporary_name(const std::string& final_path)
         .string();
 }
 
+}  // namespace
+
 bool same_file(const std::string& a, const std::string& b)
 {
     std::error_code ec;
     return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
 }
-
-}  // namespace
 
 TemporaryFile::TemporaryFile(std::string final_path, TemporaryFileHooks hooks)
     : m_final(std::move(final_path)), m_temp(temporary_name(m_final)), m_hooks(std::move(hooks))
