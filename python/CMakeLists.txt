@@ -24,6 +24,7 @@ pybind11_add_module(idmatte_python MODULE
     py_render.cpp
     py_nodes.cpp
     py_sequence.cpp
+    py_author.cpp
 )
 target_link_libraries(idmatte_python PRIVATE idmatte idmatte_nodes idmatte_sampler)
 target_compile_options(idmatte_python PRIVATE -Wall -Wextra)

@@ -115,3 +115,4 @@ void declare_io(pybind11::module_& m);
 void declare_render(pybind11::module_& m);
 void declare_nodes(pybind11::module_& m);
 void declare_sequence(pybind11::module_& m);
+void declare_author(pybind11::module_& m);

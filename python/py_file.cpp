@@ -359,6 +359,9 @@ scanlines or tiles it touches and returns just that region. GIL released while r
             "premult",
             [](const PyLayer& l, py::object items, int nthreads) {
                 const ListArg arg = list_argument(items, "premult");
+                if (!l.file)  // merge() and encrypt() make layers in memory, without a file
+                    throw Error(ErrorKind::Usage, l.layer->context(),
+                                "a layer made in memory has no beauty to premultiply");
                 OIIO::ImageBuf buf;
                 {
                     py::gil_scoped_release release;

@@ -87,5 +87,6 @@ PYBIND11_MODULE(_idmatte, m)
     declare_cache(m);
     declare_nodes(m);
     declare_sequence(m);
+    declare_author(m);
     m.attr("__name__") = "idmatte._idmatte";
 }

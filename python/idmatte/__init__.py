@@ -68,14 +68,17 @@ from ._idmatte import (
     hash_name,
     id_from_hex,
     id_hex,
+    merge,
     name_to_id,
     open,
+    pack,
     parse_chunk,
     parse_frame_list,
     parse_list,
     raw_id_entry,
     set_cache_limit,
     unescape_entry,
+    write_layers,
 )
 from ._interop import from_imagebuf, to_imagebuf, write_exr
 
@@ -104,9 +107,11 @@ __all__ = [
     "id_from_hex",
     "id_hex",
     "jobs",
+    "merge",
     "name_to_id",
     "nodes",
     "open",
+    "pack",
     "parse_chunk",
     "parse_frame_list",
     "parse_list",
@@ -116,6 +121,7 @@ __all__ = [
     "to_imagebuf",
     "unescape_entry",
     "write_exr",
+    "write_layers",
 ]
 
 

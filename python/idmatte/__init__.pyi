@@ -107,6 +107,10 @@ class Layer:
         self, items: ListLike, path: PathLike, *, compression: str = "zip", nthreads: int = 0
     ) -> None: ...
     def premult(self, items: ListLike, *, nthreads: int = 0) -> FloatImage: ...
+    def encrypt(
+        self, name: str, matte: npt.ArrayLike, *, mode: str = "over",
+        depth: Optional[int] = None, nthreads: int = 0
+    ) -> Layer: ...
 
 class File:
     @property
@@ -170,4 +174,15 @@ def write_exr(
     data_window: Optional[Window] = None, display_window: Optional[Window] = None,
     channels: Optional[Sequence[str]] = None, attributes: Optional[dict[str, str]] = None,
     compression: str = "zip"
+) -> None: ...
+def merge(
+    a: Layer, b: Layer, *, mode: str = "over", drop_a: Optional[ListLike] = None,
+    drop_b: Optional[ListLike] = None, depth: Optional[int] = None, nthreads: int = 0
+) -> Layer: ...
+def write_layers(
+    path: PathLike, layers: Sequence[Layer], beauty: Optional[npt.ArrayLike] = None, *,
+    compression: str = "zips", nthreads: int = 0
+) -> None: ...
+def pack(
+    paths: Sequence[PathLike], out: PathLike, *, compression: str = "zips", nthreads: int = 0
 ) -> None: ...
