@@ -75,6 +75,13 @@ def test_python_example_runs(tmp_path):
     assert "bunny1:body" in out
 
 
+def test_author_example_runs_and_prints_what_it_says(tmp_path):
+    (_, code), = examples("author")
+    out = run_here(tmp_path, ["/usr/bin/python3", "-"], code)
+    assert out.splitlines() == ["['car', 'wheel'] 0.8"]
+    assert (tmp_path / "merged.exr").is_file()
+
+
 def test_host_cmake_snippet_is_the_host_example():
     # The README's CMake lines for a host application are the ones examples/host builds with
     # (ctest host_example builds and runs it against an installed prefix).
