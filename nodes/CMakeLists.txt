@@ -3,6 +3,8 @@
 # values are the nodes' parameter type, so it is part of the public interface).
 add_library(idmatte_nodes
     src/node.cpp
+    src/evaluation.cpp
+    src/result_cache.cpp
     src/source_io.cpp
     src/crypto_source.cpp
     src/keyer.cpp

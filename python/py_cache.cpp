@@ -21,6 +21,8 @@ void declare_cache(py::module_& m)
             d["evictions"] = s.evictions;
             d["bytes"] = cache->bytes();
             d["max_bytes"] = cache->max_bytes();
+            // The node result cache beside it (idmatte.nodes.cache_stats()).
+            d["results"] = py::module_::import("idmatte.nodes").attr("cache_stats")();
             return d;
         },
         R"doc(The shared cache of decoded ranks and opened files, as a dict.
@@ -29,9 +31,10 @@ void declare_cache(py::module_& m)
 cache), ``evictions`` (entries dropped to stay under the limit), ``bytes`` (held now) and
 ``max_bytes`` (the limit). The cache is shared with every other user of idmatte in the
 process; a file re-rendered on disk is decoded again, never mixed with the old one.
+``results`` is the node result cache beside it (idmatte.nodes.cache_stats()).
 
 >>> sorted(idmatte.cache_stats())
-['bytes', 'decodes', 'evictions', 'hits', 'max_bytes']
+['bytes', 'decodes', 'evictions', 'hits', 'max_bytes', 'results']
 )doc");
     m.def(
         "set_cache_limit",

@@ -46,13 +46,34 @@ py::array image_view(std::shared_ptr<const OIIO::ImageBuf> image, const OIIO::RO
     return out;
 }
 
-py::object evaluate(N::Node& node, py::handle roi_obj, int nthreads)
+N::Value parse_json(const std::string& text, const std::string& what)
 {
-    const OIIO::ROI roi = roi_argument(roi_obj);
+    try {
+        return N::Value::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+        throw Error(ErrorKind::Usage, what, std::string("not JSON data: ") + e.what());
+    }
+}
+
+// A context from the arguments idmatte.nodes.Context holds (variables as JSON text).
+N::Context context_argument(int frame, py::handle roi, int nthreads, const std::string& variables)
+{
+    N::Context ctx(frame, roi_argument(roi), nthreads);
+    const N::Value v = parse_json(variables.empty() ? "{}" : variables, "Context.variables");
+    for (auto it = v.begin(); it != v.end(); ++it)
+        ctx.variables[it.key()] = it.value();
+    return ctx;
+}
+
+py::object evaluate(N::Node& node, int frame, py::handle roi_obj, int nthreads,
+                    const std::string& variables)
+{
+    const N::Context ctx = context_argument(frame, roi_obj, nthreads, variables);
+    const OIIO::ROI roi = ctx.roi;
     N::Result r;
     {
         py::gil_scoped_release release;
-        r = node.result(roi, nthreads);
+        r = node.result(ctx);
     }
     if (!r.ok())
         throw Error(r.error_kind, {}, r.error);
@@ -80,7 +101,7 @@ py::dict pick_dict(N::Keyer& key, const Pick& picked, const Manifest& manifest)
     return out;
 }
 
-py::dict edit(N::Node& node, int x, int y, bool add)
+py::dict edit(N::Node& node, int x, int y, bool add, int frame)
 {
     auto* key = dynamic_cast<N::Keyer*>(&node);
     if (!key)
@@ -89,8 +110,9 @@ py::dict edit(N::Node& node, int x, int y, bool add)
     N::CryptoLayer cl;
     {
         py::gil_scoped_release release;
-        cl = key->crypto_layer();
-        picked = add ? key->pick(x, y) : key->unpick(x, y);
+        const N::Context ctx(frame);
+        cl = key->crypto_layer(ctx);
+        picked = add ? key->pick(x, y, ctx) : key->unpick(x, y, ctx);
     }
     return pick_dict(*key, picked, *cl.manifest);
 }
@@ -111,13 +133,14 @@ std::vector<std::string> param_names(const N::Node& n)
     return out;
 }
 
-N::Value parse_json(const std::string& text, const std::string& what)
+py::dict layout_dict(const N::Layout& l)
 {
-    try {
-        return N::Value::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        throw Error(what, std::string("not JSON data: ") + e.what());
-    }
+    py::dict d;
+    d["data_window"] = window_tuple(l.data_window);
+    d["display_window"] = window_tuple(l.display_window);
+    d["channels"] = l.channels;
+    d["format"] = std::string(l.format.c_str());
+    return d;
 }
 
 }  // namespace
@@ -152,15 +175,29 @@ void declare_nodes(py::module_& parent)
                  return n.fingerprint();
              })
         .def_property_readonly("compute_count", &N::Node::compute_count)
-        .def("evaluate", &evaluate, py::arg("roi") = py::none(), py::arg("nthreads") = 0)
+        .def("evaluate", &evaluate, py::arg("frame"), py::arg("roi"), py::arg("nthreads"),
+             py::arg("variables"))
+        .def("layout",
+             [](const N::Node& n, int frame, py::handle roi, int nthreads,
+                const std::string& variables) {
+                 const N::Context ctx = context_argument(frame, roi, nthreads, variables);
+                 N::Layout l;
+                 {
+                     py::gil_scoped_release release;
+                     l = n.layout(ctx);
+                 }
+                 return layout_dict(l);
+             })
         .def(
-            "layout",
-            [](N::Node& n, py::handle roi_obj, int nthreads) {
-                const OIIO::ROI roi = roi_argument(roi_obj);
+            "result_layout",
+            [](N::Node& n, int frame, py::handle roi_obj, int nthreads,
+               const std::string& variables) {
+                const N::Context ctx = context_argument(frame, roi_obj, nthreads, variables);
+                const OIIO::ROI roi = ctx.roi;
                 N::Result r;
                 {
                     py::gil_scoped_release release;
-                    r = n.result(roi, nthreads);
+                    r = n.result(ctx);
                 }
                 if (!r.ok())
                     throw Error(r.error_kind, {}, r.error);
@@ -176,10 +213,10 @@ void declare_nodes(py::module_& parent)
                         attributes[py::str(p.name().string())] = py::str(p.get_string());
                 return py::make_tuple(window_tuple(data), window_tuple(r.image->roi_full()),
                                       spec.channelnames, attributes);
-            },
-            py::arg("roi") = py::none(), py::arg("nthreads") = 0)
-        .def("pick", [](N::Node& n, int x, int y) { return edit(n, x, y, true); })
-        .def("unpick", [](N::Node& n, int x, int y) { return edit(n, x, y, false); })
+            })
+        .def("pick", [](N::Node& n, int x, int y, int frame) { return edit(n, x, y, true, frame); })
+        .def("unpick",
+             [](N::Node& n, int x, int y, int frame) { return edit(n, x, y, false, frame); })
         .def("layers",
              [](const N::Node& n) {
                  auto* src = dynamic_cast<const N::CryptoSource*>(&n);
@@ -211,18 +248,11 @@ void declare_nodes(py::module_& parent)
                  py::gil_scoped_release release;
                  return c->crypto_layer().layer->name();
              })
-        .def("set_frame",
-             [](N::Node& n, int frame) {
-                 auto* src = dynamic_cast<N::CryptoSource*>(&n);
-                 if (!src)
-                     throw py::type_error("frame: not a CryptoSource");
-                 src->set_frame(frame);
-             })
-        .def("frame", [](N::Node& n) {
-            auto* src = dynamic_cast<N::CryptoSource*>(&n);
+        .def("resolved_path", [](const N::Node& n, int frame) {
+            auto* src = dynamic_cast<const N::CryptoSource*>(&n);
             if (!src)
-                throw py::type_error("frame: not a CryptoSource");
-            return src->frame();
+                throw py::type_error("resolved_path: not a CryptoSource");
+            return src->resolved_path(frame);
         });
 
     m.def("make", [](const std::string& type, std::string name) {
@@ -257,6 +287,26 @@ void declare_nodes(py::module_& parent)
         .def_property("output", &N::Graph::output,
                       [](N::Graph& g, std::string name) { g.set_output(std::move(name)); })
         .def("check", [](const N::Graph& g) { g.check(); })
-        .def("set_frame", &N::Graph::set_frame)
-        .def("set_from_text", &N::Graph::set_from_text);
+        .def("set_from_text", &N::Graph::set_from_text)
+        .def("provenance_json",
+             [](const N::Graph& g, const std::string& name, int frame) {
+                 py::gil_scoped_release release;
+                 return g.provenance(name, N::Context(frame)).dump();
+             })
+        .def("frame_pattern", &N::Graph::frame_pattern);
+
+    m.def("cache_stats", [] {
+        const auto& cache = N::ResultCache::shared();
+        const N::ResultCache::Stats s = cache->stats();
+        py::dict d;
+        d["hits"] = s.hits;
+        d["misses"] = s.misses;
+        d["evictions"] = s.evictions;
+        d["entries"] = s.entries;
+        d["bytes"] = cache->bytes();
+        d["max_bytes"] = cache->max_bytes();
+        return d;
+    });
+    m.def("set_cache_limit", [](size_t max_bytes) { N::ResultCache::shared()->set_max_bytes(max_bytes); });
+    m.def("clear_cache", [] { N::ResultCache::shared()->clear(); });
 }

@@ -114,6 +114,13 @@ void grade_row(float* row, const float* mrow, size_t mstride, int width, int nch
 
 }  // namespace
 
+Layout colour_layout(Layout image, const OIIO::ROI& roi)
+{
+    image.data_window = clip_roi(roi, image.data_window);
+    image.format = OIIO::TypeDesc::FLOAT;
+    return image;
+}
+
 OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* matte,
                            const Value& transform, bool premultiplied, const std::string& config,
                            OIIO::ROI roi, int nthreads)
@@ -183,14 +190,19 @@ void MatteGrade::check_param(const std::string& name, const Value& v) const
         check_transform(v, context() + ".transform");
 }
 
-OIIO::ImageBuf MatteGrade::compute(OIIO::ROI roi, int nthreads)
+OIIO::ImageBuf MatteGrade::compute(const Context& ctx)
 {
-    std::shared_ptr<const OIIO::ImageBuf> image = input_image("image", roi, nthreads);
+    std::shared_ptr<const OIIO::ImageBuf> image = input_image("image", ctx);
     std::shared_ptr<const OIIO::ImageBuf> matte;
     if (input("matte"))
-        matte = input_image("matte", roi, nthreads);
+        matte = input_image("matte", ctx);
     return apply_color(*image, matte.get(), value("transform"), bool_param("premultiplied"),
-                       string_param("config"), clip_roi(roi, image->roi()), nthreads);
+                       string_param("config"), clip_roi(ctx.roi, image->roi()), ctx.nthreads);
+}
+
+Layout MatteGrade::compute_layout(const Context& ctx) const
+{
+    return colour_layout(input_layout("image", ctx), ctx.roi);
 }
 
 ColorConvert::ColorConvert(std::string name)
@@ -208,9 +220,8 @@ ColorConvert::ColorConvert(std::string name)
 
 void ColorConvert::check_param(const std::string&, const Value&) const {}
 
-OIIO::ImageBuf ColorConvert::compute(OIIO::ROI roi, int nthreads)
+Value ColorConvert::transform() const
 {
-    std::shared_ptr<const OIIO::ImageBuf> image = input_image("image", roi, nthreads);
     Value t;
     if (!string_param("display").empty())
         t = { { "type", "display" }, { "src", string_param("src") },
@@ -220,8 +231,21 @@ OIIO::ImageBuf ColorConvert::compute(OIIO::ROI roi, int nthreads)
               { "dst", string_param("dst") } };
     else
         throw Error(ErrorKind::Usage, context(), "set 'dst' (a colour space) or 'display'");
+    return t;
+}
+
+OIIO::ImageBuf ColorConvert::compute(const Context& ctx)
+{
+    const Value t = transform();
+    std::shared_ptr<const OIIO::ImageBuf> image = input_image("image", ctx);
     return apply_color(*image, nullptr, t, bool_param("premultiplied"), string_param("config"),
-                       clip_roi(roi, image->roi()), nthreads);
+                       clip_roi(ctx.roi, image->roi()), ctx.nthreads);
+}
+
+Layout ColorConvert::compute_layout(const Context& ctx) const
+{
+    transform();  // refused as compute() refuses it
+    return colour_layout(input_layout("image", ctx), ctx.roi);
 }
 
 }  // namespace idmatte::nodes

@@ -327,13 +327,6 @@ void Graph::set_from_text(std::string_view assignment)
     n->set_param(param, v);
 }
 
-void Graph::set_frame(int frame)
-{
-    for (const NodeRef& n : m_nodes)
-        if (auto src = std::dynamic_pointer_cast<CryptoSource>(n))
-            src->set_frame(frame);
-}
-
 bool Graph::has_frame_token() const { return !frame_pattern().empty(); }
 
 std::string Graph::frame_pattern() const
@@ -364,22 +357,22 @@ void upstream(const NodeRef& node, std::vector<NodeRef>& out)
 
 }  // namespace
 
-Value Graph::provenance(std::string_view name) const
+Value Graph::provenance(std::string_view name, const Context& ctx) const
 {
     std::vector<NodeRef> used;
     upstream(node(name.empty() ? m_output : name), used);
     Value sources = Value::array(), lists = Value::object();
     for (const NodeRef& n : used) {
         if (auto src = std::dynamic_pointer_cast<CryptoSource>(n))
-            sources.push_back(src->resolved_path());
+            sources.push_back(src->resolved_path(ctx.frame));
         if (auto key = std::dynamic_pointer_cast<Keyer>(n))
             lists[key->name()] = { { "list", key->param("matte_list") },
-                                   { "names", key->selected_names() } };
+                                   { "names", key->selected_names(ctx) } };
     }
     return { { "graph", to_json() }, { "sources", sources }, { "lists", lists } };
 }
 
-OIIO::ImageBuf Graph::evaluate(std::string_view name, OIIO::ROI roi, int nthreads) const
+OIIO::ImageBuf Graph::evaluate(std::string_view name, const Context& ctx) const
 {
     const std::string which = name.empty() ? m_output : std::string(name);
     NodeRef n = find(which);
@@ -388,7 +381,20 @@ OIIO::ImageBuf Graph::evaluate(std::string_view name, OIIO::ROI roi, int nthread
         out.errorfmt("graph: no node '{}'", which);
         return out;
     }
-    return n->evaluate(roi, nthreads);
+    return n->evaluate(ctx);
+}
+
+Result Graph::result(std::string_view name, const Context& ctx) const
+{
+    const std::string which = name.empty() ? m_output : std::string(name);
+    NodeRef n = find(which);
+    if (!n) {
+        Result r;
+        r.error = "graph: no node '" + which + "'";
+        r.error_kind = ErrorKind::Usage;
+        return r;
+    }
+    return n->result(ctx);
 }
 
 }  // namespace idmatte::nodes

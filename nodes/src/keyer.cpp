@@ -24,13 +24,24 @@ std::shared_ptr<CryptoNode> crypto_input(const NodeRef& n, const std::string& co
     return c;
 }
 
+// The image a Keyer makes over `r`, with the display window of its source.
+OIIO::ImageSpec keyer_spec(const OIIO::ROI& r, const OIIO::ROI& display)
+{
+    OIIO::ImageSpec spec(r.width(), r.height(), 4, OIIO::TypeDesc::FLOAT);
+    spec.x = r.xbegin, spec.y = r.ybegin;
+    spec.set_roi_full(display);
+    spec.channelnames = { "R", "G", "B", "A" };
+    spec.alpha_channel = 3;
+    return spec;
+}
+
 }  // namespace
 
-CryptoLayer source_layer(const Node& node, const NodeRef& source)
+CryptoLayer source_layer(const Node& node, const NodeRef& source, const Context& ctx)
 {
     auto c = crypto_input(source, node.name().empty() ? node.type() : node.name());
     try {
-        return c->crypto_layer();
+        return c->crypto_layer(ctx);
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
@@ -69,22 +80,17 @@ void Keyer::check_param(const std::string& name, const Value& v) const
     }
 }
 
-CryptoLayer Keyer::crypto_layer() const
+CryptoLayer Keyer::crypto_layer(const Context& ctx) const
 {
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    return source_layer(*this, required_input("source"));
+    return source_layer(*this, required_input("source"), ctx);
 }
 
-std::vector<std::string> Keyer::entries() const
-{
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    return parse_list(string_param("matte_list"));
-}
+std::vector<std::string> Keyer::entries() const { return parse_list(string_param("matte_list")); }
 
-Selection Keyer::selection() const
+Selection Keyer::selection(const Context& ctx) const
 {
+    const CryptoLayer cl = crypto_layer(ctx);
     std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    const CryptoLayer cl = crypto_layer();
     // The layer and manifest objects are immutable and replaced (not changed) when their file
     // changes, so their addresses identify them while this node holds them.
     const std::string key = std::to_string(reinterpret_cast<uintptr_t>(cl.layer.get())) + "|"
@@ -98,12 +104,11 @@ Selection Keyer::selection() const
     return m_selection;
 }
 
-std::vector<std::string> Keyer::selected_names() const
+std::vector<std::string> Keyer::selected_names(const Context& ctx) const
 {
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    const CryptoLayer cl = crypto_layer();
+    const CryptoLayer cl = crypto_layer(ctx);
     std::vector<std::string> out;
-    const Selection selected = selection();  // held: ids() is a view into it
+    const Selection selected = selection(ctx);  // held: ids() is a view into it
     for (uint32_t id : selected.ids()) {
         const std::string* name = cl.manifest->find_name(id);
         out.push_back(name ? *name : raw_id_entry(id));
@@ -111,12 +116,12 @@ std::vector<std::string> Keyer::selected_names() const
     return out;
 }
 
-Pick Keyer::edit(int x, int y, PickMode mode)
+Pick Keyer::edit(int x, int y, PickMode mode, const Context& ctx)
 {
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    const CryptoLayer cl = crypto_layer();
+    std::lock_guard<std::recursive_mutex> lock(m_mutex);  // one edit at a time
+    const CryptoLayer cl = crypto_layer(ctx);
     const bool replace = mode == PickMode::Add && bool_param("single_selection");
-    const Selection current = replace ? Selection() : selection();
+    const Selection current = replace ? Selection() : selection(ctx);
     const Pick picked = idmatte::pick(*cl.layer->ranks(), x, y, mode, current);
     if (!picked.found)
         return picked;
@@ -126,10 +131,10 @@ Pick Keyer::edit(int x, int y, PickMode mode)
     return picked;
 }
 
-Pick Keyer::pick(int x, int y)
+Pick Keyer::pick(int x, int y, const Context& ctx)
 {
     try {
-        return edit(x, y, PickMode::Add);
+        return edit(x, y, PickMode::Add, ctx);
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
@@ -137,10 +142,10 @@ Pick Keyer::pick(int x, int y)
     }
 }
 
-Pick Keyer::unpick(int x, int y)
+Pick Keyer::unpick(int x, int y, const Context& ctx)
 {
     try {
-        return edit(x, y, PickMode::Remove);
+        return edit(x, y, PickMode::Remove, ctx);
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
@@ -148,38 +153,27 @@ Pick Keyer::unpick(int x, int y)
     }
 }
 
-OIIO::ImageBuf Keyer::compute(OIIO::ROI roi, int nthreads)
+OIIO::ImageBuf Keyer::compute(const Context& ctx)
 {
-    const CryptoLayer cl = crypto_layer();
-    const std::shared_ptr<const RankImage> ranks = cl.layer->ranks(nthreads);
-    std::shared_ptr<const OIIO::ImageBuf> source = input_image("source", roi, nthreads);
-    const OIIO::ROI r = clip_roi(roi, source->roi());
+    const CryptoLayer cl = crypto_layer(ctx);
+    const int nthreads = ctx.nthreads;
+    std::shared_ptr<const OIIO::ImageBuf> source = input_image("source", ctx);
+    const OIIO::ROI r = clip_roi(ctx.roi, source->roi());
+    // Only the region's ranks are decoded (the cached whole layer serves it when decoded).
+    const std::shared_ptr<const RankImage> ranks = ctx.roi.defined()
+                                                       ? cl.layer->ranks(r, nthreads)
+                                                       : cl.layer->ranks(nthreads);
 
     // One new RGBA image: the matte goes straight into its A (the kernel's ROI channel), then
     // one pass fills R, G, B from it and the source. Each pixel is touched twice, instead of
     // once per ImageBufAlgo step.
-    OIIO::ImageSpec spec(r.width(), r.height(), 4, OIIO::TypeDesc::FLOAT);
-    spec.x = r.xbegin, spec.y = r.ybegin;
-    const OIIO::ImageSpec& from = source->spec();
-    spec.full_x = from.full_x, spec.full_y = from.full_y;
-    spec.full_width = from.full_width, spec.full_height = from.full_height;
-    spec.channelnames = { "R", "G", "B", "A" };
-    spec.alpha_channel = 3;
-    bool reused = false;
-    OIIO::ImageBuf out = output_buffer(spec, &reused);
+    OIIO::ImageBuf out(keyer_spec(r, source->roi_full()), OIIO::InitializePixels::No);
     OIIO::ROI alpha = r;
     alpha.chbegin = 3, alpha.chend = 4;
-    if (!idmatte::matte(out, *ranks, selection(), alpha, nthreads))
+    if (!idmatte::matte(out, *ranks, selection(ctx), alpha, nthreads))
         throw Error(cl.layer->context(), out.geterror());
 
     const std::string output = string_param("output");
-    const bool unpremult_param = bool_param("unpremult");
-    const bool rgb_kept = reused && output == "rgba" && m_rgb_source == source
-                          && m_rgb_unpremult == unpremult_param;
-    m_rgb_source = output == "rgba" ? source : nullptr;
-    m_rgb_unpremult = unpremult_param;
-    if (rgb_kept)
-        return out;  // the reused image's R, G, B are this source's already: A was the change
     if (output == "matte_only") {
         IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
             for (int y = block.ybegin; y < block.yend; ++y) {
@@ -202,7 +196,7 @@ OIIO::ImageBuf Keyer::compute(OIIO::ROI roi, int nthreads)
     const int nch = src->nchannels();
     const int src_alpha = src->spec().alpha_channel >= 0 ? src->spec().alpha_channel
                                                          : src->spec().channelindex("A");
-    const bool unpremult = unpremult_param && src_alpha >= 0;
+    const bool unpremult = bool_param("unpremult") && src_alpha >= 0;
     const bool premult = output == "premult";
     IBA::parallel_image(r, nthreads, [&](OIIO::ROI block) {
         for (int y = block.ybegin; y < block.yend; ++y) {
@@ -218,6 +212,18 @@ OIIO::ImageBuf Keyer::compute(OIIO::ROI roi, int nthreads)
             }
         }
     });
+    return out;
+}
+
+Layout Keyer::compute_layout(const Context& ctx) const
+{
+    crypto_layer(ctx);  // the source must be a crypto node with its layer
+    const Layout source = input_layout("source", ctx);
+    Layout out;
+    out.data_window = clip_roi(ctx.roi, source.data_window);
+    out.data_window.chbegin = 0, out.data_window.chend = 4;
+    out.display_window = source.display_window;
+    out.channels = { "R", "G", "B", "A" };
     return out;
 }
 

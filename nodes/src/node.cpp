@@ -1,8 +1,11 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// The node interface: parameters, connections, fingerprints and the result cache.
+// The node interface: parameters, connections, fingerprints, and results through the shared
+// cache.
 #include <idmatte/error.h>
 #include <idmatte/nodes/node.h>
+#include <idmatte/nodes/result_cache.h>
 
+#include "evaluation_pvt.h"
 #include "node_pvt.h"
 
 #include <OpenImageIO/imagebufalgo.h>
@@ -47,19 +50,35 @@ bool contains(const OIIO::ROI& outer, const OIIO::ROI& inner)
            && inner.ybegin >= outer.ybegin && inner.yend <= outer.yend;
 }
 
-// An input's fingerprint; its failure (a missing file) is reported as that node's error.
-std::string input_fingerprint(const Node& input)
+// An input's failure (a missing file, a bad parameter) as that node's own error.
+[[noreturn]] void rethrow_as_input(const Node& input)
 {
     try {
-        return input.fingerprint();
+        throw;
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
         const auto* err = dynamic_cast<const Error*>(&e);
         throw InputFailed(err ? err->kind() : ErrorKind::Input,
-                          Error(input.name().empty() ? input.type() : input.name(), e.what())
-                              .what());
+                          named(input.name().empty() ? input.type() : input.name(), e.what()));
     }
+}
+
+std::string input_fingerprint(const Node& input, const Context& ctx)
+{
+    try {
+        return input.fingerprint(ctx);
+    } catch (...) {
+        rethrow_as_input(input);
+    }
+}
+
+std::string roi_key(const OIIO::ROI& roi)
+{
+    if (!roi.defined())
+        return "all";
+    return std::to_string(roi.xbegin) + "," + std::to_string(roi.ybegin) + ","
+           + std::to_string(roi.xend) + "," + std::to_string(roi.yend);
 }
 
 }  // namespace
@@ -144,17 +163,14 @@ const ParamSpec& Node::spec(std::string_view name) const
                                + "' (parameters: " + (known.empty() ? "none" : known) + ")");
 }
 
-const Value& Node::value(std::string_view name) const
+Value Node::value(std::string_view name) const
 {
+    std::lock_guard<std::recursive_mutex> lock(m_mutex);
     const ParamSpec& s = spec(name);
     return m_values[size_t(&s - m_params.data())];
 }
 
-Value Node::param(std::string_view name) const
-{
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    return value(name);
-}
+Value Node::param(std::string_view name) const { return value(name); }
 
 std::string Node::string_param(std::string_view name) const
 {
@@ -203,51 +219,56 @@ void Node::set_params(const Value& object)
     }
 }
 
-std::string Node::fingerprint() const
+std::string Node::own_fingerprint(const Context& ctx) const
 {
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
     uint64_t h = fnv1a(type());
-    for (size_t i = 0; i < m_params.size(); ++i)
-        h = fnv1a(m_params[i].name + "=" + m_values[i].dump() + "\n", h);
-    h = fnv1a(identity(), h);
-    for (size_t i = 0; i < m_inputs.size(); ++i) {
-        if (m_connected[i])
-            h = fnv1a(m_inputs[i].name + "<" + input_fingerprint(*m_connected[i]) + "\n", h);
-        else if (input_required(m_inputs[i]))
-            throw Error(ErrorKind::Usage, context(),
-                        "input '" + m_inputs[i].name + "' is not connected");
+    std::vector<std::pair<std::string, NodeRef>> inputs;
+    {
+        std::lock_guard<std::recursive_mutex> lock(m_mutex);
+        for (size_t i = 0; i < m_params.size(); ++i)
+            h = fnv1a(m_params[i].name + "=" + m_values[i].dump() + "\n", h);
+        for (size_t i = 0; i < m_inputs.size(); ++i) {
+            if (m_connected[i])
+                inputs.emplace_back(m_inputs[i].name, m_connected[i]);
+            else if (input_required(m_inputs[i]))
+                throw Error(ErrorKind::Usage, context(),
+                            "input '" + m_inputs[i].name + "' is not connected");
+        }
     }
+    h = fnv1a(identity(ctx), h);
+    for (const auto& [name, node] : inputs)
+        h = fnv1a(name + "<" + input_fingerprint(*node, ctx) + "\n", h);
     char text[17];
     std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
     return text;
 }
 
-Result Node::result(OIIO::ROI roi, int nthreads)
+std::string Node::fingerprint(const Context& ctx) const
 {
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
+    const Context c = in_evaluation(ctx);
+    return c.evaluation->fingerprint(this, [&] { return own_fingerprint(c); });
+}
+
+Result Node::result(const Context& ctx)
+{
+    const Context c = in_evaluation(ctx);
+    const std::shared_ptr<ResultCache>& cache = ResultCache::shared();
     Result r;
     try {
-        r.fingerprint = fingerprint();
-        // A cached image serves any region it covers; a cached error only the region that
-        // made it (another region may well succeed: one outside the data window fails).
-        if (m_cache.fingerprint == r.fingerprint
-            && (m_cache_roi == roi
-                || (m_cache.ok()
-                    && (!m_cache_roi.defined() || (roi.defined() && contains(m_cache_roi, roi))))))
-            return m_cache;
+        r.fingerprint = fingerprint(c);
+        // The region's own result, else the whole image's (it answers any region inside it).
+        r.image = cache->find(r.fingerprint + "@" + roi_key(c.roi));
+        if (!r.image && c.roi.defined())
+            if (auto all = cache->find(r.fingerprint + "@all"); all && contains(all->roi(), c.roi))
+                r.image = all;
+        if (r.image)
+            return r;
         ++m_computes;
-        // The previous image, if only this node still holds it (m_cache and m_cache_owned),
-        // becomes the spare that output_buffer() hands to compute().
-        if (m_cache_owned && m_cache_owned.use_count() == 2) {
-            m_cache.image.reset();
-            m_spare = std::move(*m_cache_owned);
-        }
-        m_cache_owned.reset();
-        OIIO::ImageBuf image = compute(roi, nthreads);
+        OIIO::ImageBuf image = compute(c);
         if (image.has_error())
             throw Error(context(), image.geterror());
-        m_cache_owned = std::make_shared<OIIO::ImageBuf>(std::move(image));
-        r.image = m_cache_owned;
+        r.image = std::make_shared<const OIIO::ImageBuf>(std::move(image));
+        cache->insert(r.fingerprint + "@" + roi_key(c.roi), r.image);
     } catch (const InputFailed& e) {
         r.error = e.what();  // an input's own error, already naming the node that failed
         r.error_kind = e.kind();
@@ -257,60 +278,57 @@ Result Node::result(OIIO::ROI roi, int nthreads)
     } catch (const std::exception& e) {
         r.error = named(context(), e.what());
     }
-    m_spare = OIIO::ImageBuf();  // not kept past a compute, failed or not
-    m_cache = r;
-    m_cache_roi = roi;
     return r;
 }
 
-OIIO::ImageBuf Node::output_buffer(const OIIO::ImageSpec& spec, bool* reused)
+OIIO::ImageBuf Node::evaluate(const Context& ctx)
 {
-    if (reused)
-        *reused = false;
-    const OIIO::ImageSpec& old = m_spare.spec();
-    if (m_spare.initialized() && m_spare.localpixels() && old.x == spec.x && old.y == spec.y
-        && old.width == spec.width && old.height == spec.height && old.depth == spec.depth
-        && old.nchannels == spec.nchannels && old.format == spec.format
-        && old.channelformats.empty() && spec.channelformats.empty()) {
-        OIIO::ImageBuf out = std::move(m_spare);
-        m_spare = OIIO::ImageBuf();  // a moved-from ImageBuf has no state to clear()
-        out.specmod() = spec;  // names, windows and attributes of the new image
-        if (reused)
-            *reused = true;
-        return out;
-    }
-    return OIIO::ImageBuf(spec, OIIO::InitializePixels::No);
-}
-
-OIIO::ImageBuf Node::evaluate(OIIO::ROI roi, int nthreads)
-{
-    Result r = result(roi, nthreads);
+    Result r = result(ctx);
     OIIO::ImageBuf out;
     if (!r.ok()) {
         out.errorfmt("{}", r.error);
         return out;
     }
-    if (roi.defined() && r.image->roi() != roi)
-        out = OIIO::ImageBufAlgo::crop(*r.image, roi, nthreads);
+    if (ctx.roi.defined() && r.image->roi() != ctx.roi)
+        out = OIIO::ImageBufAlgo::crop(*r.image, ctx.roi, ctx.nthreads);
     else
         out.copy(*r.image);
     return out;
 }
 
-uint64_t Node::compute_count() const
+Layout Node::layout(const Context& ctx) const
 {
-    std::lock_guard<std::recursive_mutex> lock(m_mutex);
-    return m_computes;
+    const Context c = in_evaluation(ctx);
+    try {
+        fingerprint(c);  // the same refusals as evaluate (a missing input, a missing file)
+        return compute_layout(c);
+    } catch (const InputFailed&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(e.kind(), {}, named(context(), e.what()));
+    } catch (const std::exception& e) {
+        throw Error(named(context(), e.what()));
+    }
 }
 
-std::shared_ptr<const OIIO::ImageBuf> Node::input_image(std::string_view input, OIIO::ROI roi,
-                                                        int nthreads) const
+std::shared_ptr<const OIIO::ImageBuf> Node::input_image(std::string_view input,
+                                                        const Context& ctx) const
 {
     NodeRef n = required_input(input);
-    Result r = n->result(roi, nthreads);
+    Result r = n->result(ctx);
     if (!r.ok())
         throw InputFailed(r.error_kind, r.error);
     return r.image;
+}
+
+Layout Node::input_layout(std::string_view input, const Context& ctx) const
+{
+    NodeRef n = required_input(input);
+    try {
+        return n->layout(ctx);
+    } catch (...) {
+        rethrow_as_input(*n);
+    }
 }
 
 }  // namespace idmatte::nodes

@@ -45,34 +45,66 @@ std::string file_identity(const std::string& path)
 
 FileRef open_source_file(const std::string& path) { return Cache::shared()->open(path); }
 
+namespace {
+
+// Where the beauty over `roi` comes from, and what the output covers: the layer's part (or
+// the first with R, G, B) over its data window, black over the layer's when there is none.
+struct BeautyPlan {
+    int part = -1;       // -1: no beauty there, the output is black
+    OIIO::ROI covered;   // what is read from the part
+    OIIO::ROI window;    // what the output covers
+    OIIO::ROI display;
+};
+
+BeautyPlan plan_beauty(const File& file, const Layer& layer, OIIO::ROI roi)
+{
+    BeautyPlan p;
+    p.window = roi.defined() ? roi : layer.data_window();
+    p.display = layer.spec().roi_full();
+    const int part = beauty_subimage(file, &layer);
+    if (part < 0)
+        return p;
+    const OIIO::ImageSpec& spec = file.specs()[size_t(part)];
+    p.covered = roi.defined() ? OIIO::roi_intersection(roi, spec.roi()) : spec.roi();
+    if (!roi.defined())
+        p.window = p.covered;
+    if (p.covered.npixels() > 0) {
+        p.part = part;
+        p.display = spec.roi_full();  // read_beauty keeps the part's display window
+    }
+    return p;
+}
+
+}  // namespace
+
+Layout source_beauty_layout(const File& file, const Layer& layer, OIIO::ROI roi)
+{
+    const BeautyPlan p = plan_beauty(file, layer, roi);
+    Layout out;
+    out.data_window = p.window;
+    out.data_window.chbegin = 0, out.data_window.chend = 4;
+    out.display_window = p.display;
+    out.display_window.chbegin = 0, out.display_window.chend = 4;
+    out.channels = { "R", "G", "B", "A" };
+    return out;
+}
+
 OIIO::ImageBuf read_source_beauty(const File& file, const Layer& layer, OIIO::ROI roi,
                                   int nthreads)
 {
     // The beauty where the file has one, black (A = 0) where it has none: a Keyer's matte_only
     // output and the mattes need no beauty.
-    OIIO::ROI window = roi.defined() ? roi : layer.data_window();
-    const int part = beauty_subimage(file, &layer);
-    OIIO::ROI covered;
-    if (part >= 0) {
-        const OIIO::ImageSpec& spec = file.specs()[size_t(part)];
-        covered = roi.defined() ? OIIO::roi_intersection(roi, spec.roi()) : spec.roi();
-        if (!roi.defined())
-            window = covered;
-    }
-    if (part >= 0 && covered.npixels() > 0) {
-        OIIO::ImageBuf rgba = read_beauty(file, layer, covered, nthreads);
-        if (rgba.roi() != window)
-            rgba = OIIO::ImageBufAlgo::crop(rgba, window, nthreads);
+    const BeautyPlan p = plan_beauty(file, layer, roi);
+    if (p.part >= 0) {
+        OIIO::ImageBuf rgba = read_beauty(file, layer, p.covered, nthreads);
+        if (rgba.roi() != p.window)
+            rgba = OIIO::ImageBufAlgo::crop(rgba, p.window, nthreads);
         return rgba;
     }
-    OIIO::ImageSpec out(window.width(), window.height(), 4, OIIO::TypeDesc::FLOAT);
-    out.x = window.xbegin;
-    out.y = window.ybegin;
-    const OIIO::ImageSpec& spec = layer.spec();
-    out.full_x = spec.full_x;
-    out.full_y = spec.full_y;
-    out.full_width = spec.full_width;
-    out.full_height = spec.full_height;
+    OIIO::ImageSpec out(p.window.width(), p.window.height(), 4, OIIO::TypeDesc::FLOAT);
+    out.x = p.window.xbegin;
+    out.y = p.window.ybegin;
+    out.set_roi_full(p.display);
     out.default_channel_names();
     return OIIO::ImageBuf(out, OIIO::InitializePixels::Yes);
 }

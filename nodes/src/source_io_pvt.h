@@ -2,6 +2,7 @@
 #pragma once
 // How CryptoSource reaches files: paths, identities, the shared cache, the beauty.
 #include <idmatte/file.h>
+#include <idmatte/nodes/node.h>
 
 #include <OpenImageIO/imagebuf.h>
 
@@ -23,6 +24,8 @@ std::string resolve_source_path(const std::string& text, const std::string& base
 std::string file_identity(const std::string& path);
 /// Open a file through the core's shared cache.
 FileRef open_source_file(const std::string& path);
+/// What read_source_beauty gives, without reading pixels.
+Layout source_beauty_layout(const File& file, const Layer& layer, OIIO::ROI roi);
 /// The beauty RGBA of `file` over `roi` (the layer's part first, else the first part with
 /// R, G, B); zeros over the layer's data window when the file has none.
 OIIO::ImageBuf read_source_beauty(const File& file, const Layer& layer, OIIO::ROI roi,

@@ -9,6 +9,8 @@ The same nodes as the C++ library ``idmatte::nodes``, wired in Python::
     key.pick(120, 45); key.unpick(30, 80)               # edit key.params["matte_list"]
     key.params["matte_list"] = 'bunny2:body, "comma, inside"'
     rgba = key.evaluate()                               # numpy float32 (h, w, 4)
+    ctx = nodes.Context(frame=12, roi=(0, 0, 256, 256)) # an evaluation: frame, region, ...
+    part = key.evaluate(ctx); key.layout(ctx)           # the region; its windows, no pixels
     grade = nodes.MatteGrade(src, key, transform={"type": "cdl", "slope": [1.2, 1.0, 0.8]})
     out = grade.evaluate()                              # in + matte * (ocio(in) - in)
     g = nodes.Graph.load("comp.json"); g["grade"].evaluate()
@@ -19,12 +21,16 @@ Rules every node follows:
   every other keyword is a parameter. ``node.params`` is a live mapping: setting an item
   changes the node (type-checked against the parameter's default; a wrong type or value
   raises idmatte.Error naming ``node.param``).
-- ``evaluate()`` returns a read-only float32 numpy array (h, w, channels) over the node's data
-  window (or over ``roi=(xbegin, ybegin, xend, yend)``), a view of the node's cached result
-  (no copy; ``.copy()`` it to modify). ``evaluate_imagebuf()`` gives an OpenImageIO ImageBuf.
+- Every evaluation takes a Context (frame, roi, nthreads, variables); nodes hold no frame of
+  their own, so one graph serves two frames or two regions at once from two threads.
+- ``evaluate(ctx)`` returns a read-only float32 numpy array (h, w, channels) over the node's
+  data window (or over the context's ``roi=(xbegin, ybegin, xend, yend)``), a view of the
+  shared cached result (no copy; ``.copy()`` it to modify). ``evaluate_imagebuf()`` gives an
+  OpenImageIO ImageBuf; ``layout(ctx)`` the windows and channels without computing pixels.
   The GIL is released while evaluating.
-- A node recomputes only when its fingerprint (parameters, inputs, file identity) changed:
-  a Keyer's list change re-runs only the matte kernel, a grade change only the grade.
+- Results live in one shared cache (cache_stats()) under (fingerprint, region): a Keyer's list
+  change re-runs only the matte kernel, a grade change only the grade, and frames or regions
+  switched back and forth are computed once while they fit.
 - Errors raise idmatte.Error with the message the C++ node puts on its ImageBuf; it starts
   with the name of the node that failed.
 """
@@ -39,6 +45,7 @@ _n = _idmatte._nodes
 
 __all__ = [
     "ColorConvert",
+    "Context",
     "CryptoSource",
     "Decrypt",
     "Graph",
@@ -49,7 +56,64 @@ __all__ = [
     "Node",
     "Params",
     "Preview",
+    "cache_stats",
+    "clear_cache",
+    "set_cache_limit",
 ]
+
+
+class Context:
+    """What one evaluation is for: ``frame`` (what a ``####`` token in a CryptoSource file
+    stands for, default 1), ``roi`` (xbegin, ybegin, xend, yend; None: everything),
+    ``nthreads`` (0: OpenImageIO's setting) and ``variables`` (named JSON values a host adds).
+    Immutable; make one per request."""
+
+    __slots__ = ("frame", "roi", "nthreads", "variables")
+
+    def __init__(self, frame=1, roi=None, nthreads=0, variables=None):
+        object.__setattr__(self, "frame", int(frame))
+        object.__setattr__(self, "roi", None if roi is None else tuple(int(v) for v in roi))
+        object.__setattr__(self, "nthreads", int(nthreads))
+        object.__setattr__(self, "variables", dict(variables or {}))
+        if self.roi is not None and len(self.roi) != 4:
+            raise TypeError("Context.roi must be (xbegin, ybegin, xend, yend)")
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a Context is immutable: make another")
+
+    def _args(self):
+        return (self.frame, self.roi, self.nthreads, _json.dumps(self.variables))
+
+    def __repr__(self):
+        return (f"nodes.Context(frame={self.frame}, roi={self.roi}, nthreads={self.nthreads}, "
+                f"variables={self.variables!r})")
+
+
+def _context(context, roi, nthreads):
+    """The Context of an evaluate() call: the one given, else one from roi / nthreads (a roi
+    tuple in the first position is taken as the roi, as before contexts)."""
+    if isinstance(context, Context):
+        return context
+    if context is not None:
+        roi = context
+    return Context(roi=roi, nthreads=nthreads)
+
+
+def cache_stats():
+    """The shared node result cache as a dict: hits, misses, evictions, entries, bytes and
+    max_bytes (also under idmatte.cache_stats()["results"])."""
+    return dict(_n.cache_stats())
+
+
+def set_cache_limit(max_bytes):
+    """Bound the shared node result cache to ``max_bytes`` (least recently used results are
+    evicted first; default $IDMATTE_NODE_CACHE_MB megabytes, else 1 GiB)."""
+    _n.set_cache_limit(int(max_bytes))
+
+
+def clear_cache():
+    """Drop every cached node result (arrays already returned stay valid) and reset its stats."""
+    _n.clear_cache()
 
 
 class Params(_MutableMapping):
@@ -182,16 +246,23 @@ class Node:
         """How many times this node computed its image (cached evaluations not counted)."""
         return self._h.compute_count
 
-    def evaluate(self, roi=None, *, nthreads=0):
-        """The node's image: a read-only float32 numpy array (h, w, channels).
+    def evaluate(self, context=None, *, roi=None, nthreads=0):
+        """The node's image in ``context`` (a Context; default frame 1, the whole image): a
+        read-only float32 numpy array (h, w, channels).
 
-        Covers the data window, or ``roi`` = (xbegin, ybegin, xend, yend). A view of the
-        node's cached result (no copy). Raises idmatte.Error naming the node that failed.
-        The GIL is released while evaluating.
+        Covers the data window, or the context's roi (xbegin, ybegin, xend, yend); a roi tuple
+        or ``roi=`` alone is a context with that region. A view of the shared cached result
+        (no copy). Raises idmatte.Error naming the node that failed (idmatte.UsageError for a
+        bad parameter or a missing input). The GIL is released while evaluating.
         """
-        return self._h.evaluate(roi, nthreads)
+        return self._h.evaluate(*_context(context, roi, nthreads)._args())
 
-    def evaluate_imagebuf(self, roi=None, *, nthreads=0):
+    def layout(self, context=None):
+        """What evaluate(context) gives, without computing pixels: {"data_window": (x0, y0,
+        x1, y1), "display_window": (...), "channels": [...], "format": "float"}."""
+        return self._h.layout(*_context(context, None, 0)._args())
+
+    def evaluate_imagebuf(self, context=None, *, roi=None, nthreads=0):
         """The node's image as an OpenImageIO ImageBuf (a copy), with its windows, channel
         names and string attributes.
 
@@ -199,8 +270,9 @@ class Node:
         """
         from ._interop import to_imagebuf
 
-        array = self.evaluate(roi, nthreads=nthreads)
-        data, display, channels, attributes = self._h.layout(roi, nthreads)
+        ctx = _context(context, roi, nthreads)
+        array = self.evaluate(ctx)
+        data, display, channels, attributes = self._h.result_layout(*ctx._args())
         buf = to_imagebuf(array, data_window=data, display_window=display, channels=channels)
         for name, value in attributes.items():
             buf.specmod().attribute(name, value)
@@ -242,14 +314,9 @@ class CryptoSource(Node):
         """The manifest in use {name: id_hex} (the override's when one is set)."""
         return self._h.manifest()
 
-    @property
-    def frame(self):
-        """The frame a ``####`` token in ``file`` stands for."""
-        return self._h.frame()
-
-    @frame.setter
-    def frame(self, value):
-        self._h.set_frame(int(value))
+    def resolved_path(self, frame=1):
+        """The path ``file`` names for ``frame`` (its frame token replaced)."""
+        return self._h.resolved_path(int(frame))
 
 
 class Keyer(Node):
@@ -264,22 +331,23 @@ class Keyer(Node):
 
     _type = "Keyer"
 
-    def pick(self, x, y):
+    def pick(self, x, y, context=None):
         """Eyedropper add at pixel (x, y): edits ``params["matte_list"]`` as FORMAT.md says.
 
         Adds the highest-ranked id there that is not 0, has coverage > 0 and is not yet in
         the list (so repeated picks on an edge walk down the ranks); with single_selection
         the list is replaced. Nothing there: the list is unchanged. Returns a dict: found,
-        id, name, coverage, rank, entry, and the new entries and list. GIL released.
+        id, name, coverage, rank, entry, and the new entries and list. Picks on the frame of
+        ``context`` (default 1). GIL released.
         """
-        return self._h.pick(int(x), int(y))
+        return self._h.pick(int(x), int(y), _context(context, None, 0).frame)
 
-    def unpick(self, x, y):
+    def unpick(self, x, y, context=None):
         """Eyedropper remove at (x, y): the highest-ranked id there that the list selects is
         removed, with every entry naming it (by name, by a name hashing to it, or raw).
         Returns the same dict as pick(). GIL released.
         """
-        return self._h.unpick(int(x), int(y))
+        return self._h.unpick(int(x), int(y), _context(context, None, 0).frame)
 
     @property
     def manifest(self):
@@ -311,7 +379,8 @@ class Decrypt(Node):
 class MatteGrade(Node):
     """An OpenColorIO transform applied only through a matte: in + matte * (ocio(in) - in).
 
-    Inputs ``image`` and ``matte`` (its A channel; not connected: everywhere). Parameters:
+    Inputs ``image`` and ``matte`` (its A channel; not connected: refused with
+    idmatte.UsageError unless ``whole_image`` is True, which grades everywhere). Parameters:
     ``transform`` - {"type": "cdl", "slope", "offset", "power", "sat"}, {"type":
     "exposure_contrast", "exposure", "contrast", "pivot"}, {"type": "colorspace", "src",
     "dst"} or {"type": "look", "name"}; ``premultiplied`` (default True: colour is
@@ -413,17 +482,31 @@ class Graph:
         """Raise idmatte.Error naming the node when an input is missing or there is a cycle."""
         self._g.check()
 
-    def set_frame(self, frame):
-        """The frame ``####`` tokens in CryptoSource files stand for."""
-        self._g.set_frame(int(frame))
-
     def set(self, assignment):
         """Set a parameter from text "node.param=value" (as ``idmatte --set``)."""
         self._g.set_from_text(assignment)
 
-    def evaluate(self, name=None, roi=None, *, nthreads=0):
-        """Evaluate node ``name`` (default: output) as Node.evaluate does."""
-        return self[name or self.output].evaluate(roi, nthreads=nthreads)
+    def evaluate(self, context=None, name=None, *, roi=None, nthreads=0):
+        """Evaluate node ``name`` (default: output) in ``context`` as Node.evaluate does
+        (a node name in the first position is taken as ``name``)."""
+        if isinstance(context, str):
+            context, name = name, context
+        return self[name or self.output].evaluate(_context(context, roi, nthreads))
+
+    def layout(self, context=None, name=None):
+        """Node ``name``'s (default: output) layout in ``context``, as Node.layout."""
+        return self[name or self.output].layout(context)
+
+    def provenance(self, name=None, frame=1):
+        """What an output of node ``name`` (default: output) was made from, as the CLI records
+        it in ``idmatte/graph``: {"graph", "sources", "lists"}."""
+        return _json.loads(self._g.provenance_json(name or "", int(frame)))
+
+    @property
+    def frame_pattern(self):
+        """The first CryptoSource file with a frame token, joined to the graph's folder ("" when
+        none has one): the sequence the graph reads."""
+        return self._g.frame_pattern()
 
     def __repr__(self):
         return f"nodes.Graph({self.names!r}, output={self.output!r})"

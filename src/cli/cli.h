@@ -26,6 +26,10 @@
 #include <string>
 #include <vector>
 
+namespace idmatte::nodes {
+class Graph;
+}
+
 namespace idmatte::cli {
 
 /// The exit code of a run that failed with an error of this kind, decided by kind alone:
@@ -54,6 +58,9 @@ struct Step {
     bool bottom_origin = false;        ///< --pick:origin=bottom (Nuke's y)
     int int_value = 0;                 ///< modifiers that are numbers or flags
     std::string text_value;            ///< modifiers that are words
+    /// --graph: the graph, loaded once with its --set assignments applied; every frame
+    /// evaluates it in a context of its own (frames run in parallel on one graph).
+    std::shared_ptr<nodes::Graph> graph;
 };
 
 struct Options {

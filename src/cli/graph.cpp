@@ -1,31 +1,18 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// --graph and --set: run a node graph file (nodes/include/idmatte/nodes/graph.h) per frame.
+// --graph and --set: a node graph file (nodes/include/idmatte/nodes/graph.h), loaded once when
+// the run is planned and evaluated per frame, each frame in its own context.
 #include "cli.h"
 
 #include <idmatte/nodes.h>
 
 namespace idmatte::cli {
 
-namespace {
-
-// The graph of a --graph step with its --set assignments applied, for one frame.
-nodes::Graph load_graph(const Step& step, int frame)
-{
-    nodes::Graph g = nodes::Graph::load(step.arg);
-    for (const std::string& assignment : step.entries)
-        g.set_from_text(assignment);
-    g.set_frame(frame);
-    return g;
-}
-
-}  // namespace
-
 void plan_graph(PlanState& ps, Step& step)
 {
     try {
-        nodes::Graph g = nodes::Graph::load(step.arg);
+        step.graph = std::make_shared<nodes::Graph>(nodes::Graph::load(step.arg));
         // A CryptoSource file with a frame token makes the run a sequence over its frames.
-        step.path = PathPattern(g.frame_pattern());
+        step.path = PathPattern(step.graph->frame_pattern());
     } catch (const Error& e) {
         throw Error(ErrorKind::Usage, {}, e.what());
     }
@@ -42,7 +29,9 @@ void plan_set(PlanState& ps, Step& step)
         throw Error(ErrorKind::Usage, step.name, "needs --graph before it");
     ps.graph->entries.push_back(step.arg);
     try {
-        load_graph(*ps.graph, 1);  // check the assignments now, before any work
+        ps.graph->graph->set_from_text(step.arg);  // checked now, before any work
+        // The frame pattern may come from a file set here.
+        ps.graph->path = PathPattern(ps.graph->graph->frame_pattern());
     } catch (const Error& e) {
         throw Error(ErrorKind::Usage, {}, e.what());
     }
@@ -50,18 +39,19 @@ void plan_set(PlanState& ps, Step& step)
 
 void run_graph(FrameState& st, const Step& step)
 {
-    nodes::Graph g = load_graph(step, st.frame);
+    const nodes::Graph& g = *step.graph;
+    const nodes::Context ctx(st.frame, {}, st.options->threads);
     for (const nodes::NodeRef& n : g.nodes())
         if (auto src = std::dynamic_pointer_cast<nodes::CryptoSource>(n))
-            st.inputs_seen.push_back(src->resolved_path());
-    OIIO::ImageBuf out = g.evaluate({}, {}, st.options->threads);
-    if (out.has_error())
-        throw Error(ErrorKind::Input, step.arg, out.geterror());
-    // What the output was made from, as a matte records its list.
-    out.specmod().attribute("idmatte/graph", g.provenance().dump());
+            st.inputs_seen.push_back(src->resolved_path(st.frame));
+    const nodes::Result out = g.result({}, ctx);
+    if (!out.ok())
+        throw Error(out.error_kind, step.arg, out.error);
     Result r;
     r.kind = ResultKind::Color;
-    r.image = std::move(out);
+    r.image.copy(*out.image);  // the shared result stays as the cache holds it
+    // What the output was made from, as a matte records its list.
+    r.image.specmod().attribute("idmatte/graph", g.provenance({}, ctx).dump());
     st.result = std::move(r);
 }
 

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -30,13 +31,31 @@ public:
     const char* type() const override { return "Image"; }
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int) override
+    // The image is state the parameters do not hold: the fingerprint must cover it, or two
+    // ImageNodes would share one cached result.
+    std::string identity(const Context&) const override { return std::to_string(m_serial); }
+    OIIO::ImageBuf compute(const Context& ctx) override
     {
-        return roi.defined() ? OIIO::ImageBufAlgo::crop(m_image, roi) : m_image;
+        return ctx.roi.defined() ? OIIO::ImageBufAlgo::crop(m_image, ctx.roi) : m_image;
+    }
+    Layout compute_layout(const Context& ctx) const override
+    {
+        Layout l;
+        l.data_window = ctx.roi.defined() ? OIIO::roi_intersection(ctx.roi, m_image.roi())
+                                          : m_image.roi();
+        l.display_window = m_image.roi_full();
+        l.channels = m_image.spec().channelnames;
+        return l;
     }
 
 private:
     OIIO::ImageBuf m_image;
+    uint64_t m_serial = next_serial();
+    static uint64_t next_serial()
+    {
+        static std::atomic<uint64_t> serial { 0 };
+        return ++serial;
+    }
 };
 
 const int W = 37, H = 23;  // not a multiple of any block size

@@ -3,7 +3,8 @@
 
 /// @file nodes.h
 /// idmatte's compositing nodes for host applications (link idmatte::nodes):
-///   node.h   the node interface (inputs, typed parameters, evaluate, fingerprints)
+///   node.h   the node interface (contexts, inputs, typed parameters, evaluate, layout)
+///   result_cache.h  the one shared cache of node results
 ///   crypto.h CryptoSource, Keyer (with pick / unpick), Keyable, Preview, Decrypt
 ///   color.h  MatteGrade, ColorConvert (OpenColorIO through a matte)
 ///   merge.h  Merge (over, through an optional mask)
@@ -17,3 +18,4 @@
 #include <idmatte/nodes/graph.h>
 #include <idmatte/nodes/merge.h>
 #include <idmatte/nodes/node.h>
+#include <idmatte/nodes/result_cache.h>

@@ -36,6 +36,10 @@ OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* ma
                            const Value& transform, bool premultiplied,
                            const std::string& config = {}, OIIO::ROI roi = {}, int nthreads = 0);
 
+/// What apply_color gives of an image of layout `image` over `roi`: the same channels and
+/// display window, float, over `roi` clipped to the data window.
+Layout colour_layout(Layout image, const OIIO::ROI& roi);
+
 /// A transform only through a matte. Inputs `image` and `matte` (any node; its A channel).
 /// Parameters: `transform` (above), `premultiplied` (the image has associated alpha; default
 /// true, as renders and CryptoSource have), `config` (an .ocio path; empty: the default),
@@ -48,7 +52,8 @@ public:
     bool input_required(const InputSpec& input) const override;
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
     void check_param(const std::string& name, const Value& value) const override;
 };
 
@@ -59,9 +64,13 @@ class ColorConvert : public Node {
 public:
     explicit ColorConvert(std::string name = {});
     const char* type() const override { return "ColorConvert"; }
+    /// The transform the parameters make (colorspace or display). Throws Error (Usage) when
+    /// neither `dst` nor `display` is set.
+    Value transform() const;
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
     void check_param(const std::string& name, const Value& value) const override;
 };
 

@@ -21,22 +21,24 @@ struct CryptoLayer {
     std::shared_ptr<const Manifest> manifest;
 };
 
-/// The crypto layer of `source` as `node` sees it; throws Error naming `node` when `source` is
-/// no CryptoNode.
-CryptoLayer source_layer(const Node& node, const NodeRef& source);
+/// The crypto layer of `source` as `node` sees it in `ctx`; throws Error naming `node` when
+/// `source` is no CryptoNode.
+CryptoLayer source_layer(const Node& node, const NodeRef& source, const Context& ctx);
 
 /// Nodes that carry a crypto layer downstream (a CryptoSource; a Keyer passes its source's on).
 class CryptoNode : public Node {
 public:
-    /// The layer and manifest this node's image comes from. Throws Error naming the node.
-    virtual CryptoLayer crypto_layer() const = 0;
+    /// The layer and manifest this node's image comes from in `ctx` (its frame's file).
+    /// Throws Error naming the node.
+    virtual CryptoLayer crypto_layer(const Context& ctx = {}) const = 0;
 
 protected:
     using Node::Node;
 };
 
 /// A file's RGBA beauty and one of its crypto layers.
-/// Parameters: `file` (a path; may hold a frame token such as `####`, see set_frame), `layer`
+/// Parameters: `file` (a path; may hold a frame token such as `####`: the context's frame),
+/// `layer`
 /// (a name or unambiguous suffix; empty for the only layer), `manifest` (a sidecar JSON
 /// manifest that overrides the file's, empty for none).
 /// Output: the beauty RGBA over the data window (float; zeros when the file has no RGB).
@@ -47,32 +49,30 @@ public:
     explicit CryptoSource(std::string name = {});
     const char* type() const override { return "CryptoSource"; }
 
-    CryptoLayer crypto_layer() const override;
-    /// The open file (opened, or reopened when it changed on disk). Throws Error.
-    FileRef file() const;
-    /// The path the `file` parameter names now: relative paths joined to base_dir(), the
-    /// frame token replaced by frame().
-    std::string resolved_path() const;
+    CryptoLayer crypto_layer(const Context& ctx = {}) const override;
+    /// The open file of ctx's frame (opened once per evaluation, through the core's cache: a
+    /// file changed on disk is read again). Throws Error.
+    FileRef file(const Context& ctx = {}) const;
+    /// The path the `file` parameter names for `frame`: relative paths joined to base_dir(),
+    /// the frame token replaced by the frame.
+    std::string resolved_path(int frame = 1) const;
 
     /// The folder relative `file` paths are relative to (a graph file's folder); empty: the
     /// current directory.
     void set_base_dir(std::string dir);
     const std::string& base_dir() const { return m_base_dir; }
-    /// The frame a `####` token in `file` stands for.
-    void set_frame(int frame);
-    int frame() const { return m_frame; }
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
-    std::string identity() const override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
+    std::string identity(const Context& ctx) const override;
 
 private:
-    CryptoLayer open_crypto_layer() const;
+    CryptoLayer open_crypto_layer(const Context& ctx) const;
+    std::string manifest_path(int frame) const;
 
     std::string m_base_dir;
-    int m_frame = 1;
-    mutable FileRef m_file;
-    mutable std::string m_file_identity;
+    // The override manifest last read (a cache: the newest file identity it was read for).
     mutable std::string m_manifest_key;
     mutable std::shared_ptr<const Manifest> m_manifest_override;
 };
@@ -89,38 +89,36 @@ public:
     explicit Keyer(std::string name = {});
     const char* type() const override { return "Keyer"; }
 
-    CryptoLayer crypto_layer() const override;
-    /// The list resolved against the source's layer (cached per list and layer).
-    Selection selection() const;
+    CryptoLayer crypto_layer(const Context& ctx = {}) const override;
+    /// The list resolved against the source's layer in `ctx` (cached per list and layer).
+    Selection selection(const Context& ctx = {}) const;
     /// The list as entries.
     std::vector<std::string> entries() const;
     /// What the list selects, as the 3D side names it: each selected id's manifest name, else
     /// its raw id entry (`<float>`), in the order of the selection's ids.
-    std::vector<std::string> selected_names() const;
+    std::vector<std::string> selected_names(const Context& ctx = {}) const;
 
     /// Eyedropper add at pixel (x, y): the highest-ranked id there that is not 0, has coverage
     /// > 0 and is not yet in the list is appended (by its manifest name, else as a raw id);
     /// with single_selection the list is replaced by it. Repeated picks on an edge walk down
     /// the ranks. Nothing found (background, 0 coverage, outside): the list is unchanged.
     /// Returns what was picked (found = false when nothing). Throws Error naming the node.
-    Pick pick(int x, int y);
+    Pick pick(int x, int y, const Context& ctx = {});
     /// Eyedropper remove at (x, y): the highest-ranked id there that the list selects is
     /// removed: every entry naming it (by name, by a name that hashes to it, or as a raw id).
-    Pick unpick(int x, int y);
+    Pick unpick(int x, int y, const Context& ctx = {});
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
     void check_param(const std::string& name, const Value& value) const override;
 
 private:
-    Pick edit(int x, int y, PickMode mode);
+    Pick edit(int x, int y, PickMode mode, const Context& ctx);
+    // The last resolved list (a cache keyed by list text and layer, not evaluation state).
     mutable std::string m_selection_key;
     mutable Selection m_selection;
     mutable CryptoLayer m_selection_layer;  // keeps the objects the key's addresses name alive
-    // The source image (and unpremult) whose RGB the previous `rgba` output holds: a list
-    // change then rewrites only A of the reused image.
-    std::shared_ptr<const OIIO::ImageBuf> m_rgb_source;
-    bool m_rgb_unpremult = false;
 };
 
 /// The keyable image: R, G the coverage-weighted id colours, B the rank-0 id (bit-exact, so an
@@ -131,7 +129,8 @@ public:
     const char* type() const override { return "Keyable"; }
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
 };
 
 /// The colour preview artists know from Nuke. Input `source`, optional `highlight` (a Keyer:
@@ -142,7 +141,8 @@ public:
     const char* type() const override { return "Preview"; }
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
     void check_param(const std::string& name, const Value& value) const override;
 };
 
@@ -156,7 +156,8 @@ public:
     const char* type() const override { return "Decrypt"; }
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
 };
 
 }  // namespace idmatte::nodes

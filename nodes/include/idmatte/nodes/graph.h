@@ -54,8 +54,6 @@ public:
     /// Set a parameter from command-line text "node.param=value": the value is read as JSON
     /// when it parses as JSON of the parameter's type, else taken as a string. Throws Error.
     void set_from_text(std::string_view assignment);
-    /// The frame a `####` token in CryptoSource files stands for.
-    void set_frame(int frame);
     /// True when some CryptoSource file holds a frame token.
     bool has_frame_token() const;
     /// The first CryptoSource file with a frame token, joined to the graph's folder (the
@@ -66,17 +64,20 @@ public:
     /// `idmatte/graph` records it: {"graph": to_json() (with any set_from_text applied),
     /// "sources": [the resolved files of the CryptoSources it reads], "lists": {keyer name:
     /// {"list": its list text, "names": [what the list selects, selected_names()]}}}. Only the
-    /// nodes `name` depends on are listed. Throws Error as evaluate() would fail.
-    Value provenance(std::string_view name = {}) const;
+    /// nodes `name` depends on are listed; sources and names are ctx's (its frame's files).
+    /// Throws Error as evaluate() would fail.
+    Value provenance(std::string_view name = {}, const Context& ctx = {}) const;
 
     /// Check connections (every required input connected, inputs in the graph, no cycle).
     /// Throws Error naming `context` and the node.
     void check(const std::string& context = "graph") const;
 
-    /// Evaluate `name` (empty: output()). Never throws: errors are on the ImageBuf; an unknown
-    /// name is such an error too.
-    OIIO::ImageBuf evaluate(std::string_view name = {}, OIIO::ROI roi = {},
-                            int nthreads = 0) const;
+    /// Evaluate `name` (empty: output()) in `ctx`. Never throws: errors are on the ImageBuf;
+    /// an unknown name is such an error too. A graph is evaluated for several contexts (frames,
+    /// regions) at once from several threads.
+    OIIO::ImageBuf evaluate(std::string_view name = {}, const Context& ctx = {}) const;
+    /// The same as the shared result (no copy of the pixels); never throws.
+    Result result(std::string_view name = {}, const Context& ctx = {}) const;
 
 private:
     std::vector<NodeRef> m_nodes;

@@ -16,7 +16,8 @@ public:
     const char* type() const override { return "Merge"; }
 
 protected:
-    OIIO::ImageBuf compute(OIIO::ROI roi, int nthreads) override;
+    OIIO::ImageBuf compute(const Context& ctx) override;
+    Layout compute_layout(const Context& ctx) const override;
     void check_param(const std::string& name, const Value& value) const override;
 };
 
