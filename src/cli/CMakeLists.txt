@@ -11,6 +11,7 @@ add_executable(idmatte_cli
     batch.cpp
     graph.cpp
     view.cpp
+    author.cpp
 )
 set_target_properties(idmatte_cli PROPERTIES OUTPUT_NAME idmatte)
 target_link_libraries(idmatte_cli PRIVATE idmatte idmatte_nodes idmatte_sampler nlohmann_json::nlohmann_json

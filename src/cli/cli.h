@@ -89,7 +89,7 @@ CommandLine parse_command_line(int argc, const char* const* argv);
 // Per-frame state and the command table (commands.cpp; the steps: steps.h, plan.cpp, run.cpp;
 // help.cpp)
 
-enum class ResultKind { None, Matte, Color, Rgba, Decrypt, Render };
+enum class ResultKind { None, Matte, Color, Rgba, Decrypt, Render, Layers };
 const char* result_kind_name(ResultKind kind);
 
 /// The current result of the chain: what the next -o writes.
@@ -103,6 +103,8 @@ struct Result {
     bool inverted = false;
     bool split = false;                   ///< Decrypt: one file per name
     std::optional<Scene> scene;           ///< Render: parsed, rendered by -o
+    std::vector<LayerRef> layers;         ///< Layers: merged, encrypted or packed (author.h)
+    OIIO::ImageBuf beauty;                ///< Layers: their beauty, if any
 };
 
 /// A matte made ahead, in the one pass over the layer, for its step to take.
@@ -118,6 +120,7 @@ struct FrameState {
     int frame = 0;
     bool batch = false;
     std::string input;  ///< the current input path (this frame's)
+    std::vector<std::string> stack;  ///< every input of the frame so far, oldest first
     FileRef file;       ///< opened on first use
     std::string layer_name;
     std::vector<std::string> entries;  ///< the current list
@@ -142,10 +145,12 @@ struct PlanState {
     std::string default_type;    ///< -d TYPE: the type of the outputs that follow
     std::vector<std::string> warnings;
     bool has_input = false;
+    int stacked = 0;  ///< inputs so far (two-input steps take the last two)
     bool render_pending = false;
     bool split = false;  ///< the current decrypt writes one file per name
     std::vector<std::string> outputs;  ///< output pattern texts, to refuse duplicates
     std::vector<std::string> inputs;
+    Step* authoring = nullptr;  ///< the --cryptomerge / --encrypt a --layer after it limits
     Step* graph = nullptr;  ///< the last --graph step (its --set assignments go into its entries)
     int rank_readers = 0;   ///< steps that read a layer's ranks (a matte, a pick, a decrypt, ...)
     bool only_mattes_read_ranks = true;  ///< ... and they are all --matte / --matte-file of one layer

@@ -15,6 +15,7 @@ const char* result_kind_name(ResultKind kind)
     case ResultKind::Rgba: return "RGBA image";
     case ResultKind::Decrypt: return "decrypt";
     case ResultKind::Render: return "render";
+    case ResultKind::Layers: return "crypto layers";
     default: return "nothing";
     }
 }
@@ -102,10 +103,33 @@ std::vector<Command> make_table()
              "One matte channel per manifest name (safe, unique channel names; the real names in "
              "the header attribute idmatte/channel_names).",
              plan_decrypt, run_decrypt),
-        step("--render", "SCENE", {},
+        step("--render", "SCENE",
+             { { "holdout", "a list of object names (wildcards) rendered as holdouts: they hide "
+                            "what is behind them but count for the null id", true } },
              "Render a scene JSON with the reference sampler; the next -o writes it (.exr), and "
              "the written file becomes the input of what follows.",
              plan_render, run_render),
+        step("--cryptomerge", nullptr,
+             { { "mode", "over (default: A over B) or plus (A + B, exact for holdout-split renders)" },
+               { "depth", "ranks kept (default: the larger input depth)" },
+               { "drop-a", "a list of ids removed from A first (their coverage becomes nothing)", true },
+               { "drop-b", "a list of ids removed from B first", true } },
+             "Merge the crypto layers of the two most recent inputs (the earlier is A, the "
+             "foreground): every layer both have, or --layer's; beauty A over B (or A + B). "
+             "-o writes an .exr that becomes the input of what follows.",
+             plan_cryptomerge, run_cryptomerge),
+        step("--encrypt", nullptr,
+             { { "name", "the new id's name (required)" },
+               { "mode", "over (default), under or plus" },
+               { "channel", "the matte's channel (default: A, else Y, else its only channel)" },
+               { "depth", "ranks kept (default: the layer's)" } },
+             "Add the last input's matte to the layer of the input before it as a new named id "
+             "(Encryptomatte); --layer chooses the layer when the file has several.",
+             plan_encrypt, run_encrypt),
+        step("--crypto-pack", nullptr, {},
+             "Every crypto layer of the inputs so far, with the first one's beauty, in one .exr "
+             "(two layers of one name are an error).",
+             plan_crypto_pack, run_crypto_pack),
         step("--graph", "GRAPH",  {},
              "Evaluate a node graph file (JSON, see the README) for each frame; -o writes its "
              "output node. A CryptoSource file with #### makes a sequence (--frames).",

@@ -88,6 +88,8 @@ void check_output_path(const std::string& path, ResultKind kind, bool split, boo
                                    + "' files (use .exr, or .png/.tif/.jpg for pictures)");
     if (kind == ResultKind::Render && format != "openexr")
         throw Error(ErrorKind::Usage, path, "a render is written as .exr");
+    if (kind == ResultKind::Layers && format != "openexr")
+        throw Error(ErrorKind::Usage, path, "crypto layers are written as .exr (float32 ids)");
     if (kind == ResultKind::Decrypt && !split && format != "openexr")
         throw Error(ErrorKind::Usage, path, "--decrypt writes one channel per name: use .exr (or :split=1)");
     if (folder_known) {
@@ -112,9 +114,33 @@ void check_colorspace(const std::string& name)
     }
 }
 
+namespace {
+
+// Authored layers (merge, encrypt, pack) and their beauty, as one EXR.
+std::vector<std::string> write_authored(const Result& r, const std::string& path,
+                                        const WriteSettings& settings, int nthreads)
+{
+    std::error_code ec;
+    if (settings.kept && fs::exists(path, ec)) {
+        settings.kept->push_back(path);
+        return {};
+    }
+    WriteLayersOptions options;
+    if (!settings.compression.empty())
+        options.compression = settings.compression;
+    options.temporary_hooks = registry_hooks();
+    options.nthreads = nthreads;
+    write_layers(path, r.layers, r.beauty, options);
+    return { path };
+}
+
+}  // namespace
+
 std::vector<std::string> write_result(const Result& r, const std::string& path,
                                       const WriteSettings& settings, int nthreads)
 {
+    if (r.kind == ResultKind::Layers)
+        return write_authored(r, path, settings, nthreads);
     if (r.kind == ResultKind::None || r.kind == ResultKind::Render
         || (!r.layer && r.kind != ResultKind::Color))
         throw Error(ErrorKind::Output, path, "nothing to write");

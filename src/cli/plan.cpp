@@ -83,6 +83,7 @@ void plan_input(PlanState& ps, Step& step)
 {
     step.path = PathPattern(step.arg);
     ps.has_input = true;
+    ++ps.stacked;
     ps.kind = ResultKind::None;
     ps.inputs.push_back(step.arg);
 }
@@ -99,6 +100,12 @@ void plan_layer(PlanState& ps, Step& step)
 {
     if (step.arg.empty())
         throw Error(ErrorKind::Usage, "--layer", "empty layer name");
+    if (ps.kind == ResultKind::Layers && ps.authoring) {
+        // `A B --cryptomerge --layer L`: the layer the step before works on (INTERFACE.md).
+        ps.authoring->mods["layer"] = step.arg;
+        step.text_value = "authoring";
+        return;
+    }
     if (ps.rank_readers > 0)
         ps.only_mattes_read_ranks = false;  // mattes of two layers: not one pass over one
 }
@@ -196,6 +203,8 @@ void plan_decrypt(PlanState& ps, Step& step)
 void plan_render(PlanState& ps, Step& step)
 {
     step.path = PathPattern(step.arg);
+    if (auto it = step.mods.find("holdout"); it != step.mods.end())
+        step.entries = parse_list_arg("--render:holdout", it->second);
     ps.kind = ResultKind::Render;
     ps.render_pending = true;
     ps.inputs.push_back(step.arg);
@@ -298,10 +307,11 @@ void plan_output(PlanState& ps, Step& step)
     }
     if (auto it = step.mods.find("colorspace"); it != step.mods.end())
         check_colorspace(it->second);
-    if (ps.kind == ResultKind::Render) {
-        // After the render is written, it is the input of what follows.
+    if (ps.kind == ResultKind::Render || ps.kind == ResultKind::Layers) {
+        // After a render or authored layers are written, the file is the input of what follows.
         ps.render_pending = false;
         ps.has_input = true;
+        ++ps.stacked;
         ps.kind = ResultKind::None;
         ps.inputs.push_back(step.arg);
     }
@@ -319,7 +329,8 @@ std::string step_text(const Step& step)
 bool makes_result(const std::string& name)
 {
     return name == "--matte" || name == "--matte-file" || name == "--keyable"
-           || name == "--preview" || name == "--decrypt";
+           || name == "--preview" || name == "--decrypt" || name == "--cryptomerge"
+           || name == "--encrypt" || name == "--crypto-pack";
 }
 
 }  // namespace

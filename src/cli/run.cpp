@@ -135,6 +135,7 @@ void make_matte(FrameState& st, const Step* step = nullptr)
 void run_input(FrameState& st, const Step& step)
 {
     st.input = step.path.at(st.frame);
+    st.stack.push_back(st.input);
     st.file.reset();
     st.result = Result();
 }
@@ -154,6 +155,8 @@ void run_info(FrameState& st, const Step& step)
 
 void run_layer(FrameState& st, const Step& step)
 {
+    if (step.text_value == "authoring")
+        return;  // it named the layer of the --cryptomerge / --encrypt before it
     st.layer_name = step.arg;
     if (st.file || !st.input.empty())
         st.layer();  // fail here, naming the layer, rather than at the next command
@@ -279,6 +282,8 @@ void run_render(FrameState& st, const Step& step)
     Result r;
     r.kind = ResultKind::Render;
     r.scene = load_scene(step.path.at(st.frame));
+    if (auto it = step.mods.find("holdout"); it != step.mods.end())
+        set_holdouts(*r.scene, it->second, "--render:holdout");
     st.result = std::move(r);
 }
 
@@ -301,6 +306,7 @@ void run_output(FrameState& st, const Step& step)
         const auto written = write_render_output(*st.result.scene, path, st.options->threads);
         st.written.insert(st.written.end(), written.begin(), written.end());
         st.input = written.front();
+        st.stack.push_back(st.input);
         st.file.reset();
         st.result = Result();
         return;
@@ -320,6 +326,13 @@ void run_output(FrameState& st, const Step& step)
     for (const std::string& k : kept)
         st.warnings.push_back(k + ": exists; not overwritten (--no-clobber)");
     st.written.insert(st.written.end(), written.begin(), written.end());
+    if (st.result.kind == ResultKind::Layers && !written.empty()) {
+        // The authored file is the input of what follows (as a render's is).
+        st.input = path;
+        st.stack.push_back(path);
+        st.file.reset();
+        st.result = Result();
+    }
 }
 
 void run_step(FrameState& state, const Step& step)

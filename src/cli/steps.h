@@ -47,4 +47,12 @@ void run_decrypt(FrameState& st, const Step& step);
 void run_render(FrameState& st, const Step& step);
 void run_output(FrameState& st, const Step& step);
 
+// Authoring (author.cpp): results of kind Layers.
+void plan_cryptomerge(PlanState& ps, Step& step);
+void run_cryptomerge(FrameState& st, const Step& step);
+void plan_encrypt(PlanState& ps, Step& step);
+void run_encrypt(FrameState& st, const Step& step);
+void plan_crypto_pack(PlanState& ps, Step& step);
+void run_crypto_pack(FrameState& st, const Step& step);
+
 }  // namespace idmatte::cli
