@@ -24,6 +24,11 @@ echo "== matte of bunny1:* and the keyable image"
 echo "== bunny2 graded warmer through its matte: the node graph examples/comp.json"
 # comp.json reads ../demo/render.exr (relative to itself); --set points it at this run's render.
 "$idmatte" --graph "$here/examples/comp.json" --set "src.file=$out/render.exr" -o "$out/graded.png"
+echo "== split by holdouts, merged back: the plus merge is the full render"
+"$idmatte" --render:holdout='bunny1:*' "$here/examples/demo.json" -o "$out/no_bunny1.exr"
+"$idmatte" --render:holdout='set:*, bunny2:*, flower:*' "$here/examples/demo.json" -o "$out/bunny1_only.exr"
+"$idmatte" "$out/no_bunny1.exr" "$out/bunny1_only.exr" --cryptomerge:mode=plus -o "$out/merged.exr"
+"$idmatte" "$out/merged.exr" --layer CryptoObject --preview:mode=colors -o "$out/merged.png"
 echo
 echo "demo outputs:"
 ls -1 "$out" | sed "s|^|  $out/|"

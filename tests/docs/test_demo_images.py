@@ -14,7 +14,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("IDMATTE_BUILD", ROOT / "build"))
-PICTURES = ("keyable.png", "preview.png", "matte.png", "graded.png")
+PICTURES = ("keyable.png", "preview.png", "matte.png", "graded.png", "merged.png")
 
 
 def pixels(path):

@@ -82,6 +82,13 @@ def test_author_example_runs_and_prints_what_it_says(tmp_path):
     assert (tmp_path / "merged.exr").is_file()
 
 
+def test_author_cli_example_runs(tmp_path):
+    (_, code), = examples("author_cli")
+    run_here(tmp_path, ["bash", "-euo", "pipefail"], code)
+    for name in ("merged.exr", "enc.exr", "merged.png"):
+        assert (tmp_path / name).is_file(), name
+
+
 def test_host_cmake_snippet_is_the_host_example():
     # The README's CMake lines for a host application are the ones examples/host builds with
     # (ctest host_example builds and runs it against an installed prefix).
