@@ -5,6 +5,11 @@ A frame of `n` overlapping anti-aliased discs on a grid, one crypto layer "Crypt
 depth 6 plus a half RGBA beauty, like a render: most pixels are covered by one disc (one rank
 in use, the others 0), edges by two or three. Ids are MurmurHash3 of "obj_NNNN" with the
 manifest inline. Generated in bands of rows, so a UHD frame needs a band of scratch memory.
+
+Production-scale manifests (issue 22): with `city=N` the discs are named like a city scene's
+props (/city/block_BBBB/prop_PPP/geo, visible disc i is prop i // 250 of block i % 250, so every
+block shows a few) and the manifest lists N names; the pixels do not depend on N, so a 1,536-name
+and a 250,000-name file differ only in their headers.
 """
 
 import math
@@ -20,13 +25,30 @@ DEPTH = 6
 SIZES = {"1080p": (1920, 1080), "uhd": (3840, 2160)}
 
 
-def frame_ranks(width, height, n, y0, y1):
-    """(ids uint32 (rows, width, DEPTH), coverage float32) of rows [y0, y1)."""
+def disc_names(n, city=0):
+    """The names of the `n` discs: obj_NNNN, or city props when `city` (see the module doc)."""
+    if city:
+        return [ref.city_name((i % 250) * 1000 + i // 250) for i in range(n)]
+    return ["obj_%04d" % i for i in range(n)]
+
+
+def manifest_text(n, city=0):
+    """The manifest of a frame of `n` discs: their names, or `city` city names (the discs' among
+    them) when city > n."""
+    names = disc_names(n, city)
+    if city > n:
+        return ref.city_manifest_json(city, extra=names)
+    return ref.manifest_json(names)
+
+
+def frame_ranks(width, height, n, y0, y1, names=None):
+    """(ids uint32 (rows, width, DEPTH), coverage float32) of rows [y0, y1); `names` are the
+    discs' names (default obj_NNNN)."""
     cols = max(1, int(math.ceil(math.sqrt(n * width / height))))
     rows = int(math.ceil(n / cols))
     cw, ch = width / cols, height / rows
     radius = 0.62 * max(cw, ch)
-    ids = np.array([ref.hash_name("obj_%04d" % i) for i in range(n)], np.uint32)
+    ids = np.array([ref.hash_name(s) for s in (names or disc_names(n))], np.uint32)
     z = (np.arange(n) * 7919) % 101  # depth order, front = small
     ys, xs = np.mgrid[y0:y1, 0:width].astype(np.float32) + 0.5
     cx, cy = np.floor(xs / cw).astype(np.int64), np.floor(ys / ch).astype(np.int64)
@@ -57,19 +79,21 @@ def frame_ranks(width, height, n, y0, y1):
     return cid, share.astype(np.float32)
 
 
-def write_input(path, size="1080p", n=1536, compression="zip", tiled=False):
-    """Write one input file (skipped when it exists); returns its path."""
+def write_input(path, size="1080p", n=1536, compression="zip", tiled=False, city=0):
+    """Write one input file (skipped when it exists); returns its path. `city`: see the module
+    doc. `size` is a key of SIZES or (width, height)."""
     path = Path(path)
     if path.exists():
         return path
-    width, height = SIZES[size]
+    width, height = SIZES[size] if isinstance(size, str) else size
+    names = disc_names(n, city)
     ids = np.empty((height, width, DEPTH), np.uint32)
     cov = np.empty((height, width, DEPTH), np.float32)
     band = 270
     for y0 in range(0, height, band):
         y1 = min(height, y0 + band)
-        ids[y0:y1], cov[y0:y1] = frame_ranks(width, height, n, y0, y1)
-    manifest = ref.manifest_json(["obj_%04d" % i for i in range(n)])
+        ids[y0:y1], cov[y0:y1] = frame_ranks(width, height, n, y0, y1, names)
+    manifest = manifest_text(n, city)
     layer = ref.CryptoLayer("CryptoObject", ids, cov, manifest=manifest)
     spec, pixels = ref.crypto_part([layer], width, height, compression=compression,
                                    tiled=(64, 64) if tiled else None)
@@ -83,5 +107,8 @@ def write_input(path, size="1080p", n=1536, compression="zip", tiled=False):
 if __name__ == "__main__":
     import time
     t0 = time.perf_counter()
-    p = write_input(sys.argv[1], *(sys.argv[2:3] or ["1080p"]), n=int(sys.argv[3]) if len(sys.argv) > 3 else 1536)
+    # inputs.py OUT.exr [1080p|uhd] [discs] [city names]
+    p = write_input(sys.argv[1], *(sys.argv[2:3] or ["1080p"]),
+                    n=int(sys.argv[3]) if len(sys.argv) > 3 else 1536,
+                    city=int(sys.argv[4]) if len(sys.argv) > 4 else 0)
     print(p, time.perf_counter() - t0)

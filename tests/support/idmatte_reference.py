@@ -6,7 +6,8 @@ It must never import or call idmatte: it is what idmatte is checked against. Eve
 plain Python, numpy and OpenImageIO's Python module.
 
 Ids from names   murmur3_32, djb2, fix_exponent, hash_name, id_hex, layer_key, manifest_json,
-                 bits_to_float (FORMAT.md's test vectors: tests/python/test_fixtures.py)
+                 bits_to_float; murmur3_32_fixed / fix_exponent_array (numpy, many names of one
+                 length), city_name / city_manifest_json (production-scale manifests) (FORMAT.md's test vectors: tests/python/test_fixtures.py)
 Reading          read_image, crypto_attributes, layer_attributes, read_manifest, rank_channels,
                  read_layer_truth, matte_of_ids, TruthLayer / truth_layers (every layer of a file)
 Writing          CryptoLayer + crypto_part + write_exr (multi-part, several layers per part),
@@ -70,6 +71,44 @@ def murmur3_32(data: bytes, seed: int = 0) -> int:
     return h
 
 
+def murmur3_32_fixed(data: np.ndarray) -> np.ndarray:
+    """murmur3_32 (seed 0) of every row of `data` (uint8, n x length, one name per row, all of
+    one length): the same algorithm vectorised with numpy, for manifests of a million names."""
+    data = np.ascontiguousarray(data, dtype=np.uint8)
+    n, length = data.shape
+    c1, c2 = np.uint32(0xCC9E2D51), np.uint32(0x1B873593)
+
+    def rotl(x, r):
+        return (x << np.uint32(r)) | (x >> np.uint32(32 - r))
+
+    h = np.zeros(n, np.uint32)
+    nblocks = length // 4
+    blocks = data[:, :4 * nblocks].copy().view("<u4")
+    with np.errstate(over="ignore"):
+        for i in range(nblocks):
+            k = rotl(blocks[:, i] * c1, 15) * c2
+            h = rotl(h ^ k, 13) * np.uint32(5) + np.uint32(0xE6546B64)
+        tail = data[:, 4 * nblocks:].astype(np.uint32)
+        if tail.shape[1]:
+            k = np.zeros(n, np.uint32)
+            for j in range(tail.shape[1] - 1, -1, -1):
+                k ^= tail[:, j] << np.uint32(8 * j)
+            h ^= rotl(k * c1, 15) * c2
+        h ^= np.uint32(length)
+        h ^= h >> np.uint32(16)
+        h *= np.uint32(0x85EBCA6B)
+        h ^= h >> np.uint32(13)
+        h *= np.uint32(0xC2B2AE35)
+        h ^= h >> np.uint32(16)
+    return h
+
+
+def fix_exponent_array(h: np.ndarray) -> np.ndarray:
+    """fix_exponent of every element of a uint32 array."""
+    e = (h >> np.uint32(23)) & np.uint32(0xFF)
+    return np.where((e == 0) | (e == 0xFF), h ^ np.uint32(1 << 23), h).astype(np.uint32)
+
+
 def djb2(data: bytes) -> int:
     h = 5381
     for c in data:
@@ -104,6 +143,38 @@ def layer_key(layer: str) -> str:
 
 def manifest_json(names, kind=MURMUR) -> str:
     return json.dumps({n: id_hex(n, kind) for n in names})
+
+
+def city_name(index: int) -> str:
+    """The `index`-th name of a production-scale scene: /city/block_BBBB/prop_PPP/geo, 1,000
+    props per block."""
+    return "/city/block_%04d/prop_%03d/geo" % divmod(index, 1000)
+
+
+def _digits(values, width):
+    """ASCII decimal digits of `values` (n,), zero-padded to `width`: uint8 (n, width)."""
+    powers = 10 ** np.arange(width - 1, -1, -1)
+    return (values[:, None] // powers % 10 + ord("0")).astype(np.uint8)
+
+
+def city_manifest_json(count: int, extra=()) -> str:
+    """The manifest JSON of the first `count` city names (city_name order, ids by
+    murmur3_32_fixed) then the names in `extra` (hashed one by one). Built as one byte array: a
+    million names take a second, not the ten that a dict and json.dumps take."""
+    index = np.arange(count)
+    template = np.frombuffer(city_name(0).encode(), np.uint8)
+    rows = np.tile(template, (count, 1))
+    rows[:, 12:16] = _digits(index // 1000, 4)  # /city/block_BBBB/prop_PPP/geo
+    rows[:, 22:25] = _digits(index % 1000, 3)
+    ids = fix_exponent_array(murmur3_32_fixed(rows)) if count else np.zeros(0, np.uint32)
+    hexdigits = np.frombuffer(b"0123456789abcdef", np.uint8)
+    shifts = np.arange(28, -4, -4, dtype=np.uint32)
+    hex_rows = hexdigits[(ids[:, None] >> shifts) & np.uint32(15)]
+    quote, colon, comma = (np.full((count, 1), ord(c), np.uint8) for c in '":,')
+    entries = np.hstack([quote, rows, quote, colon, quote, hex_rows, quote, comma])
+    text = entries.tobytes().decode()[:-1]
+    tail = ",".join(json.dumps(n) + ":" + json.dumps(id_hex(n)) for n in extra)
+    return "{" + text + ("," if text and tail else "") + tail + "}"
 
 
 def bits_to_float(bits: int) -> float:
