@@ -15,6 +15,7 @@ add_library(idmatte_nodes
     src/matte_input.cpp
     src/merge.cpp
     src/graph.cpp
+    src/looks.cpp
 )
 target_include_directories(idmatte_nodes PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

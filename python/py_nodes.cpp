@@ -293,7 +293,17 @@ void declare_nodes(py::module_& parent)
                  py::gil_scoped_release release;
                  return g.provenance(name, N::Context(frame)).dump();
              })
-        .def("frame_pattern", &N::Graph::frame_pattern);
+        .def("frame_pattern", &N::Graph::frame_pattern)
+        .def("export_looks",
+             [](const N::Graph& g, py::handle path, int frame) {
+                 const std::string p = path_argument(path, "path");
+                 py::gil_scoped_release release;
+                 g.export_looks(p, N::Context(frame));
+             })
+        .def("looks_json", [](const N::Graph& g, int frame) {
+            py::gil_scoped_release release;
+            return g.looks(N::Context(frame)).dump();
+        });
 
     m.def("cache_stats", [] {
         const auto& cache = N::ResultCache::shared();

@@ -502,6 +502,19 @@ class Graph:
         it in ``idmatte/graph``: {"graph", "sources", "lists"}."""
         return _json.loads(self._g.provenance_json(name or "", int(frame)))
 
+    def export_looks(self, path, frame=1):
+        """Hand the grades back to 3D: each MatteGrade whose transform is a CDL as an ASC CDL
+        ColorCorrection in ``path`` (a .ccc; id = the node's name, Description = its matte
+        list; OpenColorIO's FileTransform reads it by cccid), and ``looks.json`` beside it
+        (``path`` with the extension .json): {grade name: {"transform", "list", "names",
+        "keyer"}}, names being what the list selects in the source's manifest for ``frame``;
+        a colorspace or look transform is recorded there by name. GIL released."""
+        self._g.export_looks(path, int(frame))
+
+    def looks(self, frame=1):
+        """What export_looks writes to looks.json, as a dict."""
+        return _json.loads(self._g.looks_json(int(frame)))
+
     @property
     def frame_pattern(self):
         """The first CryptoSource file with a frame token, joined to the graph's folder ("" when

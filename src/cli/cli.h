@@ -222,6 +222,10 @@ void plan_graph(PlanState& ps, Step& step);
 void run_graph(FrameState& st, const Step& step);
 /// --set NODE.PARAM=VALUE: recorded on the --graph step before it, applied on every frame.
 void plan_set(PlanState& ps, Step& step);
+/// --export-looks PATH: after --graph, each CDL MatteGrade as an ASC CDL ColorCorrection in
+/// PATH (.ccc) and looks.json beside it (nodes::Graph::export_looks), for each frame's lists.
+void plan_export_looks(PlanState& ps, Step& step);
+void run_export_looks(FrameState& st, const Step& step);
 
 // Running (batch.cpp)
 

@@ -138,6 +138,11 @@ std::vector<Command> make_table()
              "After --graph: override a parameter for this run (--set key.matte_list=bunny2; "
              "JSON for non-string parameters).",
              plan_set, [](FrameState&, const Step&) {}),
+        step("--export-looks", "PATH.ccc", {},
+             "After --graph: write each CDL MatteGrade as an ASC CDL ColorCorrection (id = the "
+             "node's name, description = its list) and looks.json beside it (each grade's list "
+             "and the names it selects), for the 3D side.",
+             plan_export_looks, run_export_looks),
         step("-o", "PATH",
              { { "keep-metadata", "1: copy the layer's cryptomatte/* metadata (sidecar manifests "
                                   "become inline)" },

@@ -37,6 +37,22 @@ void plan_set(PlanState& ps, Step& step)
     }
 }
 
+void plan_export_looks(PlanState& ps, Step& step)
+{
+    if (!ps.graph)
+        throw Error(ErrorKind::Usage, step.name, "needs --graph before it");
+    step.graph = ps.graph->graph;
+    step.path = PathPattern(step.arg);
+}
+
+void run_export_looks(FrameState& st, const Step& step)
+{
+    const std::string path = step.path.at(st.frame);
+    step.graph->export_looks(path, nodes::Context(st.frame, {}, st.options->threads));
+    st.written.push_back(path);
+    st.written.push_back(nodes::looks_json_path(path));
+}
+
 void run_graph(FrameState& st, const Step& step)
 {
     const nodes::Graph& g = *step.graph;

@@ -194,3 +194,16 @@ def test_missing_input_and_bad_parameter_are_usage_errors(scene_exr):
         key.params["output"] = "sideways"
     with pytest.raises(idmatte.UsageError, match=r"not connected"):
         key.layout()
+
+
+def test_graph_export_looks_matches_the_cli_record(scene_exr, tmp_path):
+    src = nodes.CryptoSource(file=str(scene_exr), layer="CryptoObject", name="src")
+    key = nodes.Keyer(src, name="key", matte_list="bunny1:*")
+    grade = nodes.MatteGrade(src, key, name="grade",
+                             transform={"type": "cdl", "slope": [1.5, 1.0, 0.5]})
+    g = nodes.Graph([src, key, grade], output="grade")
+    g.export_looks(tmp_path / "looks.ccc")
+    looks = json.loads((tmp_path / "looks.json").read_text())
+    assert looks == g.looks()
+    assert sorted(looks["grade"]["names"]) == ["bunny1:body", "bunny1:nose"]
+    assert 'id="grade"' in (tmp_path / "looks.ccc").read_text()

@@ -6,6 +6,8 @@
 #include <idmatte/error.h>
 #include <idmatte/nodes.h>
 
+#include "test_util.h"
+
 #include <OpenColorIO/OpenColorIO.h>
 #include <OpenImageIO/imagebufalgo.h>
 
@@ -14,6 +16,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 
 namespace OCIO = OCIO_NAMESPACE;
 using namespace idmatte::nodes;
@@ -303,3 +306,60 @@ TEST(MatteGrade, BadTransformsAreRefusedNamingTheNode)
 }
 
 }  // namespace
+
+// The grades handed back to 3D: OpenColorIO's own FileTransform reads looks.ccc by cccid, and
+// applying it equals the MatteGrade where the matte is 1 (and the MatteGrade leaves the input
+// where it is 0); a colour-space grade is in looks.json by name, not in the .ccc.
+TEST(Looks, ExportedCdlReadByOcioFileTransformEqualsTheGrade)
+{
+    auto image = std::make_shared<ImageNode>("plate", test_image(false));
+    auto matte = std::make_shared<ImageNode>("key", test_matte());
+    auto grade = std::make_shared<MatteGrade>("warm_grade");
+    grade->set_input("image", image);
+    grade->set_input("matte", matte);
+    grade->set_param("transform", node_transform("cdl"));
+    grade->set_param("premultiplied", false);
+    auto convert = std::make_shared<MatteGrade>("to_srgb");
+    convert->set_input("image", grade);
+    convert->set_param("whole_image", true);
+    convert->set_param("transform", node_transform("colorspace"));
+    Graph g;
+    for (const NodeRef& n : std::vector<NodeRef> { image, matte, grade, convert })
+        g.add(n);
+    const std::string ccc = idtest::temp_dir() + "/looks.ccc";
+    g.export_looks(ccc);
+
+    auto file = OCIO::FileTransform::Create();
+    file->setSrc(ccc.c_str());
+    file->setCCCId("warm_grade");
+    const auto cpu = OCIO::Config::CreateRaw()->getProcessor(file)->getDefaultCPUProcessor();
+    const OIIO::ImageBuf in = test_image(false), out = grade->evaluate();
+    ASSERT_FALSE(out.has_error()) << out.geterror();
+    int inside = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            float px[4], got[4];
+            in.getpixel(x, y, px);
+            out.getpixel(x, y, got);
+            if (matte_at(x, y) == 1.f) {
+                cpu->applyRGBA(px);
+                ++inside;
+                for (int c = 0; c < 3; ++c)
+                    EXPECT_NEAR(got[c], px[c], 1e-5f) << x << "," << y;
+            } else if (matte_at(x, y) == 0.f) {
+                for (int c = 0; c < 3; ++c)
+                    EXPECT_TRUE(same_bits(got[c], px[c])) << x << "," << y;
+            }
+        }
+    EXPECT_GT(inside, 100);
+    // Only CDLs are ColorCorrections; the colour-space grade is named in looks.json.
+    auto missing = OCIO::FileTransform::Create();
+    missing->setSrc(ccc.c_str());
+    missing->setCCCId("to_srgb");
+    EXPECT_THROW(OCIO::Config::CreateRaw()->getProcessor(missing), OCIO::Exception);
+    std::ifstream json_in(looks_json_path(ccc));
+    const Value looks = Value::parse(json_in);
+    EXPECT_EQ(looks["to_srgb"]["transform"], node_transform("colorspace"));
+    EXPECT_EQ(looks["warm_grade"]["transform"], node_transform("cdl"));
+    EXPECT_EQ(looks["warm_grade"]["list"], "");  // its matte is no Keyer
+}

@@ -21,6 +21,10 @@
 
 namespace idmatte::nodes {
 
+/// Where Graph::export_looks writes looks.json for a .ccc at `ccc_path` (its extension
+/// replaced by .json: looks.ccc -> looks.json).
+std::string looks_json_path(const std::string& ccc_path);
+
 class Graph {
 public:
     Graph() = default;
@@ -67,6 +71,17 @@ public:
     /// nodes `name` depends on are listed; sources and names are ctx's (its frame's files).
     /// Throws Error as evaluate() would fail.
     Value provenance(std::string_view name = {}, const Context& ctx = {}) const;
+
+    /// What each MatteGrade does, for the 3D side: {grade name: {"transform": its transform
+    /// (a colorspace or look recorded by name), "list": its matte Keyer's list text, "names":
+    /// what that list selects in the source's manifest (Keyer::selected_names), "keyer": the
+    /// Keyer's name}}; list and names are empty when the matte is no Keyer. For ctx's frame.
+    Value looks(const Context& ctx = {}) const;
+    /// Write each MatteGrade whose transform is a CDL as an ASC CDL ColorCorrection (id = the
+    /// node's name, Description = its list) in one ColorCorrectionCollection at `path` (OCIO's
+    /// own CDL writer; read back by a FileTransform with that cccid), and looks() beside it at
+    /// looks_json_path(path). Both written atomically. Throws Error naming the path.
+    void export_looks(const std::string& path, const Context& ctx = {}) const;
 
     /// Check connections (every required input connected, inputs in the graph, no cycle).
     /// Throws Error naming `context` and the node.
