@@ -18,10 +18,16 @@ DEB_OPTIONAL :=
 # viewer (in headless Chromium).
 PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability tests/view
 
+# The rank decoder's private OpenEXR (cmake/idmatte_fast_exr.cmake) is downloaded and compiled
+# once, by $(BUILD); the fuzz and sanitizer builds link that copy (or, as $(BUILD) does when it
+# is configured without it, Debian's). Read when a recipe runs, after $(BUILD) is configured.
+BUILD_EXR_PREFIX = $(shell sed -n 's/^IDMATTE_FAST_EXR_INSTALL_DIR:INTERNAL=//p' $(BUILD)/CMakeCache.txt)
+SHARED_EXR_ARGS = $(if $(BUILD_EXR_PREFIX),-DIDMATTE_FAST_EXR_PREFIX=$(BUILD_EXR_PREFIX),-DIDMATTE_FAST_EXR=OFF)
+
 include mk/fuzz.mk
 include mk/sanitize.mk
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build shared-exr test demo bench clean
 
 all: build
 
@@ -51,11 +57,23 @@ configure: $(BUILD)/CMakeCache.txt
 build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+shared-exr: configure
+	$(if $(BUILD_EXR_PREFIX),cmake --build $(BUILD) -j $(JOBS) --target openexr_fast)
+
+# Every suite runs even when one fails (the target fails if any did), and the time each took
+# is printed at the end (mk/timed.py).
+TEST_TIMES = $(abspath $(BUILD))/test-times.txt
+TIMED = $(PYTHON) mk/timed.py $(TEST_TIMES)
 test: deps build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
-	PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
-	    $(PYTHON) -m pytest -q -rs $(PYTEST_SUITES)
-	$(MAKE) --no-print-directory fuzz-smoke
+	@rm -f $(TEST_TIMES); status=0; \
+	$(TIMED) ctest -- ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600 \
+	    || status=1; \
+	for suite in $(PYTEST_SUITES); do \
+	    PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
+	        $(TIMED) $$suite -- $(PYTHON) -m pytest -q -rs $$suite || status=1; \
+	done; \
+	$(TIMED) fuzz-smoke -- $(MAKE) --no-print-directory fuzz-smoke || status=1; \
+	echo "== make test: time per suite"; $(TIMED); exit $$status
 
 demo: build
 	@bash examples/demo.sh $(BUILD)

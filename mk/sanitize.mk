@@ -1,6 +1,7 @@
 # Sanitizers (issue 6). Included from the top-level Makefile:
 #   make sanitize   build everything with ASan + UBSan (IDMATTE_SANITIZE=ON) into build-sanitize/
 #                   and run ctest, then the CLI-driven pytest suites, then the Python suite.
+#                   The private OpenEXR is linked from $(BUILD), which is configured for it.
 # The Python extension is loaded into an uninstrumented /usr/bin/python3, so ASan's runtime must
 # come first: the Python suites run with LD_PRELOAD=libasan (and libubsan) of the compiler that
 # built the extension, and with leak detection off (CPython keeps its objects alive at exit by
@@ -14,11 +15,12 @@ SAN_LIBS = $(shell $(SANITIZE_CXX) -print-file-name=libasan.so) $(shell $(SANITI
 
 .PHONY: sanitize sanitize-build
 
-$(SANITIZE_BUILD)/CMakeCache.txt: | deps
+# The private OpenEXR is $(BUILD)'s (Makefile, SHARED_EXR_ARGS): compiled plainly, as ever.
+$(SANITIZE_BUILD)/CMakeCache.txt: | deps shared-exr
 	CXX=$(SANITIZE_CXX) cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	    -DIDMATTE_SANITIZE=ON -DPython_EXECUTABLE=$(PYTHON)
+	    -DIDMATTE_SANITIZE=ON -DPython_EXECUTABLE=$(PYTHON) $(SHARED_EXR_ARGS)
 
-sanitize-build: $(SANITIZE_BUILD)/CMakeCache.txt
+sanitize-build: shared-exr $(SANITIZE_BUILD)/CMakeCache.txt
 	cmake --build $(SANITIZE_BUILD) -j $(SANITIZE_JOBS)
 
 # All three suites run even when one fails; the target fails if any did.

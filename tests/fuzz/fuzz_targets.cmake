@@ -11,6 +11,10 @@ set(_idmatte_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=
 # The core library: coverage feedback for libFuzzer plus ASan/UBSan.
 target_compile_options(idmatte PRIVATE -fsanitize=fuzzer-no-link ${_idmatte_fuzz_sanitizers})
 
+# `cmake --build <dir> --target idmatte_fuzzers` builds the targets and what they link, nothing
+# else (not the nodes, which no target feeds).
+add_custom_target(idmatte_fuzzers)
+
 # idmatte_add_fuzzer(<name>): tests/fuzz/<name>.cpp with LLVMFuzzerTestOneInput -> bin/<name>.
 function(idmatte_add_fuzzer name)
     add_executable(${name} ${IDMATTE_FUZZ_DIR}/${name}.cpp ${ARGN})
@@ -18,6 +22,7 @@ function(idmatte_add_fuzzer name)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${_idmatte_fuzz_sanitizers})
     target_link_options(${name} PRIVATE -fsanitize=fuzzer ${_idmatte_fuzz_sanitizers})
     set_target_properties(${name} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+    add_dependencies(idmatte_fuzzers ${name})
 endfunction()
 
 idmatte_add_fuzzer(fuzz_matte_list)

@@ -1,7 +1,7 @@
 #!/bin/bash
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-# Run the libFuzzer targets of a fuzz build, one at a time, niced.
-#   run.sh --build DIR [--seconds N] [--smoke] [TARGET...]
+# Run the libFuzzer targets of a fuzz build, niced, --jobs at a time (default 1).
+#   run.sh --build DIR [--seconds N] [--jobs N] [--smoke] [TARGET...]
 # For each target (default: every fuzz_* in DIR/bin):
 #   1. replay tests/fuzz/regressions/<target>/* (every past crash must now pass);
 #   2. fuzz for N seconds over DIR/fuzz/corpus/<target> (kept between runs) plus the seeds that
@@ -11,12 +11,13 @@
 # --smoke: the short run `make fuzz-smoke` does (same steps, usually --seconds 20).
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
-build= seconds=60 smoke=0 targets=()
+build= seconds=60 smoke=0 jobs=1 targets=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --build) build=$2; shift 2 ;;
         --seconds) seconds=$2; shift 2 ;;
         --smoke) smoke=1; shift ;;
+        --jobs) jobs=$2; shift 2 ;;
         -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
         *) targets+=("$1"); shift ;;
     esac
@@ -47,17 +48,16 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:strict_strin
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export TMPDIR=$work/tmp
 
-status=0
-summary=$work/summary.txt
-printf '%-18s %8s %12s %8s %8s %s\n' target seconds executions exec/s crashes result >"$summary.new"
-for t in "${targets[@]}"; do
-    bin=$build/bin/$t
-    [ -x "$bin" ] || { echo "run.sh: no $bin" >&2; status=1; continue; }
-    corpus=$work/corpus/$t art=$work/artifacts/$t log=$work/logs/$t.log
+# One target: replay, then fuzz. Prints its summary row; exit 1 if either failed.
+fuzz_one() {
+    local t=$1 status=0
+    local bin=$build/bin/$t
+    [ -x "$bin" ] || { echo "run.sh: no $bin" >&2; return 1; }
+    local corpus=$work/corpus/$t art=$work/artifacts/$t log=$work/logs/$t.log
     mkdir -p "$corpus" "$art"
-    result=ok
+    local result=ok
     # 1. Regressions.
-    reg=$here/regressions/$t
+    local reg=$here/regressions/$t
     if [ -d "$reg" ] && [ -n "$(ls -A "$reg" 2>/dev/null)" ]; then
         if ! nice -n 10 "$bin" -timeout=30 -rss_limit_mb=2048 "$reg"/* >"$work/logs/$t.replay.log" 2>&1; then
             echo "FAIL $t: a regression input crashes again; see $work/logs/$t.replay.log" >&2
@@ -68,17 +68,17 @@ for t in "${targets[@]}"; do
     fi
     # 2. Fuzzing.
     # Whole EXR files need room; the other targets' inputs are short texts.
-    maxlen=()
+    local maxlen=()
     [ "$t" = fuzz_header ] || maxlen=(-max_len=4096)
-    dict=()
+    local dict=()
     [ -f "$here/$t.dict" ] && dict=(-dict="$here/$t.dict")
-    count_artefacts() { ls "$art" | wc -l; }
-    before=$(count_artefacts)
+    local before after rc execs rate
+    before=$(ls "$art" | wc -l)
     nice -n 10 "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$art/" "${maxlen[@]}" "${dict[@]}" \
         "$corpus" "$work/seeds/$t" >"$log" 2>&1
     rc=$?
-    after=$(count_artefacts)
+    after=$(ls "$art" | wc -l)
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
     rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
     if [ $rc -ne 0 ] || [ "$after" -gt "$before" ]; then
@@ -89,7 +89,23 @@ for t in "${targets[@]}"; do
         grep -E 'FUZZ CHECK|ERROR:|SUMMARY' "$log" | head -5 >&2
     fi
     printf '%-18s %8s %12s %8s %8s %s\n' "$t" "$seconds" "${execs:-?}" "${rate:-?}" \
-        "$((after - before))" "$result" | tee -a "$summary.new"
+        "$((after - before))" "$result"
+    return $status
+}
+
+# Up to $jobs targets at once, each single-threaded for its $seconds; rows in the order given.
+status=0
+summary=$work/summary.txt
+printf '%-18s %8s %12s %8s %8s %s\n' target seconds executions exec/s crashes result >"$summary.new"
+pids=()
+for t in "${targets[@]}"; do
+    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n; done
+    fuzz_one "$t" >"$work/logs/$t.row" &
+    pids+=($!)
+done
+for i in "${!targets[@]}"; do
+    wait "${pids[$i]}" || status=1
+    tee -a "$summary.new" <"$work/logs/${targets[$i]}.row"
 done
 mv "$summary.new" "$summary"
 [ $status -eq 0 ] && echo "fuzz: all targets clean ($summary)" || echo "fuzz: FAILURES ($summary)" >&2
