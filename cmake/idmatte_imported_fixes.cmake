@@ -19,11 +19,3 @@ foreach(_idmatte_tgt OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
         endif()
     endif()
 endforeach()
-
-# Debian's OpenColorIO ships no usable CMake config: make idmatte::OpenColorIO from pkg-config.
-if(NOT TARGET idmatte::OpenColorIO)
-    find_package(PkgConfig REQUIRED)
-    pkg_check_modules(idmatte_OCIO REQUIRED IMPORTED_TARGET OpenColorIO>=2.1)
-    add_library(idmatte::OpenColorIO INTERFACE IMPORTED)
-    target_link_libraries(idmatte::OpenColorIO INTERFACE PkgConfig::idmatte_OCIO)
-endif()

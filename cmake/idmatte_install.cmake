@@ -10,8 +10,6 @@ include(CMakePackageConfigHelpers)
 set(IDMATTE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/idmatte CACHE STRING
     "Where `cmake --install` puts idmatteConfig.cmake (relative to the prefix)")
 
-set_property(GLOBAL PROPERTY IDMATTE_INSTALLED_TARGETS "")
-
 function(idmatte_install_library target)
     cmake_parse_arguments(ARG "" "EXPORT_NAME;HEADERS" "" ${ARGN})
     if(NOT ARG_EXPORT_NAME)
@@ -25,7 +23,6 @@ function(idmatte_install_library target)
         EXPORT_NAME ${ARG_EXPORT_NAME}
         VERSION ${PROJECT_VERSION}
         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-    set_property(GLOBAL APPEND PROPERTY IDMATTE_INSTALLED_TARGETS ${target})
     install(TARGETS ${target} EXPORT idmatteTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime NAMELINK_COMPONENT devel
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT devel
@@ -46,16 +43,6 @@ function(idmatte_install_package)
         return()
     endif()
     set(_dir ${PROJECT_BINARY_DIR}/cmake)
-    # The config looks for nlohmann-json only when an installed target has it in its public
-    # interface (the nodes' parameters are JSON values).
-    set(IDMATTE_CONFIG_NEEDS_JSON OFF)
-    get_property(_targets GLOBAL PROPERTY IDMATTE_INSTALLED_TARGETS)
-    foreach(_t ${_targets})
-        get_target_property(_links ${_t} INTERFACE_LINK_LIBRARIES)
-        if(_links MATCHES "nlohmann_json")
-            set(IDMATTE_CONFIG_NEEDS_JSON ON)
-        endif()
-    endforeach()
     configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/idmatteConfig.cmake.in
         ${_dir}/idmatteConfig.cmake INSTALL_DESTINATION ${IDMATTE_INSTALL_CMAKEDIR})
     # 0.x: a host asking for 0.2 gets any 0.2.z, never 0.3 (see SOVERSION above).

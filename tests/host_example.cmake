@@ -1,6 +1,10 @@
 # The host-application test (ctest entry host_example): install this build into a fresh prefix,
-# build examples/host against it with find_package(idmatte CONFIG) alone, and run it on the
-# fixtures. Also checks that the installed command and Python module run from the prefix.
+# build hosts against it with find_package(idmatte CONFIG) alone, and run them on the fixtures:
+# - host_matte linked to idmatte::idmatte alone, on a machine view where nlohmann-json's config
+#   is hidden (the core's package must not need it);
+# - examples/host (COMPONENTS nodes), which must find nlohmann-json, and must fail to configure,
+#   naming it, when it is hidden.
+# Also checks that the installed command and Python module run from the prefix.
 #   cmake -DBUILD=<build dir> -DSOURCE=<repo> -DFIXTURES=<dir> -DPYTHON=<python3>
 #         [-DLAUNCHER=ccache] [-DSANITIZE=ON] -P tests/host_example.cmake
 if(NOT PYTHON)
@@ -13,6 +17,8 @@ foreach(_v BUILD SOURCE FIXTURES)
 endforeach()
 set(PREFIX ${BUILD}/host-prefix)
 set(HOST_BUILD ${BUILD}/host-build)
+set(CORE_HOST ${BUILD}/host-core)
+set(NOJSON_BUILD ${BUILD}/host-build-nojson)
 
 function(run)
     execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
@@ -26,7 +32,7 @@ function(run)
 endfunction()
 
 # A fresh prefix and a fresh host build, every time.
-file(REMOVE_RECURSE ${PREFIX} ${HOST_BUILD})
+file(REMOVE_RECURSE ${PREFIX} ${HOST_BUILD} ${CORE_HOST} ${NOJSON_BUILD})
 run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${PREFIX})
 foreach(_f include/idmatte/idmatte.h include/idmatte/version.h include/idmatte/sampler.h
         include/idmatte/nodes.h include/idmatte/nodes/graph.h
@@ -37,8 +43,7 @@ foreach(_f include/idmatte/idmatte.h include/idmatte/version.h include/idmatte/s
 endforeach()
 
 # Only the prefix: no package registry, no system idmatte, nothing from the source tree.
-set(_configure ${CMAKE_COMMAND} -S ${SOURCE}/examples/host -B ${HOST_BUILD}
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${PREFIX}
+set(_configure ${CMAKE_COMMAND} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${PREFIX}
     -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
 if(LAUNCHER)
     list(APPEND _configure -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
@@ -50,14 +55,40 @@ if(SANITIZE)
     list(APPEND _configure "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-omit-frame-pointer"
          "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
 endif()
-run(${_configure})
+set(_hide_json -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON)
+
+# The core alone: its package must configure without nlohmann-json.
+set(CORE_SOURCE ${CORE_HOST}/src)
+set(CORE_BUILD ${CORE_HOST}/build)
+file(WRITE ${CORE_SOURCE}/CMakeLists.txt "cmake_minimum_required(VERSION 3.20)
+project(idmatte_core_host LANGUAGES CXX)
+find_package(idmatte 0.2 CONFIG REQUIRED)
+message(STATUS \"idmatte \${idmatte_VERSION} from \${idmatte_DIR}\")
+add_executable(host_matte ${SOURCE}/examples/host/host_matte.cpp)
+target_compile_features(host_matte PRIVATE cxx_std_17)
+target_link_libraries(host_matte PRIVATE idmatte::idmatte)\n")
+run(${_configure} -S ${CORE_SOURCE} -B ${CORE_BUILD} ${_hide_json})
+if(NOT run_out MATCHES "idmatte [0-9.]+ from ${PREFIX}/lib/cmake/idmatte")
+    message(FATAL_ERROR "the core host did not find idmatte in ${PREFIX}:\n${run_out}")
+endif()
+run(${CMAKE_COMMAND} --build ${CORE_BUILD} -j 2)
+
+# The nodes: examples/host asks for COMPONENTS nodes, which needs nlohmann-json: refused, and
+# named, when it is hidden...
+execute_process(COMMAND ${_configure} -S ${SOURCE}/examples/host -B ${NOJSON_BUILD}
+    ${_hide_json} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "nlohmann_json")
+    message(FATAL_ERROR "COMPONENTS nodes configured without nlohmann-json (${rc}):\n${out}\n${err}")
+endif()
+# ... and found when it is there (host_matte is built above, against the core alone).
+run(${_configure} -S ${SOURCE}/examples/host -B ${HOST_BUILD})
 if(NOT run_out MATCHES "idmatte [0-9.]+ from ${PREFIX}/lib/cmake/idmatte")
     message(FATAL_ERROR "examples/host did not find idmatte in ${PREFIX}:\n${run_out}")
 endif()
-run(${CMAKE_COMMAND} --build ${HOST_BUILD} -j 2)
+run(${CMAKE_COMMAND} --build ${HOST_BUILD} -j 2 --target host_graph)
 
 # The program links the installed shared library, not the build tree's.
-set(_exe ${HOST_BUILD}/host_matte)
+set(_exe ${CORE_BUILD}/host_matte)
 find_program(_ldd ldd)
 if(_ldd)
     run(${_ldd} ${_exe})

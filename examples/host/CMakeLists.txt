@@ -5,7 +5,7 @@
 cmake_minimum_required(VERSION 3.20)
 project(idmatte_host LANGUAGES CXX)
 
-find_package(idmatte 0.2 CONFIG REQUIRED)
+find_package(idmatte 0.2 CONFIG REQUIRED COMPONENTS nodes)
 message(STATUS "idmatte ${idmatte_VERSION} from ${idmatte_DIR}")
 
 add_executable(host_matte host_matte.cpp)
