@@ -15,8 +15,10 @@ DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools l
     libdeflate-dev
 DEB_OPTIONAL :=
 # The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus, the browser
-# viewer (in headless Chromium).
-PYTEST_SUITES := tests/python tests/cli tests/docs tests/reliability tests/view
+# viewer (in headless Chromium). `make test PYTEST_SUITES=tests/cli CTEST_ARGS="-R Keyer"` runs
+# fewer.
+PYTEST_SUITES ?= tests/python tests/cli tests/docs tests/reliability tests/view
+CTEST_ARGS    ?=
 
 # The rank decoder's private OpenEXR (cmake/idmatte_fast_exr.cmake) is downloaded and compiled
 # once, by $(BUILD); the fuzz and sanitizer builds link that copy (or, as $(BUILD) does when it
@@ -61,19 +63,26 @@ shared-exr: configure
 	$(if $(BUILD_EXR_PREFIX),cmake --build $(BUILD) -j $(JOBS) --target openexr_fast)
 
 # Every suite runs even when one fails (the target fails if any did), and the time each took
-# is printed at the end (mk/timed.py).
+# is printed at the end (mk/timed.py). The fuzz build compiles behind the suites, niced, on the
+# CPU they leave idle (pytest runs one test at a time); fuzz-smoke then finds it built.
 TEST_TIMES = $(abspath $(BUILD))/test-times.txt
 TIMED = $(PYTHON) mk/timed.py $(TEST_TIMES)
 test: deps build
-	@rm -f $(TEST_TIMES); status=0; \
+	@rm -f $(TEST_TIMES); status=0; start=$$(date +%s); \
+	if command -v $(FUZZ_CXX) >/dev/null 2>&1; then \
+	    $(TIMED) "fuzz-build (behind)" -- nice -n 10 $(MAKE) --no-print-directory fuzz-build \
+	        >$(BUILD)/fuzz-build.log 2>&1 & \
+	fi; \
 	$(TIMED) ctest -- ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600 \
-	    || status=1; \
+	    $(CTEST_ARGS) || status=1; \
 	for suite in $(PYTEST_SUITES); do \
 	    PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
 	        $(TIMED) $$suite -- $(PYTHON) -m pytest -q -rs $$suite || status=1; \
 	done; \
+	wait; \
 	$(TIMED) fuzz-smoke -- $(MAKE) --no-print-directory fuzz-smoke || status=1; \
-	echo "== make test: time per suite"; $(TIMED); exit $$status
+	echo "== make test: $$(( $$(date +%s) - start )) s in all; each suite:"; $(TIMED); \
+	exit $$status
 
 demo: build
 	@bash examples/demo.sh $(BUILD)

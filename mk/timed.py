@@ -4,7 +4,7 @@
 
     timed.py LOG NAME -- COMMAND...   run COMMAND, append NAME, wall and CPU seconds, exit code
                                       to LOG; exit with COMMAND's code
-    timed.py LOG                      print LOG as a table, with the totals
+    timed.py LOG                      print LOG as a table, with the total CPU time
 
 CPU is user + system time of every process COMMAND started and waited for (getrusage of the
 children): on a shared machine wall time swells with the load, CPU time much less, so both
@@ -40,8 +40,8 @@ def report(log):
     for name, wall, cpu, code in rows:
         print(f"{name:<22} {float(wall):8.1f} {float(cpu):8.1f}  "
               f"{'ok' if code == '0' else 'FAILED (exit ' + code + ')'}")
-    print(f"{'total':<22} {sum(float(r[1]) for r in rows):8.1f} "
-          f"{sum(float(r[2]) for r in rows):8.1f}")
+    # Wall times overlap (a build runs behind the suites); CPU times add up.
+    print(f"{'total CPU':<22} {'':>8} {sum(float(r[2]) for r in rows):8.1f}")
     return 0
 
 
