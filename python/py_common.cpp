@@ -84,6 +84,33 @@ py::array_t<float> image_to_numpy(OIIO::ImageBuf&& image, bool squeeze)
     return py::array_t<float>({ h, w, c }, { w * c * f, c * f, f }, data, owner);
 }
 
+OIIO::ROI window_argument(py::handle obj, const char* what)
+{
+    if (obj.is_none())
+        return {};
+    std::vector<int> v;
+    const bool sequence = !py::isinstance<py::str>(obj) && !py::isinstance<py::bytes>(obj)
+                          && py::isinstance<py::sequence>(obj);
+    if (sequence)
+        for (py::handle item : obj) {
+            // Python and numpy integers (anything with __index__), but not bool: True as a
+            // coordinate is a mistake.
+            if (!py::hasattr(item, "__index__") || py::isinstance<py::bool_>(item)) {
+                v.clear();
+                break;
+            }
+            PyObject* index = PyNumber_Index(item.ptr());
+            if (!index)
+                throw py::error_already_set();
+            v.push_back(py::reinterpret_steal<py::int_>(index).cast<int>());
+        }
+    if (v.size() != 4)
+        throw py::type_error(std::string(what)
+                             + ": expected (xbegin, ybegin, xend, yend), four integers, got "
+                             + std::string(py::repr(obj)));
+    return OIIO::ROI(v[0], v[2], v[1], v[3]);
+}
+
 py::tuple window_tuple(const OIIO::ROI& roi)
 {
     return py::make_tuple(roi.xbegin, roi.ybegin, roi.xend, roi.yend);
@@ -105,7 +132,7 @@ namespace idmatte::python {
 void require_exr(const std::string& path)
 {
     if (!OIIO::Strutil::iends_with(path, ".exr"))
-        throw Error(path, "output must be an .exr file");
+        throw Error(ErrorKind::Output, path, "output must be an .exr file");
 }
 
 OutputOptions exr_options(const std::string& compression, const std::string& protect,

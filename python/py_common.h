@@ -85,6 +85,11 @@ std::string path_argument(py::handle obj, const char* what);
 /// it. Shape (h, w) when it has one channel and `squeeze` is set, else (h, w, c).
 py::array_t<float> image_to_numpy(OIIO::ImageBuf&& image, bool squeeze);
 
+/// A window argument (xbegin, ybegin, xend, yend), ends exclusive, as an ROI; None is the
+/// undefined ROI (everything). Anything but four integers raises TypeError naming `what` and
+/// showing what was passed.
+OIIO::ROI window_argument(py::handle obj, const char* what);
+
 /// An ROI as the tuple the Python API uses: (xbegin, ybegin, xend, yend), ends exclusive.
 py::tuple window_tuple(const OIIO::ROI& roi);
 
@@ -95,7 +100,7 @@ std::string hex(uint32_t id);
 void make_read_only(py::array& array);
 
 /// Python writes EXR only: its outputs are float data (mattes, ids) that other formats lose.
-/// Throws Error naming `path` for any other extension.
+/// Throws an output Error naming `path` for any other extension.
 void require_exr(const std::string& path);
 
 /// The options of Python's outputs: float EXR, `compression`, never replacing `protect` (the
@@ -109,9 +114,12 @@ OutputOptions exr_options(const std::string& compression, const std::string& pro
 void declare_cache(pybind11::module_& m);
 void declare_hash(pybind11::module_& m);
 void declare_list(pybind11::module_& m);
+void declare_selection(pybind11::module_& m);
+void declare_layer(pybind11::module_& m);
 void declare_file(pybind11::module_& m);
 void declare_decrypt(pybind11::module_& m);
 void declare_io(pybind11::module_& m);
+void declare_picture(pybind11::module_& m);
 void declare_render(pybind11::module_& m);
 void declare_nodes(pybind11::module_& m);
 void declare_sequence(pybind11::module_& m);
