@@ -18,9 +18,12 @@ pybind11_add_module(idmatte_python MODULE
     py_cache.cpp
     py_hash.cpp
     py_list.cpp
+    py_selection.cpp
+    py_layer.cpp
     py_file.cpp
     py_decrypt.cpp
     py_io.cpp
+    py_picture.cpp
     py_render.cpp
     py_nodes.cpp
     py_sequence.cpp

@@ -80,9 +80,12 @@ PYBIND11_MODULE(_idmatte, m)
 
     declare_hash(m);
     declare_list(m);
+    declare_selection(m);
+    declare_layer(m);
     declare_file(m);
     declare_decrypt(m);
     declare_io(m);
+    declare_picture(m);
     declare_render(m);
     declare_cache(m);
     declare_nodes(m);

@@ -80,7 +80,7 @@ from ._idmatte import (
     unescape_entry,
     write_layers,
 )
-from ._interop import from_imagebuf, to_imagebuf, write_exr
+from ._interop import from_imagebuf, layer_from_imagebuf as _layer_from_imagebuf, to_imagebuf, write_exr
 
 __all__ = [
     "Error",
@@ -142,6 +142,7 @@ def _layer_decrypt(self, *, nthreads=0):
 
 
 Layer.decrypt = _layer_decrypt
+Layer.from_imagebuf = staticmethod(_layer_from_imagebuf)
 
 
 def render(scene, path, *, nthreads=0, compression="zips"):

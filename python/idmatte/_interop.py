@@ -1,6 +1,9 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """numpy <-> OpenImageIO ImageBuf, and writing arrays as EXR."""
 
+import json
+from collections.abc import Mapping
+
 import numpy as np
 
 from . import _idmatte
@@ -27,15 +30,30 @@ def _windows(shape, like, data_window, display_window):
 
 
 def _as_image_array(array, what):
+    """``array`` as float32 (h, w) or (h, w, c), refusing what would be written wrong.
+
+    Looked at before converting: numpy turns None into NaN and 255 into 255.0 without a word,
+    which would write a silent hole or a matte 255 times too bright.
+    """
     if isinstance(array, (str, bytes)) or array is None:
         raise TypeError(f"{what}: expected an array-like of numbers, got {type(array).__name__}")
     try:
-        a = np.ascontiguousarray(array, dtype=np.float32)
+        a = np.asarray(array)
     except (TypeError, ValueError) as e:
         raise TypeError(f"{what}: expected an array-like of numbers: {e}") from None
+    if a.dtype.kind in "iu":
+        raise TypeError(
+            f"{what}: {a.dtype} pixels are not written as they are (255 would be stored as "
+            f"255.0): convert to float32 first, e.g. array.astype(np.float32) / 255 for 8-bit "
+            f"values, or array.view(np.float32) for id bits held as uint32")
+    if a.dtype.kind not in "fb":
+        what_it_is = "None (or other objects)" if a.dtype.kind == "O" else str(a.dtype)
+        raise TypeError(f"{what}: expected an array of numbers, got {what_it_is} elements")
     if a.ndim not in (2, 3):
         raise TypeError(f"{what}: expected shape (h, w) or (h, w, c), got {a.shape}")
-    return a
+    if a.size == 0:
+        raise _idmatte.UsageError(f"{what}: the array is empty (shape {a.shape})")
+    return np.ascontiguousarray(a, dtype=np.float32)
 
 
 def _default_channels(nchannels):
@@ -99,6 +117,62 @@ def from_imagebuf(buf, *, squeeze=True):
     if squeeze and spec.nchannels == 1:
         a = a.reshape(spec.height, spec.width)
     return a
+
+
+def layer_from_imagebuf(buf, name="", manifest=None):
+    """A Layer from the pixels of an OpenImageIO ImageBuf a host holds: no temporary file.
+
+    ``buf`` holds the rank channels (``<layer>NN.R/G/B/A``) and, in its spec, the
+    ``cryptomatte/<key>/*`` metadata, found by the same rules as idmatte.open (an image read
+    from a Cryptomatte EXR has both). ``name`` is the layer: exact or an unambiguous suffix,
+    "" for the only one. ``manifest``, a dict {name: id_hex}, replaces the buffer's own (for a
+    buffer whose metadata lost it). The ranks are copied out of ``buf`` now, ids as float32 bit
+    patterns, so ``buf`` may change or go afterwards; a sidecar manifest is looked for next to
+    ``buf.name`` when it names a file. Every Layer method works on the result, except premult
+    (a Layer from memory has no beauty beside it).
+
+    Raises idmatte.UsageError for an empty ImageBuf and TypeError for anything that is not an
+    OpenImageIO.ImageBuf; idmatte.Error as File.layer does when the buffer declares no such
+    layer. A buffer read as half (or any type but float) keeps no ids: its mattes raise
+    idmatte.FormatError saying so.
+
+    >>> buf = oiio.ImageBuf("render.exr")          # or pixels a host made
+    >>> L = idmatte.Layer.from_imagebuf(buf, "CryptoObject")
+    >>> m = L.matte("bunny*")
+    """
+    import OpenImageIO as oiio
+
+    if not isinstance(buf, oiio.ImageBuf):
+        raise TypeError(
+            f"Layer.from_imagebuf: expected an OpenImageIO.ImageBuf, got {type(buf).__name__}"
+            + (" (for a file, use idmatte.open(path).layer(name))"
+               if isinstance(buf, (str, bytes)) or hasattr(buf, "__fspath__") else ""))
+    if manifest is not None and not isinstance(manifest, Mapping):
+        raise TypeError(f"Layer.from_imagebuf: manifest: expected a dict {{name: id_hex}}, "
+                        f"got {type(manifest).__name__}")
+    source = buf.name or ""
+    spec = buf.spec()  # reads the header of a buffer backed by a file
+    if buf.has_error:
+        raise _idmatte.InputError(f"{source or 'ImageBuf'}: cannot read: {buf.geterror()}")
+    if not buf.initialized:
+        return _idmatte.Layer._from_pixels(np.zeros((0, 0, 0), np.float32), source, (0, 0, 0, 0),
+                                           (0, 0, 0, 0), [], [], {}, name, "")
+    # The pixels in the buffer's own type (a bit copy for float): the core refuses ids that
+    # are not float32 itself, naming the channel, instead of ids converted by value here.
+    pixels = buf.get_pixels(spec.format)
+    if pixels is None or buf.has_error:
+        raise _idmatte.InputError(f"{source or 'ImageBuf'}: {buf.geterror() or 'cannot read pixels'}")
+    pixels = np.ascontiguousarray(pixels).reshape(spec.height, spec.width, spec.nchannels)
+    native = buf.nativespec()
+    stored = ([str(native.channelformat(c)) for c in range(native.nchannels)]
+              if native.nchannels == spec.nchannels else [])
+    attributes = {p.name: p.value for p in spec.extra_attribs if str(p.type) == "string"}
+    data = (spec.x, spec.y, spec.x + spec.width, spec.y + spec.height)
+    display = (spec.full_x, spec.full_y, spec.full_x + spec.full_width,
+               spec.full_y + spec.full_height)
+    text = json.dumps(dict(manifest)) if manifest is not None else ""
+    return _idmatte.Layer._from_pixels(pixels, source, data, display, list(spec.channelnames),
+                                       stored, attributes, name, text)
 
 
 def write_exr(path, array, *, like=None, data_window=None, display_window=None, channels=None,

@@ -34,6 +34,7 @@ add_library(idmatte
     ops/output.cpp
     ops/file_names.cpp
     ops/decrypt_image.cpp
+    ops/picture.cpp
     ops/write.cpp
     ops/sequence.cpp
     # author: layers made in comp (merge, encrypt) and written together (pack)

@@ -788,6 +788,34 @@ def test_write_exr(tmp_path, psyop_dir):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["five.exr", "one.exr", "rgba.exr"]
 
 
+@pytest.mark.parametrize("array, error, message", [
+    (np.zeros((0, 4), np.float32), idmatte.UsageError, r"the array is empty \(shape \(0, 4\)\)"),
+    (np.zeros((3, 0, 4)), idmatte.UsageError, "the array is empty"),
+    ([[0.5, None], [1.0, 0.0]], TypeError, "got None"),
+    (np.zeros((2, 2), object), TypeError, "got None"),
+    (np.zeros((2, 2), np.complex64), TypeError, "got complex64 elements"),
+    (np.full((2, 2), 255, np.uint8), TypeError, r"uint8 .*convert to float32.*/ 255"),
+    (np.zeros((2, 2), np.int64), TypeError, "int64 .*convert to float32"),
+    (np.zeros((2, 2), np.uint32), TypeError, r"view\(np\.float32\)"),
+])
+def test_write_exr_refuses_arrays_it_would_write_wrong(tmp_path, array, error, message):
+    with pytest.raises(error, match=message):
+        idmatte.write_exr(tmp_path / "x.exr", array)
+    with pytest.raises(error, match=message):
+        idmatte.to_imagebuf(array)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_exr_takes_every_float_type_and_bool(tmp_path):
+    import OpenImageIO as oiio
+
+    for dtype in (np.float16, np.float32, np.float64, bool):
+        a = (np.arange(6).reshape(2, 3) % 2).astype(dtype)
+        idmatte.write_exr(tmp_path / "x.exr", a)
+        back = oiio.ImageBuf(str(tmp_path / "x.exr")).get_pixels(oiio.FLOAT)
+        np.testing.assert_array_equal(back[..., 0], a.astype(np.float32))
+
+
 # ----------------------------------------------------------------------------------------------
 # Rendered scenes (the sampler): exact against the raw channels, analytic areas
 

@@ -30,3 +30,4 @@ idmatte_add_unit_test(test_color test_color.cpp)
 idmatte_add_unit_test(test_write test_write.cpp)
 # Authoring (src/lib/author): merge, encrypt, write_layers and pack against sampler truth.
 idmatte_add_unit_test(test_author test_author.cpp)
+idmatte_add_unit_test(test_picture test_picture.cpp)

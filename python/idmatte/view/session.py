@@ -3,9 +3,12 @@
 
     CryptoSource(file of the frame, layer) -> Keyer (the matte list; pick / unpick)
         -> Keyable, Preview(highlight=key)
-        -> MatteGrade(exposure) -> MatteGrade(CDL + saturation) -> ColorConvert (display)
+        -> MatteGrade(exposure) -> MatteGrade(CDL + saturation)
 
-The server never computes an image itself: it sets node parameters and evaluates. The only
+The server never computes an image itself: it sets node parameters and evaluates, and every
+picture it shows goes through the core's display path (picture.h: the display window, the
+display transform of colour, 8 bits), the one the CLI writes PNGs with, so the page shows the
+pixels of the CLI's file of the same view. The only
 thing the nodes do not offer, the ranked ids under the cursor, comes from the core's
 Layer.ranks() (the same decoded ranks the nodes share through the core's cache).
 
@@ -39,8 +42,9 @@ GRADE_LIMITS = {
 #: a decoded 1080p layer of 6 ranks is ~100 MB).
 KEEP_LAYERS = 3
 
-#: The display transform of beauty and graded images (names in the shipped OCIO config).
-DISPLAY = {"src": "scene_linear", "display": "sRGB"}
+#: What each view's pixels are, for the display path: data (shown as they are) or colour
+#: (through the display transform; the beauty with associated alpha).
+ROLES = {"beauty": "premultiplied", "keyable": "colour", "preview": "colour", "matte": "data"}
 
 
 class UsageError(ValueError):
@@ -133,8 +137,6 @@ class Session:
         self.exposure = nodes.MatteGrade(self.source, self.keyer,
                                          transform=self._exposure_transform())
         self.cdl = nodes.MatteGrade(self.exposure, self.keyer, transform=self._cdl_transform())
-        self.graded_display = nodes.ColorConvert(self.cdl, **DISPLAY)
-        self.beauty_display = nodes.ColorConvert(self.source, **DISPLAY)
 
     # ---- state ---------------------------------------------------------------------------
 
@@ -170,6 +172,7 @@ class Session:
                 "grade": self.grade,
                 "before": self.before,
                 "data_window": list(L.data_window),
+                "display_window": list(L.display_window),
                 "views": list(VIEWS),
             }
 
@@ -264,23 +267,30 @@ class Session:
             return out
 
     def image(self, view):
-        """The float image of a view: (h, w) for the matte, (h, w, 3) display-ready otherwise."""
+        """The picture of a view as uint8: (h, w) for the matte, (h, w, 3) otherwise, over the
+        display window; the pixels of the CLI's 8-bit PNG of that view."""
         if view not in VIEWS:
             raise UsageError(f"view must be one of {', '.join(VIEWS)}")
         with self._lock:
-            if view == "matte":
-                return self.keyer.evaluate()[..., 3]
-            if view == "keyable":
-                return self.keyable.evaluate()[..., :3]
-            if view == "preview":
-                return self.preview.evaluate()[..., :3]
-            node = self.beauty_display if self.before else self.graded_display
-            return node.evaluate()[..., :3]
+            if view == "beauty":
+                return self._picture(self.source if self.before else self.cdl, "beauty")[..., :3]
+            node = {"matte": self.keyer, "keyable": self.keyable, "preview": self.preview}[view]
+            return self._picture(node, view)
 
     def graded_display_image(self):
-        """The graded beauty through the display transform (what "save graded" writes)."""
+        """The graded beauty's picture, uint8 (h, w, 3) (what "save graded" writes)."""
         with self._lock:
-            return self.graded_display.evaluate()[..., :3]
+            return self._picture(self.cdl, "beauty")[..., :3]
+
+    @staticmethod
+    def _picture(node, view):
+        pixels = node.evaluate()
+        pixels = pixels[..., 3] if view == "matte" else pixels  # a Keyer's matte is its A
+        if view in ("keyable", "preview"):
+            pixels = pixels[..., :3]
+        # The windows of the node's image (the nodes' layout), for the display window.
+        data, display, _, _ = node._h.layout(None, 0)
+        return idmatte._idmatte._display_picture(pixels, data[:2], display, ROLES[view])
 
     def save_matte(self, path):
         """Writes the current matte as an EXR (the core writer: matte header, atomic)."""

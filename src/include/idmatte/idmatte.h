@@ -24,6 +24,7 @@
 #include <idmatte/matte_list.h>
 #include <idmatte/metadata.h>
 #include <idmatte/output.h>
+#include <idmatte/picture.h>
 #include <idmatte/rank_image.h>
 #include <idmatte/sequence.h>
 #include <idmatte/suggest.h>

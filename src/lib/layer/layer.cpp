@@ -324,6 +324,15 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
         info.sidecar.clear();
     }
     auto layer = std::make_shared<Layer>(path, spec, std::move(info));
+    if (!layer->m_problem.empty() && buf.spec().format != OIIO::TypeDesc::FLOAT) {
+        // The buffer's own type lost the ids (an image read as half or 8-bit), not the file.
+        const std::string shown = layer->context() + ": " + layer->m_problem;
+        layer->m_problem = "the ImageBuf holds its pixels as " + std::string(buf.spec().format.c_str())
+                           + "; ids are 32-bit float bit patterns and do not survive other types"
+                             " (read the image as float, or open the file)";
+        std::replace(layer->m_header_warnings.begin(), layer->m_header_warnings.end(), shown,
+                     layer->context() + ": " + layer->m_problem);
+    }
     layer->m_header_warnings.insert(layer->m_header_warnings.begin(), warnings.begin(),
                                     warnings.end());
     if (!layer->m_problem.empty())

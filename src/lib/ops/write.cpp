@@ -1,12 +1,12 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Writing results: the layout and type a format needs, the display transform of colour, the
 // header of each kind of result, decrypts as one file or many.
-#include <idmatte/color.h>
 #include <idmatte/error.h>
 #include <idmatte/file_names.h>
 #include <idmatte/manifest.h>
 #include <idmatte/matte_list.h>
 #include <idmatte/metadata.h>
+#include <idmatte/picture.h>
 #include <idmatte/write.h>
 
 #include <OpenImageIO/imagebufalgo.h>
@@ -83,15 +83,6 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
     const std::string format = output_format(path);
     if (format.empty())
         throw Error(ErrorKind::Output, path, "cannot write this format");
-    const OIIO::ImageBuf* src = &image;
-    OIIO::ImageBuf shown;
-    if (format != "openexr") {
-        // No data window in these formats: show the display window, black outside the data.
-        shown = OIIO::ImageBufAlgo::crop(image, image.roi_full(), options.nthreads);
-        if (shown.has_error())
-            throw Error(ErrorKind::Output, path, shown.geterror());
-        src = &shown;
-    }
     // Data (mattes, ids, decrypts) must come back as written: a lossy codec is refused here,
     // for every front end.
     if (role == ImageRole::Data && format == "openexr" && !options.compression.empty())
@@ -99,21 +90,18 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
     WriteImageOptions write = options;
     if (write.type == OIIO::TypeDesc::UNKNOWN)
         write.type = default_type(format);
-    const bool display_referred = write.type != OIIO::TypeDesc::FLOAT
-                                  && write.type != OIIO::TypeDesc::HALF;
-    if (role != ImageRole::Data && display_referred && options.colorspace != "none") {
-        const bool premultiplied = role == ImageRole::PremultipliedColour;
-        try {
-            shown = options.colorspace.empty()
-                        ? to_display(*src, {}, {}, premultiplied, {}, options.nthreads)
-                        : to_colorspace(*src, options.colorspace, premultiplied, {},
-                                        options.nthreads);
-        } catch (const Error& e) {
-            throw Error(ErrorKind::Output, path, std::string("colour transform: ") + e.what());
-        }
-        src = &shown;
+    if (format == "openexr") {
+        write_image(image, path, write);
+        return true;
     }
-    write_image(*src, path, write);
+    // Formats without a data window hold the picture the viewer shows too (picture.h).
+    OIIO::ImageBuf shown;
+    try {
+        shown = display_picture(image, role, write.type, options.colorspace, options.nthreads);
+    } catch (const Error& e) {
+        throw Error(ErrorKind::Output, path, e.what());
+    }
+    write_image(shown, path, write);
     return true;
 }
 

@@ -42,8 +42,9 @@ async function api(path, body) {
 
 // ---- the image ----------------------------------------------------------------------------
 
-const size = () => [state.data_window[2] - state.data_window[0],
-                    state.data_window[3] - state.data_window[1]];
+// Pictures cover the display window (as the CLI's PNGs do); picks are in image coordinates.
+const size = () => [state.display_window[2] - state.display_window[0],
+                    state.display_window[3] - state.display_window[1]];
 
 // One image request at a time; a newer wish replaces a queued one, so dragging a slider never
 // piles up renders.
@@ -85,7 +86,7 @@ function pixelAt(ev) {
   const x = Math.floor((ev.clientX - r.left) / r.width * w);
   const y = Math.floor((ev.clientY - r.top) / r.height * h);
   if (x < 0 || y < 0 || x >= w || y >= h) return null;
-  return [state.data_window[0] + x, state.data_window[1] + y];
+  return [state.display_window[0] + x, state.display_window[1] + y];
 }
 
 // ---- state -> controls --------------------------------------------------------------------
