@@ -100,3 +100,104 @@ def test_wrong_layer_fails_every_frame(render_sequence, tmp_path):
     assert [r.status for r in report] == ["failed", "failed"]
     assert all("no layer 'CryptoObjekt'" in r.message for r in report)
     assert os.listdir(tmp_path) == []
+
+
+# ----------------------------------------------------------------------------------------------
+# What the CLI's batch does: frames on disk, --no-clobber, several mattes from one read
+
+def truth_matte(path, names):
+    from idmatte_reference import hash_name, matte_of_ids, read_layer_truth
+
+    ids, cov = read_layer_truth(str(path), "CryptoObject")
+    return matte_of_ids(ids, cov, {hash_name(n) for n in names})
+
+
+def test_frames_none_means_the_frames_on_disk(render_sequence, tmp_path):
+    report = jobs.extract_sequence(render_sequence, None, "CryptoObject", "bunny1:body",
+                                   str(tmp_path / "m.####.exr"))
+    assert [r.frame for r in report] == [1, 2, 4, 5]  # 3 is not on disk, 4 is cut short
+    assert [r.frame for r in report.written] == [1, 2, 5]
+    empty = str(tmp_path / "none.####.exr")
+    with pytest.raises(idmatte.UsageError, match=r"none\.####\.exr: no files match"):
+        jobs.extract_sequence(empty, None, "CryptoObject", "a", str(tmp_path / "o.####.exr"))
+
+
+def test_skip_existing_leaves_outputs_alone(render_sequence, tmp_path):
+    out = tmp_path / "m.####.exr"
+    (tmp_path / "m.0002.exr").write_bytes(b"kept")
+    report = jobs.extract_sequence(render_sequence, "1,2,5", "CryptoObject", "bunny1:body",
+                                   str(out), skip_existing=True)
+    assert [(r.frame, r.status) for r in report] == [(1, "written"), (2, "skipped"),
+                                                     (5, "written")]
+    assert report.ok and report.skipped[0].frame == 2 and "1 skipped" in report.summary()
+    assert (tmp_path / "m.0002.exr").read_bytes() == b"kept"
+    # Without it the file is replaced.
+    again = jobs.extract_sequence(render_sequence, "2", "CryptoObject", "bunny1:body", str(out))
+    assert again.written and (tmp_path / "m.0002.exr").read_bytes() != b"kept"
+
+
+def test_several_mattes_from_one_read(render_sequence, tmp_path):
+    sel = idmatte.open(render_sequence.replace("####", "0001")).layer("CryptoObject").select(
+        "bunny1:*")
+    outputs = {str(tmp_path / "bunny.####.exr"): sel,            # a Selection: its entries
+               str(tmp_path / "ground.####.exr"): ["set:ground"],
+               str(tmp_path / "both.####.exr"): 'bunny1:body, "set:ground"'}
+    report = jobs.extract_sequence(render_sequence, "1,2,3", "CryptoObject", outputs)
+    assert [(r.frame, os.path.basename(r.output)) for r in report] == [
+        (f, name) for f in (1, 2, 3)
+        for name in (f"bunny.{f:04d}.exr", f"ground.{f:04d}.exr", f"both.{f:04d}.exr")]
+    assert [r.status for r in report if r.frame == 3] == ["failed"] * 3
+    names = {"bunny": ["bunny1:body"], "ground": ["set:ground"],
+             "both": ["bunny1:body", "set:ground"]}
+    for r in report.written:
+        pixels, spec = read_exr(r.output)
+        want = truth_matte(r.input, names[os.path.basename(r.output).split(".")[0]])
+        np.testing.assert_allclose(pixels, want, rtol=0, atol=1e-6)
+    assert read_exr(tmp_path / "bunny.0001.exr")[1].get_string_attribute(
+        "idmatte/matte_list") == "bunny1:*"
+    with pytest.raises(TypeError, match="not both"):
+        jobs.extract_sequence(render_sequence, "1", "CryptoObject", outputs, "x.####.exr")
+    with pytest.raises(TypeError, match="out_pattern is missing"):
+        jobs.extract_sequence(render_sequence, "1", "CryptoObject", "a")
+    with pytest.raises(idmatte.UsageError, match="is the input pattern"):
+        jobs.extract_sequence(render_sequence, "1", "CryptoObject", {render_sequence: "a"})
+
+
+class ElsewhereClient:
+    """A stand-in for dask.distributed.Client whose 'workers' run in another folder."""
+
+    def __init__(self, folder):
+        self.folder, self.calls = folder, []
+
+    def map(self, fn, *iterables, pure=True):
+        self.calls.append(iterables)
+        here = os.getcwd()
+        os.chdir(self.folder)
+        try:
+            results = [fn(*args) for args in zip(*iterables)]
+        finally:
+            os.chdir(here)
+
+        class Done:
+            def __init__(self, value):
+                self.value = value
+
+            def result(self):
+                return self.value
+
+        return [Done(r) for r in results]
+
+
+def test_paths_are_absolute_before_they_reach_workers(render_sequence, tmp_path, monkeypatch):
+    folder, name = os.path.split(render_sequence)
+    monkeypatch.chdir(folder)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    client = ElsewhereClient(elsewhere)
+    report = jobs.extract_sequence(name, "1,2", "CryptoObject", "bunny1:body",
+                                   os.path.relpath(tmp_path / "m.####.exr"), client=client)
+    assert report.ok, report.summary()
+    (frames, inputs, _, outputs, _, _), = client.calls
+    assert all(os.path.isabs(p) for p in inputs)
+    assert all(os.path.isabs(o) for outs in outputs for o, _ in outs)
+    assert sorted(os.listdir(tmp_path)) == ["elsewhere", "m.0001.exr", "m.0002.exr"]
