@@ -124,7 +124,8 @@ def test_help_is_readable():
     layer_help = pydoc.render_doc(idmatte.Layer, renderer=pydoc.plaintext)
     assert "data window" in layer_help and "nthreads" in layer_help
     jobs_help = pydoc.render_doc(jobs, renderer=pydoc.plaintext)
-    assert "extract_sequence(pattern, frames, layer, mattes, out_pattern, client=None" in jobs_help
+    assert ("extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=None"
+            in jobs_help)
 
 
 def test_docstring_examples():
