@@ -90,7 +90,7 @@ Graph Graph::load(const std::string& path)
 {
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        throw Error(path, "cannot read the graph file");
+        throw Error(ErrorKind::Input, path, "cannot read the graph file");
     std::ostringstream text;
     text << in.rdbuf();
     Value json;
@@ -259,7 +259,7 @@ void Graph::save(const std::string& path) const
         std::ofstream out(tmp.path(), std::ios::binary);
         out << json.dump(2) << "\n";
         if (!out)
-            throw Error(path, "cannot write the graph file");
+            throw Error(ErrorKind::Output, path, "cannot write the graph file");
     }
     tmp.commit();
 }
