@@ -288,9 +288,9 @@ class Session:
         pixels = pixels[..., 3] if view == "matte" else pixels  # a Keyer's matte is its A
         if view in ("keyable", "preview"):
             pixels = pixels[..., :3]
-        # The windows of the node's image (the nodes' layout), for the display window.
-        data, display, _, _ = node._h.layout(None, 0)
-        return idmatte._idmatte._display_picture(pixels, data[:2], display, ROLES[view])
+        layout = node.layout()  # the windows of the node's image, for the display window
+        return idmatte._idmatte._display_picture(pixels, tuple(layout["data_window"][:2]),
+                                                 tuple(layout["display_window"]), ROLES[view])
 
     def save_matte(self, path):
         """Writes the current matte as an EXR (the core writer: matte header, atomic)."""
