@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import idmatte
+from idmatte import nodes
 import idmatte_reference as truth
 
 
@@ -89,7 +90,9 @@ def test_re_rendered_file_gives_the_new_matte(tmp_path):
 
 def test_cache_stats_and_limit():
     stats = idmatte.cache_stats()
-    assert set(stats) == {"decodes", "hits", "evictions", "bytes", "max_bytes"}
+    # The ranks cache's own counters, and the node result cache reported beside them.
+    assert set(stats) == {"decodes", "hits", "evictions", "bytes", "max_bytes", "results"}
+    assert stats["results"] == nodes.cache_stats()
     saved = stats["max_bytes"]
     try:
         idmatte.set_cache_limit(0)
