@@ -135,13 +135,11 @@ void require_exr(const std::string& path)
         throw Error(ErrorKind::Output, path, "output must be an .exr file");
 }
 
-OutputOptions exr_options(const std::string& compression, const std::string& protect,
-                          int nthreads)
+OutputOptions exr_options(const std::string& compression, int nthreads)
 {
     OutputOptions options;
     options.compression = compression;
     options.type = OIIO::TypeDesc::FLOAT;
-    options.protect = protect;
     options.nthreads = nthreads;
     return options;
 }

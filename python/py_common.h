@@ -103,10 +103,9 @@ void make_read_only(py::array& array);
 /// Throws an output Error naming `path` for any other extension.
 void require_exr(const std::string& path);
 
-/// The options of Python's outputs: float EXR, `compression`, never replacing `protect` (the
-/// input the result was made from).
-OutputOptions exr_options(const std::string& compression, const std::string& protect,
-                          int nthreads);
+/// The options of Python's outputs of a layer: float EXR, `compression` (the core's writers
+/// protect the layer's own file).
+OutputOptions exr_options(const std::string& compression, int nthreads);
 
 }  // namespace idmatte::python
 

@@ -107,7 +107,7 @@ void declare_decrypt(py::module_& m)
                  require_exr(path);
                  py::gil_scoped_release release;
                  return write_decrypt(s.mattes, s.region, s.display, *s.layer, path, split,
-                                      exr_options(compression, s.layer->file_path(), 0));
+                                      exr_options(compression, 0));
              },
              py::arg("path"), py::arg("split") = false, py::arg("compression") = "zip",
              "Write the mattes (internal; see idmatte.Mattes.save). GIL released.")

@@ -29,6 +29,34 @@ OIIO::ParamValueList string_attributes(py::handle attrs)
     return out;
 }
 
+// An array (h, w) or (h, w, c) as a float ImageBuf with these windows and channel names.
+OIIO::ImageBuf image_of_array(const std::string& path, py::object array_obj,
+                              std::pair<int, int> origin, std::tuple<int, int, int, int> display,
+                              py::object channels_obj)
+{
+    py::object np = py::module_::import("numpy");
+    py::array_t<float, py::array::c_style | py::array::forcecast> arr
+        = np.attr("ascontiguousarray")(array_obj, py::arg("dtype") = np.attr("float32"));
+    if (arr.ndim() != 2 && arr.ndim() != 3)
+        throw py::type_error("write_exr: expected an array of shape (h, w) or (h, w, c)");
+    const int h = int(arr.shape(0)), w = int(arr.shape(1));
+    const int c = arr.ndim() == 3 ? int(arr.shape(2)) : 1;
+    const std::vector<std::string> channels = string_sequence(channels_obj, "write_exr: channels");
+    if (int(channels.size()) != c)
+        throw Error(ErrorKind::Usage, path, std::to_string(channels.size()) + " channel names for "
+                                                + std::to_string(c) + " channels");
+    OIIO::ImageSpec spec(w, h, c, OIIO::TypeDesc::FLOAT);
+    spec.x = origin.first, spec.y = origin.second;
+    spec.full_x = std::get<0>(display), spec.full_y = std::get<1>(display);
+    spec.full_width = std::get<2>(display) - std::get<0>(display);
+    spec.full_height = std::get<3>(display) - std::get<1>(display);
+    spec.channelnames = channels;
+    spec.alpha_channel = -1;
+    OIIO::ImageBuf buf(spec, OIIO::InitializePixels::No);
+    std::memcpy(buf.localpixels(), arr.data(), size_t(w) * size_t(h) * size_t(c) * 4);
+    return buf;
+}
+
 }  // namespace
 
 void declare_io(py::module_& m)
@@ -37,34 +65,15 @@ void declare_io(py::module_& m)
         "_write_exr",
         [](py::object path_obj, py::object array_obj, std::pair<int, int> origin,
            std::tuple<int, int, int, int> display, py::object channels_obj, py::object attrs,
-           const std::string& compression) {
+           const std::string& compression, py::object protect_obj) {
             // idmatte.write_exr (_interop.py) has checked the array and chosen the windows and
             // the default channel names; this only converts and writes.
             const std::string path = path_argument(path_obj, "write_exr");
-            py::object np = py::module_::import("numpy");
-            py::array_t<float, py::array::c_style | py::array::forcecast> arr
-                = np.attr("ascontiguousarray")(array_obj, py::arg("dtype") = np.attr("float32"));
-            if (arr.ndim() != 2 && arr.ndim() != 3)
-                throw py::type_error("write_exr: expected an array of shape (h, w) or (h, w, c)");
-            const int h = int(arr.shape(0)), w = int(arr.shape(1));
-            const int c = arr.ndim() == 3 ? int(arr.shape(2)) : 1;
-            const std::vector<std::string> channels
-                = string_sequence(channels_obj, "write_exr: channels");
-            if (int(channels.size()) != c)
-                throw Error(ErrorKind::Usage, path, std::to_string(channels.size()) + " channel names for "
-                                      + std::to_string(c) + " channels");
-            OIIO::ImageSpec spec(w, h, c, OIIO::TypeDesc::FLOAT);
-            spec.x = origin.first, spec.y = origin.second;
-            spec.full_x = std::get<0>(display), spec.full_y = std::get<1>(display);
-            spec.full_width = std::get<2>(display) - std::get<0>(display);
-            spec.full_height = std::get<3>(display) - std::get<1>(display);
-            spec.channelnames = channels;
-            spec.alpha_channel = -1;
+            const OIIO::ImageBuf buf = image_of_array(path, array_obj, origin, display, channels_obj);
             WriteImageOptions options;
             options.compression = compression;
             options.attributes = string_attributes(attrs);
-            OIIO::ImageBuf buf(spec, OIIO::InitializePixels::No);
-            std::memcpy(buf.localpixels(), arr.data(), size_t(w) * size_t(h) * size_t(c) * 4);
+            options.protect = string_sequence(protect_obj, "write_exr: protect");
             require_exr(path);
             options.type = OIIO::TypeDesc::FLOAT;
             py::gil_scoped_release release;
@@ -72,7 +81,29 @@ void declare_io(py::module_& m)
         },
         py::arg("path"), py::arg("array"), py::arg("origin"), py::arg("display_window"),
         py::arg("channels"), py::arg("attributes") = py::none(), py::arg("compression") = "zip",
-        "Write an array as a float EXR atomically (internal; see idmatte.write_exr).");
+        py::arg("protect") = py::list(),
+        "Write an array as a float EXR atomically, never over a file of ``protect`` (internal; "
+        "see idmatte.write_exr).");
+
+    m.def(
+        "_write_display_picture",
+        [](py::object path_obj, py::object array_obj) {
+            // The viewer's saves: pixels already display-referred, 8 bits per channel.
+            const std::string path = path_argument(path_obj, "write_display_picture");
+            py::array a = py::array::ensure(array_obj);
+            if (!a || a.ndim() != 3 || a.shape(2) != 3)
+                throw py::type_error("write_display_picture: expected an array of shape (h, w, 3)");
+            const int h = int(a.shape(0)), w = int(a.shape(1));
+            const OIIO::ImageBuf buf = image_of_array(path, array_obj, { 0, 0 }, { 0, 0, w, h },
+                                                      py::cast(std::vector<std::string> { "R", "G", "B" }));
+            OutputOptions options;
+            options.type = OIIO::TypeDesc::UINT8;
+            py::gil_scoped_release release;
+            write_output(buf, ImageRole::Data, path, options);  // display-referred already
+        },
+        py::arg("path"), py::arg("array"),
+        "Write display-referred RGB (h, w, 3) in [0, 1] as an 8-bit picture (.png, .jpg, .tif) "
+        "through the core's writer: atomic, 0666 less the umask (internal; the viewer's saves).");
 
     auto layer_cls = py::reinterpret_borrow<py::class_<PyLayer>>(m.attr("Layer"));
     layer_cls.def(
@@ -84,7 +115,7 @@ void declare_io(py::module_& m)
             require_exr(path);
             py::gil_scoped_release release;
             write_matte(arg.matte(*l.layer, nthreads), *l.layer, format_list(arg.entries), path,
-                        exr_options(compression, l.layer->file_path(), nthreads));
+                        exr_options(compression, nthreads));
         },
         py::arg("items"), py::arg("path"), py::kw_only(), py::arg("compression") = "zip",
         py::arg("nthreads") = 0,

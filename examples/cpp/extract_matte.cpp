@@ -17,10 +17,9 @@ int main(int argc, char** argv)
         OIIO::ImageBuf matte = idmatte::matte(*layer, sel);  // "A", streamed from the file
         std::printf("%s: %zu id(s) selected in layer %s (%d ranks)\n", argv[1], sel.size(),
                     layer->name().c_str(), layer->depth());
-        idmatte::WriteImageOptions out;                                // atomic, no time stamp
-        idmatte::set_matte_metadata(out.attributes, *layer, argv[3]);  // the list, the source
-        out.protect = argv[1];                                         // never the input
-        idmatte::write_image(matte, argv[4], out);
+        // Atomic, no time stamp, the list and the source in the header; never over the
+        // layer's own file (OutputOptions::overwrite_input would allow it).
+        idmatte::write_matte(matte, *layer, argv[3], argv[4]);
     } catch (const idmatte::Error& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 2;

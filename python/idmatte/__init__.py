@@ -35,7 +35,8 @@ Conventions:
   FormatError (a corrupt or invalid file), OutputError (cannot write), ResourceError (too
   large); ``except idmatte.Error`` catches them all. Wrong argument types raise TypeError.
 - Frame sequences use the CLI's grammar: PathPattern (``####``, ``@@@@``, ``%04d``),
-  parse_frame_list (``1-240x2``, ``1,5,10-12``), parse_chunk and chunk_slice (``--chunk K/N``).
+  parse_frame_list (``1-240x2``, ``1,5,10-12``), parse_chunk and chunk_slice (``--chunk K/N``);
+  sequence_frames, missing_frames and missing_frames_text resolve and report frames as it does.
 
 Batch jobs over frame sequences, locally or on a Dask cluster: idmatte.jobs.
 """
@@ -69,6 +70,8 @@ from ._idmatte import (
     id_from_hex,
     id_hex,
     merge,
+    missing_frames,
+    missing_frames_text,
     name_to_id,
     open,
     pack,
@@ -76,6 +79,7 @@ from ._idmatte import (
     parse_frame_list,
     parse_list,
     raw_id_entry,
+    sequence_frames,
     set_cache_limit,
     unescape_entry,
     write_layers,
@@ -108,6 +112,8 @@ __all__ = [
     "id_hex",
     "jobs",
     "merge",
+    "missing_frames",
+    "missing_frames_text",
     "name_to_id",
     "nodes",
     "open",
@@ -117,6 +123,7 @@ __all__ = [
     "parse_list",
     "raw_id_entry",
     "render",
+    "sequence_frames",
     "set_cache_limit",
     "to_imagebuf",
     "unescape_entry",

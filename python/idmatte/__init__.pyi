@@ -3,7 +3,7 @@
 # tests/python/test_api_stub.py checks that every public name and member is declared here.
 
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any, Optional, Union
 
 import numpy as np
@@ -46,6 +46,11 @@ class PathPattern:
 def parse_frame_list(text: str) -> list[int]: ...
 def parse_chunk(text: str) -> tuple[int, int]: ...
 def chunk_slice(frames: Sequence[int], k: int, n: int) -> list[int]: ...
+def sequence_frames(pattern: Union[PathLike, PathPattern],
+                    frames: Union[str, Iterable[int], None] = None) -> list[int]: ...
+def missing_frames(pattern: Union[PathLike, PathPattern], frames: Sequence[int]) -> list[int]: ...
+def missing_frames_text(pattern: Union[PathLike, PathPattern], missing: Sequence[int],
+                        frames: int) -> str: ...
 
 class Selection:
     @property

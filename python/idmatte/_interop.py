@@ -183,7 +183,8 @@ def write_exr(path, array, *, like=None, data_window=None, display_window=None, 
     to_imagebuf(); ``attributes`` a dict of str header attributes. Written to a temporary name
     in the same folder and renamed when complete, so a failure never leaves a partial file.
     ``compression`` is any OpenEXR codec ("zip", "zip:1", "piz", "dwaa:45", ...; lossy ones
-    only for pictures); an unknown one is an Error. Does not need OpenImageIO's Python module.
+    only for pictures); an unknown one is an Error. The file ``like`` was read from is never
+    overwritten (idmatte.OutputError). Does not need OpenImageIO's Python module.
     The GIL is released while writing.
 
     >>> idmatte.write_exr("bunny.exr", mattes["bunny"], like=L)
@@ -192,4 +193,7 @@ def write_exr(path, array, *, like=None, data_window=None, display_window=None, 
     (x0, y0, _, _), display = _windows(a.shape, like, data_window, display_window)
     if channels is None:
         channels = _default_channels(1 if a.ndim == 2 else a.shape[2])
-    _idmatte._write_exr(path, a, (x0, y0), display, list(channels), attributes, compression)
+    # The file `like` came from is an input: never replaced (a Layer or File has a path).
+    protect = [p for p in [getattr(like, "path", None)] if isinstance(p, str) and p]
+    _idmatte._write_exr(path, a, (x0, y0), display, list(channels), attributes, compression,
+                        protect)

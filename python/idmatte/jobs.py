@@ -23,8 +23,7 @@ from dataclasses import dataclass
 
 from . import _idmatte
 
-__all__ = ["FrameResult", "SequenceReport", "extract_frame", "extract_sequence", "frame_path",
-           "parse_frames"]
+__all__ = ["FrameResult", "SequenceReport", "extract_frame", "extract_sequence"]
 
 @dataclass(frozen=True)
 class FrameResult:
@@ -77,45 +76,6 @@ class SequenceReport(list):
         skipped = f", {len(self.skipped)} skipped" if self.skipped else ""
         lines.append(f"{len(self.written)} written, {len(self.failed)} failed{skipped}")
         return "\n".join(lines)
-
-
-def frame_path(pattern, frame):
-    """The path of ``frame`` in a sequence ``pattern`` (idmatte.PathPattern, as the CLI reads it).
-
-    A run of ``#`` or ``@`` is the frame number zero-padded to the run's length
-    (``shot.####.exr`` -> ``shot.0007.exr``); printf forms ``%d`` and ``%04d`` work too. A
-    pattern without a frame token names the same file for every frame; one with two tokens
-    raises idmatte.UsageError.
-    """
-    return _idmatte.PathPattern(pattern).at(frame)
-
-
-def parse_frames(frames):
-    """Frames as a list of ints, from a frame list string or an iterable of ints.
-
-    Strings are read by idmatte.parse_frame_list, the grammar of the CLI's ``--frames``:
-    comma-separated items, each ``N``, ``A-B`` (inclusive) or ``A-BxS`` (step S), e.g.
-    ``"1-240"``, ``"1-10x2,15,20-22"``. An iterable of ints is held to the same rules (each
-    frame 0 or more, duplicates dropped, the first staying). Raises idmatte.UsageError for
-    frames outside those rules and TypeError for anything else.
-    """
-    if isinstance(frames, str):
-        return _idmatte.parse_frame_list(frames)
-    if isinstance(frames, bytes):
-        raise TypeError("frames: expected a str range or an iterable of int, got bytes")
-    try:
-        items = list(frames)
-    except TypeError:
-        raise TypeError(
-            f"frames: expected a str range or an iterable of int, got {type(frames).__name__}"
-        ) from None
-    for f in items:
-        if isinstance(f, bool) or not hasattr(f, "__index__"):
-            raise TypeError(f"frames: expected int frame numbers, got {type(f).__name__}")
-    if not items:
-        return []
-    # The frames written as a list of single frames: one grammar decides what is a frame.
-    return _idmatte.parse_frame_list(",".join(str(int(f)) for f in items))
 
 
 def extract_frame(input_path, layer, mattes, output_path, nthreads=0, *, skip_existing=False):
@@ -201,13 +161,8 @@ def _outputs(mattes, out_pattern):
 
 
 def _frame_list(frames, inputs):
-    if frames is not None:
-        return parse_frames(frames)
-    # The frames on disk, as the CLI's batch takes them without --frames.
-    on_disk = inputs.frames_on_disk()
-    if not on_disk:
-        raise _idmatte.UsageError(f"{inputs.text}: no files match this sequence (give frames)")
-    return on_disk
+    # The core resolves frames as the CLI's batch does (None: the frames on disk).
+    return _idmatte.sequence_frames(inputs, frames)
 
 
 def extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=None, *,
@@ -215,10 +170,11 @@ def extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=No
     """Extract mattes from every frame of a sequence, as the CLI's batch does.
 
     pattern / out_pattern: sequence paths with a frame token (``shot.####.exr``, ``%04d``; see
-        frame_path), made absolute here (workers may run elsewhere). No output may be the
+        idmatte.PathPattern), made absolute here (workers may run elsewhere). No output may be the
         input: an input is never overwritten.
-    frames: an iterable of ints or a range string such as ``"1-240"`` (see parse_frames);
-        None: the frames of the files on disk that match ``pattern``.
+    frames: an iterable of ints or a range string such as ``"1-240"``, resolved by
+        idmatte.sequence_frames as the CLI resolves ``--frames``; None: the frames of the files
+        on disk that match ``pattern``.
     layer: the layer name (exact or an unambiguous suffix, as File.layer takes).
     mattes: list text (str), a list of entries or a Selection (its entries), as Layer.matte
         takes; or a mapping {out_pattern: mattes} for several mattes from one read of each

@@ -107,6 +107,13 @@ CommandLine parse_command_line(int argc, const char* const* argv)
             if (i + 1 >= argc)
                 throw Error(ErrorKind::Usage, name, std::string("needs an argument ") + cmd->arg_name);
             step.arg = argv[++i];
+            // "--matte -o e.exr": the list was forgotten, and the next option would be read
+            // as it.
+            if (step.arg.size() >= 2 && step.arg[0] == '-'
+                && find_command(step.arg.substr(0, step.arg.find(':'))))
+                throw Error(ErrorKind::Usage, name, std::string("needs a ") + cmd->arg_name
+                                                        + " after it, not the option '"
+                                                        + step.arg + "'");
             // --pick 120,45:mode=remove: oiiotool-like modifiers may also follow the argument.
             if (step.name == "--pick") {
                 const size_t c = step.arg.find(':');

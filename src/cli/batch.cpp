@@ -167,111 +167,6 @@ void print_dry_run(const CommandLine& cl, const std::vector<int>& frames, bool b
     std::fputs(text.c_str(), stdout);
 }
 
-// Frames whose input is not on disk, in the order of the frame list, kept as compact runs:
-// "4-2000000", "1, 5-7, 9-21x2". Only the first few runs are kept as text, so two million
-// missing frames cost a few counters, not a message each.
-class MissingFrames {
-public:
-    void add(int frame)
-    {
-        ++m_count;
-        if (m_open) {
-            if (m_run.n == 1 && frame > m_run.first) {
-                m_run.step = frame - m_run.first, m_run.last = frame, m_run.n = 2;
-                return;
-            }
-            if (m_run.n == 2 && m_run.step != 1 && frame == m_run.last + 1) {
-                // "1, 5, 6, 7" is "1, 5-7", not "1-5x4, 6-7".
-                const Run single { m_run.first, m_run.first, 1, 1 };
-                close(single);
-                m_run = { m_run.last, frame, 1, 2 };
-                return;
-            }
-            if (m_run.n >= 2 && int64_t(frame) == int64_t(m_run.last) + m_run.step) {
-                m_run.last = frame, ++m_run.n;
-                return;
-            }
-            close(m_run);
-        }
-        m_run = { frame, frame, 1, 1 };
-        m_open = true;
-    }
-
-    size_t count() const { return m_count; }
-    int first() const { return m_first; }
-
-    /// "missing frames 4-2000000 (1999997 frames)", "missing frame 3".
-    std::string text()
-    {
-        if (m_open)
-            close(m_run), m_open = false;
-        if (m_count == 1)
-            return "missing frame " + m_shown;
-        std::string t = "missing frames " + m_shown;
-        if (m_runs > max_shown)
-            t += OIIO::Strutil::fmt::format(", ... ({} ranges in all)", m_runs);
-        return t + OIIO::Strutil::fmt::format(" ({} frames)", m_count);
-    }
-
-private:
-    struct Run {
-        int first, last, step;
-        size_t n;
-    };
-    static constexpr size_t max_shown = 20;
-
-    void close(const Run& r)
-    {
-        if (m_runs == 0)
-            m_first = r.first;
-        if (++m_runs > max_shown)
-            return;
-        if (!m_shown.empty())
-            m_shown += ", ";
-        if (r.n == 1)
-            m_shown += std::to_string(r.first);
-        else if (r.n == 2 && r.step != 1)
-            m_shown += std::to_string(r.first) + ", " + std::to_string(r.last);
-        else if (r.step == 1)
-            m_shown += std::to_string(r.first) + "-" + std::to_string(r.last);
-        else
-            m_shown += OIIO::Strutil::fmt::format("{}-{}x{}", r.first, r.last, r.step);
-    }
-
-    Run m_run { 0, 0, 1, 0 };
-    bool m_open = false;
-    size_t m_count = 0, m_runs = 0;
-    int m_first = 0;
-    std::string m_shown;
-};
-
-// Whether a frame's file of a sequence exists: one listing of its folder when the token is in
-// the file name, else a stat per frame.
-class OnDisk {
-public:
-    explicit OnDisk(const PathPattern& p) : m_pattern(p)
-    {
-        try {
-            m_frames = p.frames_on_disk();
-            m_listed = true;
-        } catch (const Error&) {
-            // The token is in a folder name: no listing to take.
-        }
-    }
-    bool has(int frame) const
-    {
-        if (m_listed)
-            return std::binary_search(m_frames.begin(), m_frames.end(), frame);
-        std::error_code ec;
-        return fs::exists(m_pattern.at(frame), ec);
-    }
-
-private:
-    const PathPattern& m_pattern;
-    std::vector<int> m_frames;
-    bool m_listed = false;
-};
-
 const Step* first_sequence_step(const CommandLine& cl)
 {
     for (const Step& s : cl.chain)
@@ -301,13 +196,105 @@ std::vector<int> frame_list(const CommandLine& cl, bool& batch)
     } else {
         if (first_sequence->name == "--render")
             throw Error(ErrorKind::Usage, "--render " + first_sequence->arg, "a scene sequence needs --frames");
-        frames = first_sequence->path.frames_on_disk();
-        if (frames.empty())
-            throw Error(ErrorKind::Usage, first_sequence->arg, "no files match this sequence (give --frames)");
+        frames = sequence_frames(first_sequence->path);
     }
     if (o.chunk)
         frames = chunk_slice(frames, o.chunk->first, o.chunk->second);
     return frames;
+}
+
+// The frames that run: those whose input is on disk (`missing`: the others, in order); with
+// `strict` only those before the first missing one, whose index goes to `first_missing`.
+std::vector<int> frames_to_run(const std::vector<int>& frames, const std::vector<int>& missing,
+                               bool strict, size_t& first_missing)
+{
+    std::vector<int> to_run;
+    for (size_t i = 0, m = 0; i < frames.size(); ++i) {
+        if (m < missing.size() && frames[i] == missing[m]) {
+            ++m;
+            if (strict) {
+                first_missing = i;
+                break;
+            }
+            continue;
+        }
+        to_run.push_back(frames[i]);
+    }
+    return to_run;
+}
+
+// Runs one frame of the chain (`i`-th of the run) and reports it; false when it failed.
+bool run_one_frame(const CommandLine& cl, Reporter& reporter, int frame, size_t i, bool batch)
+{
+    const Options& o = cl.options;
+    FrameRecord rec;
+    FrameState st;
+    st.options = &o;
+    st.chain = &cl.chain;
+    st.frame = frame;
+    st.batch = batch;
+    if (o.skip_existing && batch && outputs_exist(cl.chain, st.frame)) {
+        rec.outcome = Outcome::Skipped;
+        reporter.finish(i, std::move(rec), st);
+        return true;
+    }
+    // No exception may leave a pool task: each is caught here and becomes the outcome.
+    // Every error line names the file: an error without a context of its own (an
+    // allocation failure) gets this frame's input as its context.
+    const auto fail = [&](const Error& e) {
+        rec.outcome = Outcome::Failed;
+        rec.error = e.kind();
+        reporter.error(e.context().empty() && !st.input.empty()
+                           ? Error(e.kind(), st.input, e.what()).what()
+                           : e.what());
+    };
+    try {
+        for (const Step& step : cl.chain)
+            run_step(st, step);
+        rec.outcome = Outcome::Ok;
+    } catch (const Error& e) {
+        fail(e);
+    } catch (const std::bad_alloc&) {
+        fail(Error(ErrorKind::Resource, st.input, "out of memory"));
+    } catch (const std::exception& e) {
+        fail(Error(ErrorKind::Input, st.input, e.what()));
+    }
+    const bool ok = rec.outcome == Outcome::Ok;
+    rec.status = st.status;
+    rec.out = std::move(st.out);
+    reporter.finish(i, std::move(rec), st);
+    return ok;
+}
+
+// The summary line of a batch (or -v's timing) and the exit code of the whole run.
+int summarise(const Options& o, const Reporter& reporter, size_t frames, size_t missing_reported,
+              size_t not_started, bool batch)
+{
+    size_t ok = 0, skipped = 0, failed = missing_reported, not_run = not_started;
+    int status = missing_reported ? exit_code(ErrorKind::Input, batch) : 0;
+    for (const FrameRecord& r : reporter.records()) {
+        ok += r.outcome == Outcome::Ok;
+        skipped += r.outcome == Outcome::Skipped;
+        failed += r.outcome == Outcome::Failed;
+        if (r.outcome == Outcome::Failed)
+            status = std::max(status, exit_code(r.error, batch));
+        status = std::max(status, r.status);
+    }
+    const double t = reporter.elapsed();
+    if (batch && o.verbosity > 0) {
+        std::string line = OIIO::Strutil::fmt::format("idmatte: {} frames: {} done, {} failed",
+                                                      frames, ok, failed);
+        if (skipped)
+            line += OIIO::Strutil::fmt::format(", {} skipped (outputs exist)", skipped);
+        if (not_run)
+            line += OIIO::Strutil::fmt::format(", {} not run (--strict)", not_run);
+        line += OIIO::Strutil::fmt::format(", {:.2f} s, {:.2f} frames/s", t,
+                                           t > 0 ? double(ok) / t : 0.0);
+        std::fprintf(stderr, "%s\n", line.c_str());
+    } else if (o.verbosity > 1) {
+        std::fprintf(stderr, failed ? "idmatte: failed after %.3f s\n" : "idmatte: done in %.3f s\n", t);
+    }
+    return status;
 }
 
 }  // namespace
@@ -343,69 +330,20 @@ int run_batch(const CommandLine& cl)
     // With --strict, the first of them is the first failure: the frames before it run, none
     // after it.
     const Step* sequence = batch ? first_sequence_step(cl) : nullptr;
-    std::vector<int> to_run;
-    MissingFrames missing;
+    const std::vector<int> missing = sequence ? missing_frames(sequence->path, frames)
+                                              : std::vector<int>();
     size_t first_missing = frames.size();  // --strict: where the frame list is cut
-    if (sequence) {
-        const OnDisk on_disk(sequence->path);
-        for (size_t i = 0; i < frames.size(); ++i) {
-            if (on_disk.has(frames[i])) {
-                to_run.push_back(frames[i]);
-                continue;
-            }
-            if (o.strict) {
-                first_missing = i;
-                break;
-            }
-            missing.add(frames[i]);
-        }
-    } else {
-        to_run = frames;
-    }
+    const std::vector<int> to_run = frames_to_run(frames, missing, o.strict, first_missing);
 
     Reporter reporter(o, to_run.size(), batch);
-    if (missing.count())
-        reporter.error(Error(ErrorKind::Input, sequence->arg, missing.text()).what());
-    // Runs frame `i` of to_run; false when it failed.
-    auto run_frame = [&](size_t i) {
-        FrameRecord rec;
-        FrameState st;
-        st.options = &o;
-        st.chain = &cl.chain;
-        st.frame = to_run[i];
-        st.batch = batch;
-        if (o.skip_existing && batch && outputs_exist(cl.chain, st.frame)) {
-            rec.outcome = Outcome::Skipped;
-            reporter.finish(i, std::move(rec), st);
-            return true;
-        }
-        // No exception may leave a pool task: each is caught here and becomes the outcome.
-        // Every error line names the file: an error without a context of its own (an
-        // allocation failure) gets this frame's input as its context.
-        const auto fail = [&](const Error& e) {
-            rec.outcome = Outcome::Failed;
-            rec.error = e.kind();
-            reporter.error(e.context().empty() && !st.input.empty()
-                               ? Error(e.kind(), st.input, e.what()).what()
-                               : e.what());
-        };
-        try {
-            for (const Step& step : cl.chain)
-                run_step(st, step);
-            rec.outcome = Outcome::Ok;
-        } catch (const Error& e) {
-            fail(e);
-        } catch (const std::bad_alloc&) {
-            fail(Error(ErrorKind::Resource, st.input, "out of memory"));
-        } catch (const std::exception& e) {
-            fail(Error(ErrorKind::Input, st.input, e.what()));
-        }
-        const bool ok = rec.outcome == Outcome::Ok;
-        rec.status = st.status;
-        rec.out = std::move(st.out);
-        reporter.finish(i, std::move(rec), st);
-        return ok;
-    };
+    size_t missing_reported = 0;  // frames reported missing, counted as failed
+    if (!missing.empty() && !o.strict) {
+        missing_reported = missing.size();
+        reporter.error(Error(ErrorKind::Input, sequence->arg,
+                             missing_frames_text(sequence->path, missing, frames.size()))
+                           .what());
+    }
+    const auto run_frame = [&](size_t i) { return run_one_frame(cl, reporter, to_run[i], i, batch); };
     size_t not_started = 0;  // --strict: frames after the first failure
     if (o.strict) {
         // In order and one at a time (each with the whole pool for its kernels): a frame starts
@@ -417,8 +355,11 @@ int run_batch(const CommandLine& cl)
         if (i < to_run.size()) {
             not_started = frames.size() - i - 1;
         } else if (first_missing < frames.size()) {
-            missing.add(frames[first_missing]);
-            reporter.error(Error(ErrorKind::Input, sequence->arg, missing.text()).what());
+            missing_reported = 1;
+            reporter.error(Error(ErrorKind::Input, sequence->arg,
+                                 missing_frames_text(sequence->path, { frames[first_missing] },
+                                                     frames.size()))
+                               .what());
             not_started = frames.size() - first_missing - 1;
         }
     } else if (to_run.size() == 1) {
@@ -438,31 +379,7 @@ int run_batch(const CommandLine& cl)
     }
     reporter.end();
 
-    size_t ok = 0, skipped = 0, failed = missing.count(), not_run = not_started;
-    int status = missing.count() ? exit_code(ErrorKind::Input, batch) : 0;
-    for (const FrameRecord& r : reporter.records()) {
-        ok += r.outcome == Outcome::Ok;
-        skipped += r.outcome == Outcome::Skipped;
-        failed += r.outcome == Outcome::Failed;
-        if (r.outcome == Outcome::Failed)
-            status = std::max(status, exit_code(r.error, batch));
-        status = std::max(status, r.status);
-    }
-    const double t = reporter.elapsed();
-    if (batch && o.verbosity > 0) {
-        std::string line = OIIO::Strutil::fmt::format("idmatte: {} frames: {} done, {} failed",
-                                                      frames.size(), ok, failed);
-        if (skipped)
-            line += OIIO::Strutil::fmt::format(", {} skipped (outputs exist)", skipped);
-        if (not_run)
-            line += OIIO::Strutil::fmt::format(", {} not run (--strict)", not_run);
-        line += OIIO::Strutil::fmt::format(", {:.2f} s, {:.2f} frames/s", t,
-                                           t > 0 ? double(ok) / t : 0.0);
-        std::fprintf(stderr, "%s\n", line.c_str());
-    } else if (o.verbosity > 1) {
-        std::fprintf(stderr, failed ? "idmatte: failed after %.3f s\n" : "idmatte: done in %.3f s\n", t);
-    }
-    return status;
+    return summarise(o, reporter, frames.size(), missing_reported, not_started, batch);
 }
 
 }  // namespace idmatte::cli

@@ -99,6 +99,7 @@ struct Result {
     std::vector<SparseMatte> mattes;      ///< Decrypt
     OIIO::ROI region, display;            ///< Decrypt: the data and display windows
     LayerRef layer;                       ///< the layer it came from
+    bool ids = false;                     ///< Color: a keyable image (ids in B)
     std::string list_text;                ///< Matte: the list it was made from
     bool inverted = false;
     bool split = false;                   ///< Decrypt: one file per name
@@ -152,6 +153,7 @@ struct PlanState {
     std::vector<std::string> inputs;
     Step* authoring = nullptr;  ///< the --cryptomerge / --encrypt a --layer after it limits
     Step* graph = nullptr;  ///< the last --graph step (its --set assignments go into its entries)
+    const Step* layer_before_input = nullptr;  ///< a --layer with no input before it (yet)
     int rank_readers = 0;   ///< steps that read a layer's ranks (a matte, a pick, a decrypt, ...)
     bool only_mattes_read_ranks = true;  ///< ... and they are all --matte / --matte-file of one layer
 };
@@ -188,9 +190,12 @@ std::string help_text();
 // ---------------------------------------------------------------------------------------------
 // Outputs (output.cpp)
 
-/// Throws a Usage error when `path` cannot be written as `kind` (unknown extension, a format that
-/// cannot hold the result, a missing or read-only folder when the folder is known up front).
-void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known);
+/// The core's role (output.h) of a result of this kind.
+ImageRole output_role(ResultKind kind, bool keyable);
+/// Throws a Usage error when the -o `step` cannot write the result planned so far as `type`
+/// ("default" or a type name): the core's check_output (format, folder, type, codec, an input
+/// of the chain) while planning, plus what only the command writes (renders, decrypts).
+void check_output_path(const PlanState& ps, const Step& step, const std::string& type);
 /// Throws when the OCIO config has no such colour space ("none" is always fine).
 void check_colorspace(const std::string& name);
 
@@ -199,6 +204,7 @@ struct WriteSettings {
     std::string colorspace;  ///< "" = the config's default display view; "none" = raw
     std::string type;        ///< "" = default for the format
     std::string compression; ///< "" = the core's default (zip); EXR only
+    std::vector<std::string> protect;  ///< the files this frame read (never replaced)
     /// --no-clobber: outputs that exist are left alone and their paths added here.
     std::vector<std::string>* kept = nullptr;
 };

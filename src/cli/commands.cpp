@@ -47,6 +47,16 @@ int int_arg(const Step& step, int lo, int hi)
     return v;
 }
 
+// -q and -v contradict each other: neither silently wins.
+int verbosity_arg(const Options& o, const Step& step, int level)
+{
+    if (o.verbosity != 1 && o.verbosity != level)
+        throw Error(ErrorKind::Usage, step.name, "contradicts " + std::string(level ? "-q" : "-v")
+                                                     + ": give -q (errors only) or -v (more), "
+                                                       "not both");
+    return level;
+}
+
 std::vector<Command> make_table()
 {
     auto global = [](const char* name, const char* alias, const char* arg, const char* help,
@@ -66,7 +76,8 @@ std::vector<Command> make_table()
              { { "format", "text (default) or json (schema: see --help)" },
                { "check", "1: validate against the format rules, list every problem, exit 1 if any" },
                { "names", "1: list every manifest name with its id, per layer (also with -v)" } },
-             "Describe the current input: parts, windows, layers, depth, manifests, warnings.",
+             "Describe the current input: parts, windows, layers, depth, manifests, warnings. "
+             "Before the inputs (idmatte --info a.exr b.exr, as oiiotool), it describes each.",
              plan_info, run_info),
         step("--layer", "NAME", {},
              "Choose the crypto layer by full name or unambiguous suffix (CryptoObject matches "
@@ -76,7 +87,9 @@ std::vector<Command> make_table()
              "Matte of a Nuke-style list (commas, \"quotes\", \\ escapes, wildcards, <raw id>).",
              plan_matte, run_matte),
         step("--matte-file", "FILE", {},
-             "Matte of the entries in FILE, one entry (name or pattern) per line, no quoting.",
+             "Matte of the entries in FILE, one entry (name or pattern) per line, no quoting; "
+             "blank lines and lines starting with # are skipped (a name starting with # is "
+             "the entry [#]name).",
              plan_matte_file, run_matte),
         step("--invert", nullptr, {}, "Invert the current matte (1 - matte).", plan_invert,
              run_invert),
@@ -188,10 +201,10 @@ std::vector<Command> make_table()
                [](Options& o, const Step&) { o.skip_existing = true; }),
         global("--threads", nullptr, "N", "Threads to use (default 0: all cores).",
                [](Options& o, const Step& s) { o.threads = int_arg(s, 0, 1024); }),
-        global("-q", "--quiet", nullptr, "Quiet: errors only.",
-               [](Options& o, const Step&) { o.verbosity = 0; }),
-        global("-v", "--verbose", nullptr, "Verbose: every file written, timings.",
-               [](Options& o, const Step&) { o.verbosity = 2; }),
+        global("-q", "--quiet", nullptr, "Quiet: errors only (not with -v).",
+               [](Options& o, const Step& s) { o.verbosity = verbosity_arg(o, s, 0); }),
+        global("-v", "--verbose", nullptr, "Verbose: every file written, timings (not with -q).",
+               [](Options& o, const Step& s) { o.verbosity = verbosity_arg(o, s, 2); }),
         global("--help", "-h", nullptr, "This help.", [](Options& o, const Step&) { o.help = true; }),
         global("--version", nullptr, nullptr, "Print the version.",
                [](Options& o, const Step&) { o.version = true; }),

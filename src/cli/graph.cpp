@@ -1,7 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // --graph and --set: a node graph file (nodes/include/idmatte/nodes/graph.h), loaded once when
 // the run is planned and evaluated per frame, each frame in its own context.
-#include "cli.h"
+#include "steps.h"
 
 #include <idmatte/nodes.h>
 
@@ -9,6 +9,8 @@ namespace idmatte::cli {
 
 void plan_graph(PlanState& ps, Step& step)
 {
+    if (ps.layer_before_input)
+        throw layer_with_graph(step);
     try {
         step.graph = std::make_shared<nodes::Graph>(nodes::Graph::load(step.arg));
         // A CryptoSource file with a frame token makes the run a sequence over its frames.

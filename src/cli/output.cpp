@@ -4,15 +4,10 @@
 // signal handler removes.
 #include "cli.h"
 
-#include <OpenImageIO/strutil.h>
-
 #include <atomic>
 #include <csignal>
 #include <cstring>
-#include <filesystem>
 #include <unistd.h>
-
-namespace fs = std::filesystem;
 
 namespace idmatte::cli {
 
@@ -79,28 +74,38 @@ void install_signal_handlers()
     sigaction(SIGHUP, &sa, nullptr);
 }
 
-void check_output_path(const std::string& path, ResultKind kind, bool split, bool folder_known)
+ImageRole output_role(ResultKind kind, bool keyable)
 {
-    const std::string ext = OIIO::Strutil::lower(fs::path(path).extension().string());
-    const std::string format = output_format(path);
-    if (format.empty())
-        throw Error(ErrorKind::Usage, path, "cannot write '" + ext
-                                   + "' files (use .exr, or .png/.tif/.jpg for pictures)");
-    if (kind == ResultKind::Render && format != "openexr")
-        throw Error(ErrorKind::Usage, path, "a render is written as .exr");
-    if (kind == ResultKind::Layers && format != "openexr")
-        throw Error(ErrorKind::Usage, path, "crypto layers are written as .exr (float32 ids)");
-    if (kind == ResultKind::Decrypt && !split && format != "openexr")
-        throw Error(ErrorKind::Usage, path, "--decrypt writes one channel per name: use .exr (or :split=1)");
-    if (folder_known) {
-        const fs::path folder = fs::path(path).parent_path();
-        const std::string shown = folder.empty() ? "." : folder.string();
-        std::error_code ec;
-        if (!fs::is_directory(folder.empty() ? "." : folder, ec))
-            throw Error(ErrorKind::Usage, path, "folder '" + shown + "' does not exist");
-        if (::access(shown.c_str(), W_OK | X_OK) != 0)
-            throw Error(ErrorKind::Usage, path, "folder '" + shown + "' is not writable");
+    switch (kind) {
+    case ResultKind::Color: return keyable ? ImageRole::Ids : ImageRole::Colour;
+    case ResultKind::Rgba: return ImageRole::PremultipliedColour;
+    case ResultKind::Render: return ImageRole::Ids;
+    case ResultKind::Layers: return ImageRole::Ids;  // authored crypto layers
+    default: return ImageRole::Data;
     }
+}
+
+void check_output_path(const PlanState& ps, const Step& step, const std::string& type)
+{
+    const std::string& path = step.arg;
+    const bool split = ps.kind == ResultKind::Decrypt && ps.split;
+    WriteImageOptions options;
+    options.type = type == "default" ? OIIO::TypeDesc::UNKNOWN : OIIO::TypeDesc(type);
+    if (auto it = step.mods.find("compression"); it != step.mods.end())
+        options.compression = it->second;
+    options.protect = ps.inputs;
+    try {
+        // A split decrypt writes a matte per name: the pattern is checked as one of them.
+        check_output(split ? split_path(path, "name") : path,
+                     output_role(ps.kind, ps.keyable), options);
+    } catch (const Error& e) {
+        throw Error(ErrorKind::Usage, e.context(), e.message());  // found while planning
+    }
+    const std::string format = output_format(path);
+    if (ps.kind == ResultKind::Render && format != "openexr")
+        throw Error(ErrorKind::Usage, path, "a render is written as .exr");
+    if (ps.kind == ResultKind::Decrypt && !split && format != "openexr")
+        throw Error(ErrorKind::Usage, path, "--decrypt writes one channel per name: use .exr (or :split=1)");
 }
 
 void check_colorspace(const std::string& name)
@@ -151,6 +156,7 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
     if (!settings.compression.empty())
         options.compression = settings.compression;
     options.kept = settings.kept;
+    options.protect = settings.protect;
     options.temporary_hooks = registry_hooks();
     options.nthreads = nthreads;
     if (r.inverted)
@@ -166,7 +172,8 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
             break;
         case ResultKind::Color:
             if (r.layer) {
-                written = write_colour(r.image, *r.layer, path, options);
+                written = r.ids ? write_keyable(r.image, *r.layer, path, options)
+                                : write_colour(r.image, *r.layer, path, options);
             } else {
                 // A graph's output: colour of no single layer, premultiplied when it has alpha
                 // (the nodes keep the beauty's premultiplication).

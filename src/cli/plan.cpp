@@ -79,8 +79,17 @@ void need_kind(const PlanState& ps, const Step& step, ResultKind kind, const cha
 
 }  // namespace
 
+Error layer_with_graph(const Step& graph)
+{
+    return Error(ErrorKind::Usage, "--layer",
+                 "does not apply to --graph " + quoted_arg(graph.arg)
+                     + ": its CryptoSource nodes name their layers (--set src.layer=NAME sets "
+                       "the one of the node 'src')");
+}
+
 void plan_input(PlanState& ps, Step& step)
 {
+    ps.layer_before_input = nullptr;
     step.path = PathPattern(step.arg);
     ps.has_input = true;
     ++ps.stacked;
@@ -106,6 +115,10 @@ void plan_layer(PlanState& ps, Step& step)
         step.text_value = "authoring";
         return;
     }
+    if (!ps.has_input && ps.graph)
+        throw layer_with_graph(*ps.graph);
+    if (!ps.has_input)
+        ps.layer_before_input = &step;
     if (ps.rank_readers > 0)
         ps.only_mattes_read_ranks = false;  // mattes of two layers: not one pass over one
 }
@@ -124,7 +137,8 @@ void plan_matte_file(PlanState& ps, Step& step)
 {
     reads_ranks(ps, step, true);
     // One entry per line, as a Python list holds one entry per item: no comma splitting, so
-    // names pasted from a manifest need no quoting. Empty lines are skipped.
+    // names pasted from a manifest need no quoting. Blank lines and lines starting with '#'
+    // (comments) are skipped; a name that starts with '#' is the entry [#]name.
     std::ifstream in(step.arg, std::ios::binary);
     if (!in)
         throw Error(ErrorKind::Usage, step.arg, "cannot read the names file");
@@ -132,7 +146,7 @@ void plan_matte_file(PlanState& ps, Step& step)
     while (std::getline(in, line)) {
         if (!line.empty() && line.back() == '\r')
             line.pop_back();
-        if (!line.empty())
+        if (!OIIO::Strutil::strip(line).empty() && line[0] != '#')
             step.entries.push_back(line);
     }
     if (in.bad())
@@ -257,54 +271,22 @@ void plan_output(PlanState& ps, Step& step)
     for (const std::string& o : ps.outputs)
         if (o == step.arg)
             throw Error(ErrorKind::Usage, "-o " + step.arg, "is written twice in one chain");
-    for (const std::string& i : ps.inputs)
-        if (i == step.arg)
-            throw Error(ErrorKind::Usage, "-o " + step.arg, "is also an input; refusing to overwrite an input");
     ps.outputs.push_back(step.arg);
     // The result a split decrypt writes is a set of files, one per name.
     if (ps.kind == ResultKind::Decrypt && ps.split)
         step.text_value = "split";
     step.int_value = int(ps.kind);
-    // The folder can be checked now unless it changes per frame or per name.
-    const size_t slash = step.arg.rfind('/');
-    const std::string folder = slash == std::string::npos ? "" : step.arg.substr(0, slash);
-    const bool folder_known = !PathPattern(folder).has_frame()
-                              && folder.find("{name}") == std::string::npos;
-    check_output_path(step.arg, ps.kind, ps.split && ps.kind == ResultKind::Decrypt, folder_known);
-    const std::string format = output_format(step.arg);
-    if (format == "openexr" && (type == "uint8" || type == "uint16"))
-        throw Error(ErrorKind::Usage, "-o " + step.arg, "EXR holds no " + type
-                                               + ": use float or half (or a .png/.tif output)");
-    if (ps.kind == ResultKind::Color && ps.keyable) {
-        // B holds the rank-0 id's bits as a float: only a float EXR keeps them.
-        if (format != "openexr")
-            throw Error(ErrorKind::Usage, "-o " + step.arg, "--keyable keeps the id in channel B, which needs "
-                                               "a float .exr (use --preview for a picture)");
-        if (type == "half")
-            throw Error(ErrorKind::Usage, "-o " + step.arg, "--keyable keeps the id in channel B, which half "
-                                               "cannot hold: write float");
-    }
     if (auto it = step.mods.find("compression"); it != step.mods.end()) {
-        const ExrCompression compression
-            = parse_exr_compression(it->second, "-o:compression=" + it->second);
-        if (format != "openexr")
+        // The modifier as typed names an unknown codec; check_output_path() says what the
+        // result allows (no lossy codec for ids or coverage).
+        parse_exr_compression(it->second, "-o:compression=" + it->second);
+        if (output_format(step.arg) != "openexr")
             throw Error(ErrorKind::Usage, "-o:compression=" + it->second, "applies to .exr outputs only");
         if (ps.kind == ResultKind::Render)
             throw Error(ErrorKind::Usage, "-o:compression=" + it->second, "a render is written as the "
                                                              "sampler writes it (zips)");
-        // Lossy codecs change values: fine for pictures, never for ids (keyable, renders) or
-        // coverage (mattes, decrypts), which must stay exact.
-        const bool colour = ps.kind == ResultKind::Rgba
-                            || (ps.kind == ResultKind::Color && !ps.keyable);
-        if (compression.lossy && !colour)
-            throw Error(ErrorKind::Usage, "-o:compression=" + it->second,
-                             std::string("is lossy: only colour images (--preview, --premult) "
-                                         "may use it, not a ")
-                                 + (ps.keyable && ps.kind == ResultKind::Color
-                                        ? "keyable image (ids)"
-                                        : result_kind_name(ps.kind))
-                                 + " (use zip, zips, piz or none)");
     }
+    check_output_path(ps, step, type);
     if (auto it = step.mods.find("colorspace"); it != step.mods.end())
         check_colorspace(it->second);
     if (ps.kind == ResultKind::Render || ps.kind == ResultKind::Layers) {
@@ -330,7 +312,44 @@ bool makes_result(const std::string& name)
 {
     return name == "--matte" || name == "--matte-file" || name == "--keyable"
            || name == "--preview" || name == "--decrypt" || name == "--cryptomerge"
-           || name == "--encrypt" || name == "--crypto-pack";
+           || name == "--encrypt" || name == "--crypto-pack" || name == "--graph";
+}
+
+// `idmatte --info a.exr b.exr`, oiiotool's order: an --info before every input asks about each
+// input, so it runs after each of them. An input alone is a question about the file too: it
+// gets --info.
+void place_info(std::vector<Step>& chain)
+{
+    std::vector<Step> leading;
+    auto first_input = std::find_if(chain.begin(), chain.end(),
+                                    [](const Step& s) { return s.name == "input"; });
+    if (first_input == chain.end())
+        return;
+    for (auto it = chain.begin(); it != first_input;)
+        if (it->name == "--info")
+            leading.push_back(*it), it = chain.erase(it), --first_input;
+        else
+            ++it;
+    const bool inputs_only = std::all_of(chain.begin(), chain.end(),
+                                         [](const Step& s) { return s.name == "input"; });
+    if (leading.empty() && inputs_only) {
+        leading.emplace_back();
+        leading.back().name = "--info";
+    }
+    if (leading.empty())
+        return;
+    std::vector<Step> placed;
+    for (Step& s : chain) {
+        const bool input = s.name == "input";
+        const int position = s.position;
+        placed.push_back(std::move(s));
+        if (input)
+            for (Step info : leading) {
+                info.position = position;
+                placed.push_back(std::move(info));
+            }
+    }
+    chain = std::move(placed);
 }
 
 }  // namespace
@@ -338,20 +357,7 @@ bool makes_result(const std::string& name)
 std::vector<std::string> plan_chain(CommandLine& cl)
 {
     std::vector<Step>& chain = cl.chain;
-    // An input alone is a question about the file: answer it as --info does.
-    const bool inputs_only = std::all_of(chain.begin(), chain.end(),
-                                         [](const Step& s) { return s.name == "input"; });
-    if (inputs_only) {
-        std::vector<Step> with_info;
-        for (Step& s : chain) {
-            Step info;
-            info.name = "--info";
-            info.position = s.position;
-            with_info.push_back(std::move(s));
-            with_info.push_back(std::move(info));
-        }
-        chain = std::move(with_info);
-    }
+    place_info(chain);
 
     PlanState ps;
     ps.options = &cl.options;
@@ -379,8 +385,9 @@ std::vector<std::string> plan_chain(CommandLine& cl)
         find_command(step.name)->plan(ps, step);
         if (makes_result(step.name))
             unwritten = &step;
-        else if (step.name == "-o" || step.name == "--pick")
-            unwritten = nullptr;  // written, or printed (a pick prints the edited list)
+        else if (step.name == "-o" || step.name == "--pick" || step.name == "--export-looks")
+            unwritten = nullptr;  // written, printed (a pick prints the edited list), or its
+                                  // grades exported (a graph run for its looks alone)
     }
     if (ps.render_pending)
         throw Error(ErrorKind::Usage, "--render", "needs -o after it");

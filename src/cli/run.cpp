@@ -194,6 +194,7 @@ void run_keyable(FrameState& st, const Step&)
     r.kind = ResultKind::Color;
     r.image = keyable(*layer->ranks());
     r.layer = layer;
+    r.ids = true;
     st.result = std::move(r);
 }
 
@@ -290,14 +291,7 @@ void run_render(FrameState& st, const Step& step)
 void run_output(FrameState& st, const Step& step)
 {
     const std::string path = step.path.at(st.frame);
-    // Refuse to replace anything this frame read (the same file under another spelling too).
     std::error_code ec;
-    const fs::path target = fs::weakly_canonical(path, ec);
-    for (const std::string& in : st.inputs_seen) {
-        std::error_code ec2;
-        if (!ec && fs::weakly_canonical(in, ec2) == target && !ec2)
-            throw Error(ErrorKind::Output, path, "is an input of this chain; refusing to overwrite it");
-    }
     if (st.options->no_clobber && st.result.kind == ResultKind::Render && fs::exists(path, ec)) {
         st.warnings.push_back(path + ": exists; not overwritten (--no-clobber)");
         return;
@@ -319,6 +313,7 @@ void run_output(FrameState& st, const Step& step)
         ws.type = it->second;
     if (auto it = step.mods.find("compression"); it != step.mods.end())
         ws.compression = it->second;
+    ws.protect = st.inputs_seen;  // the core's writer refuses to replace what this frame read
     std::vector<std::string> kept;
     if (st.options->no_clobber)
         ws.kept = &kept;

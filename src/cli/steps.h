@@ -18,6 +18,9 @@ std::string word_modifier(const Step& step, const char* name, const char* fallba
 /// An argument as messages show it: in single quotes.
 std::string quoted_arg(const std::string& text);
 
+/// The error of a --layer given with a --graph, which names its layers in its nodes.
+Error layer_with_graph(const Step& graph);
+
 void plan_input(PlanState& ps, Step& step);
 void plan_info(PlanState& ps, Step& step);
 void plan_layer(PlanState& ps, Step& step);

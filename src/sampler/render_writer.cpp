@@ -189,10 +189,15 @@ std::vector<std::string> write_render(const RenderResult& result, const Scene& s
     std::vector<std::unique_ptr<TemporaryFile>> temps;
     for (const Planned& p : files) {
         temps.push_back(std::make_unique<TemporaryFile>(p.path, options.temporary_hooks));
-        if (p.sidecar_of)
-            write_sidecar(temps.back()->path(), p.path, *p.sidecar_of);
-        else
-            write_exr(temps.back()->path(), p.path, result, p.layers, scene, stem, options);
+        try {
+            if (p.sidecar_of)
+                write_sidecar(temps.back()->path(), p.path, *p.sidecar_of);
+            else
+                write_exr(temps.back()->path(), p.path, result, p.layers, scene, stem, options);
+        } catch (const Error& e) {
+            // OpenEXR names the file it opened: the user gave the final name.
+            throw Error(e.kind(), e.context(), temps.back()->final_named(e.message()));
+        }
     }
     // Sidecars (planned last) are renamed first, so an EXR never names a missing sidecar.
     for (size_t i = files.size(); i-- > 0;) {
@@ -216,9 +221,12 @@ std::vector<std::string> write_render(const RenderResult& result, const Scene& s
 std::vector<std::string> render_to_file(const Scene& scene, const std::string& path,
                                         int nthreads, const WriteOptions& options)
 {
-    // Check what can be checked before spending the render time.
-    exact_exr_compression(options.compression, path);  // ids must stay ids
+    // Check what can be checked before spending the render time: the path names an EXR in a
+    // folder that can be written, with a codec that keeps ids (check_output: Ids).
     exr_stem(path);
+    WriteImageOptions checked;
+    checked.compression = options.compression;
+    check_output(path, ImageRole::Ids, checked);
     const RenderResult result = render(scene, {}, nthreads);
     return write_render(result, scene, path, options);
 }

@@ -103,14 +103,15 @@ def test_streamed_matte_of_a_huge_truncated_window_fails_on_its_pixels(run, tmp_
     assert not (tmp_path / "m.exr").exists()
 
 
-def test_output_is_1(run, tmp_path):
-    # The output is the input under another name: found when the frame writes (kind Output).
+def test_output_that_is_an_input_is_2(run, tmp_path):
+    # The output is the input under another name: bad usage, found by file identity while
+    # planning (issue 19: one check, one message, one exit code).
     f = small(tmp_path / "in.exr")
     (tmp_path / "alias.exr").symlink_to(f)
     before = f.read_bytes()
     p = run(f, "--matte", "a", "-o", tmp_path / "alias.exr")
-    assert p.returncode == 1
-    one_line(p, tmp_path / "alias.exr", "refusing to overwrite")
+    assert p.returncode == 2
+    one_line(p, tmp_path / "alias.exr", "is also an input: refusing to overwrite")
     assert f.read_bytes() == before
 
 

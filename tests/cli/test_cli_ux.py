@@ -265,7 +265,7 @@ def test_keyable_to_a_picture_is_refused(run, render_file, tmp_path):
     for ext in ("png", "tif", "jpg"):
         out = tmp_path / f"k.{ext}"
         error(run(render_file, "--layer", "CryptoObject", "--keyable", "-o", out),
-              "channel B", ".exr", "--preview")
+              "channel B", ".exr", "preview")
         assert not out.exists()
     out = tmp_path / "k.exr"
     error(run(render_file, "--layer", "CryptoObject", "--keyable", "-o:type=half", out),

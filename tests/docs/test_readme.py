@@ -50,8 +50,12 @@ def test_cli_example_runs_and_its_outputs_are_what_it_says(tmp_path):
     # the comment says the pick at (120, 180) prints bunny1:body
     assert "bunny1:body" in out.splitlines()
     for name in ("render.exr", "matte.exr", "bunny2.exr", "not_bunny2.exr", "keyable.exr",
-                 "preview.png", "materials.exr", "bunny1_rgba.exr", "info.json"):
+                 "preview.png", "materials.exr", "bunny1_rgba.exr", "info.json",
+                 "from_names.exr"):
         assert (tmp_path / name).is_file(), name
+    # names.txt holds the list of matte.exr, one entry per line, with a comment and a blank line
+    named = oiio.ImageBuf(str(tmp_path / "from_names.exr")).get_pixels(oiio.FLOAT)
+    assert np.array_equal(named, oiio.ImageBuf(str(tmp_path / "matte.exr")).get_pixels(oiio.FLOAT))
     # --invert after bunny2 is its complement
     a = oiio.ImageBuf(str(tmp_path / "bunny2.exr")).get_pixels(oiio.FLOAT)
     b = oiio.ImageBuf(str(tmp_path / "not_bunny2.exr")).get_pixels(oiio.FLOAT)

@@ -698,10 +698,10 @@ def test_save_matte_failures_leave_nothing(psyop_dir, tmp_path):
     src.write_bytes((psyop_dir / "special_chars.exr").read_bytes())
     before = src.read_bytes()
     L = idmatte.open(str(src)).layer()
-    with pytest.raises(idmatte.Error, match="refusing to overwrite the input"):
+    with pytest.raises(idmatte.OutputError, match="is also an input: refusing to overwrite the input"):
         L.save_matte("*", src)
     assert src.read_bytes() == before
-    with pytest.raises(idmatte.Error, match="cannot write"):
+    with pytest.raises(idmatte.OutputError, match="folder '.*no_such_dir' does not exist"):
         L.save_matte("*", tmp_path / "no_such_dir" / "m.exr")
     with pytest.raises(idmatte.Error, match=r"must be an \.exr"):
         L.save_matte("*", tmp_path / "m.png")

@@ -17,24 +17,26 @@ def read_exr(path):
     return idmatte.from_imagebuf(buf), buf.spec()
 
 
-def test_frame_path_and_parse_frames():
-    assert jobs.frame_path("shot.####.exr", 7) == "shot.0007.exr"
-    assert jobs.frame_path("a/#.exr", 12) == "a/12.exr"
-    assert jobs.frame_path("shot.%04d.exr", 7) == "shot.0007.exr"
-    assert jobs.frame_path("shot.%d.exr", 7) == "shot.7.exr"
-    assert jobs.frame_path("still.exr", 7) == "still.exr"
-    assert jobs.parse_frames("1-5") == [1, 2, 3, 4, 5]
-    assert jobs.parse_frames("1-10x3, 20") == [1, 4, 7, 10, 20]
-    assert jobs.parse_frames(range(3)) == [0, 1, 2]
-    assert jobs.parse_frames([np.int64(4)]) == [4]
+def test_frames_resolve_as_the_cli_resolves_them():
+    # jobs keeps no grammar of its own: the core's PathPattern and sequence_frames.
+    assert idmatte.PathPattern("shot.####.exr").at(7) == "shot.0007.exr"
+    assert idmatte.PathPattern("a/#.exr").at(12) == "a/12.exr"
+    assert idmatte.PathPattern("shot.%04d.exr").at(7) == "shot.0007.exr"
+    assert idmatte.PathPattern("shot.%d.exr").at(7) == "shot.7.exr"
+    assert idmatte.PathPattern("still.exr").at(7) == "still.exr"
+    frames = lambda f: idmatte.sequence_frames("shot.####.exr", f)  # noqa: E731
+    assert frames("1-5") == [1, 2, 3, 4, 5]
+    assert frames("1-10x3, 20") == [1, 4, 7, 10, 20]
+    assert frames(range(3)) == [0, 1, 2]
+    assert frames([np.int64(4)]) == [4]
     with pytest.raises(idmatte.Error, match="'1-'"):
-        jobs.parse_frames("1-")
+        frames("1-")
     with pytest.raises(idmatte.UsageError, match="ends before it starts"):
-        jobs.parse_frames("5-1")
+        frames("5-1")
     with pytest.raises(TypeError):
-        jobs.parse_frames(5.5)
+        frames(5.5)
     with pytest.raises(TypeError):
-        jobs.parse_frames([1.5])
+        frames([1.5])
 
 
 def test_extract_sequence_reports_each_frame(render_sequence, tmp_path):
@@ -69,7 +71,7 @@ def test_extract_sequence_one_worker_and_list_text(render_sequence, tmp_path):
     report = jobs.extract_sequence(render_sequence, [5, 1], "CryptoObject",
                                    'bunny1:body, "comma, inside"', out, max_workers=1)
     assert [r.frame for r in report] == [5, 1] and report.ok
-    L = idmatte.open(jobs.frame_path(render_sequence, 5)).layer("CryptoObject")
+    L = idmatte.open(idmatte.PathPattern(render_sequence).at(5)).layer("CryptoObject")
     pixels, _ = read_exr(tmp_path / "m.0005.exr")
     np.testing.assert_array_equal(pixels, L.matte(["bunny1:body", "comma, inside"]))
 

@@ -1,6 +1,6 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-"""Python's sequence grammar (idmatte.PathPattern, parse_frame_list, parse_chunk, chunk_slice,
-and idmatte.jobs, which uses them) against the shared table tests/data/sequence_grammar.json,
+"""Python's sequence grammar (idmatte.PathPattern, parse_frame_list, sequence_frames,
+parse_chunk, chunk_slice, which idmatte.jobs and the viewer use) against the shared table tests/data/sequence_grammar.json,
 which tests/cli/test_cli_sequence_grammar.py runs through the command. The error messages are
 the CLI's: the part after the context is the same text."""
 
@@ -8,7 +8,6 @@ import pytest
 from sequence_table import TABLE, expected_frames
 
 import idmatte
-from idmatte import jobs
 
 
 def message_of(error):
@@ -21,7 +20,7 @@ def message_of(error):
 @pytest.mark.parametrize("row", TABLE["frames"], ids=lambda r: repr(r["text"]))
 def test_frame_list(row):
     if "error" in row:
-        for parse in (idmatte.parse_frame_list, jobs.parse_frames):
+        for parse in (idmatte.parse_frame_list, lambda t: idmatte.sequence_frames("s.#.exr", t)):
             with pytest.raises(idmatte.UsageError) as e:
                 parse(row["text"])
             assert e.value.kind == "usage"
@@ -30,7 +29,7 @@ def test_frame_list(row):
         return
     frames = expected_frames(row)
     assert idmatte.parse_frame_list(row["text"]) == frames
-    assert jobs.parse_frames(row["text"]) == frames
+    assert idmatte.sequence_frames("s.#.exr", row["text"]) == frames
 
 
 @pytest.mark.parametrize("row", TABLE["patterns"], ids=lambda r: r["pattern"])
@@ -41,12 +40,11 @@ def test_path_pattern(row):
         assert str(e.value) == f"{row['pattern']}: {row['error']}; use one (#### or %04d or @@@@)"
         assert e.value.context == row["pattern"]
         with pytest.raises(idmatte.UsageError):
-            jobs.frame_path(row["pattern"], 1)
+            idmatte.sequence_frames(row["pattern"], "1")
         return
     p = idmatte.PathPattern(row["pattern"])
     assert p.has_frame and p.text == row["pattern"]
     assert p.at(row["frame"]) == row["path"]
-    assert jobs.frame_path(row["pattern"], row["frame"]) == row["path"]
 
 
 @pytest.mark.parametrize("row", TABLE["chunks"], ids=lambda r: f"{r['frames']}@{r['chunk']}")
@@ -63,13 +61,14 @@ def test_chunk(row):
 def test_frames_from_ints_follow_the_grammar():
     # An iterable of ints is held to the rules of the text: in order, repeats dropped, no
     # negative frames.
-    assert jobs.parse_frames([5, 1, 5, 2]) == [5, 1, 2]
-    assert jobs.parse_frames(range(3)) == [0, 1, 2]
-    assert jobs.parse_frames([]) == []
+    frames = lambda f: idmatte.sequence_frames("s.#.exr", f)  # noqa: E731
+    assert frames([5, 1, 5, 2]) == [5, 1, 2]
+    assert frames(range(3)) == [0, 1, 2]
+    assert frames([]) == []
     with pytest.raises(idmatte.UsageError, match="frames are 0 or more"):
-        jobs.parse_frames([1, -2])
+        frames([1, -2])
     with pytest.raises(TypeError):
-        jobs.parse_frames([1.5])
+        frames([1.5])
 
 
 def test_pattern_without_token_and_on_disk(tmp_path):

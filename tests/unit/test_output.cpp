@@ -109,19 +109,36 @@ TEST(WriteImage, FailuresLeaveNothing)
     write_image(small_image(), input);
     const std::string before = bytes(input);
     WriteImageOptions o;
-    o.protect = input;
+    o.protect = { input };
     EXPECT_ERROR_WITH(write_image(small_image(), dir + "/./in.exr", o), dir + "/./in.exr",
-                      "refusing to overwrite the input file");
+                      "is also an input: refusing to overwrite the input file");
     fs::create_hard_link(input, dir + "/link.exr");
     EXPECT_ERROR_WITH(write_image(small_image(), dir + "/link.exr", o), "refusing to overwrite");
     fs::remove(dir + "/link.exr");
     EXPECT_EQ(bytes(input), before);
 
     EXPECT_ERROR_WITH(write_image(small_image(), dir + "/no_such_dir/m.exr"), "no_such_dir/m.exr",
-                      "cannot write");
+                      "folder '" + dir + "/no_such_dir' does not exist");
     EXPECT_ERROR_WITH(write_image(small_image(), dir + "/m.nosuchformat"), "m.nosuchformat",
-                      "cannot write this format");
+                      "cannot write '.nosuchformat' files");
     EXPECT_EQ(listing(dir), Strings { "in.exr" });
+}
+
+// A name the folder takes, whose temporary name (longer) it does not: the write fails after
+// the temporary file is made, and the error names the path the user gave (issue 19, 13).
+TEST(WriteImage, ErrorsNameTheFinalPathNeverTheTemporaryOne)
+{
+    const std::string dir = temp_dir();
+    const std::string path = dir + "/" + std::string(240, 'n') + ".exr";
+    EXPECT_ERROR_KIND(write_image(small_image(), path), ErrorKind::Output, path);
+    try {
+        write_image(small_image(), path);
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()).find(".tmp-"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(listing(dir), Strings {});
+    TemporaryFile t(dir + "/x.exr");
+    EXPECT_EQ(t.final_named("cannot open \"" + t.path() + "\": no"), "cannot open \"" + dir + "/x.exr\": no");
 }
 
 TEST(WriteImage, HooksSeeEveryTemporaryFile)
@@ -131,7 +148,8 @@ TEST(WriteImage, HooksSeeEveryTemporaryFile)
     std::vector<int> forgotten;
     WriteImageOptions o;
     o.temporary_hooks.track = [&](const std::string& temp) {
-        EXPECT_FALSE(fs::exists(temp));
+        std::error_code ec;  // a name too long for the folder is not an error here
+        EXPECT_FALSE(fs::exists(temp, ec));
         tracked.push_back(temp);
         return 40 + int(tracked.size());
     };
@@ -145,8 +163,10 @@ TEST(WriteImage, HooksSeeEveryTemporaryFile)
     EXPECT_EQ(forgotten, std::vector<int> { 41 });
     EXPECT_FALSE(fs::exists(temp));
 
-    // A failed write is forgotten too; a hook that refuses stops the write before it starts.
-    EXPECT_ERROR_WITH(write_image(small_image(), dir + "/none/h.exr", o), "cannot write");
+    // A failed write is forgotten too (a temporary name too long for the folder); a hook that
+    // refuses stops the write before it starts.
+    EXPECT_ERROR_WITH(write_image(small_image(), dir + "/" + std::string(240, 'h') + ".exr", o),
+                      "cannot write");
     EXPECT_EQ(forgotten, (std::vector<int> { 41, 42 }));
     o.temporary_hooks.track = [](const std::string& temp) -> int {
         throw Error(temp, "too many files");

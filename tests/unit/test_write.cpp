@@ -19,11 +19,21 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 using namespace idmatte;
 using namespace idtest;
+namespace fs = std::filesystem;
 
 namespace {
+
+std::string read_bytes(const std::string& path)
+{
+    std::ifstream f(path, std::ios::binary);
+    return { std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>() };
+}
 
 double srgb(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055; }
 
@@ -291,5 +301,79 @@ TEST(WriteOutput, UnknownFormat)
     EXPECT_EQ(output_format(s.dir + "/x.nope"), "");
     const OIIO::ImageBuf m = matte(*s.layer->ranks(), s.layer->select("a"));
     EXPECT_ERROR_WITH(write_output(m, ImageRole::Data, s.dir + "/x.nope"), s.dir + "/x.nope",
-                      "cannot write this format");
+                      "cannot write '.nope' files");
+}
+
+// Issue 19, 0: the writers of a layer's results never replace the layer's own file, under any
+// spelling, unless the caller opts out by name (overwrite_input).
+TEST(WriteOutput, ResultsNeverReplaceTheirLayersFile)
+{
+    const Source s = source();
+    const std::string input = s.layer->file_path();
+    const std::string before = read_bytes(input);
+    const OIIO::ImageBuf m = matte(*s.layer->ranks(), s.layer->select("a"));
+    fs::create_symlink(input, s.dir + "/alias.exr");
+    for (const std::string& path : { input, s.dir + "/./in.exr", s.dir + "/alias.exr" }) {
+        EXPECT_ERROR_KIND(write_matte(m, *s.layer, "a", path), ErrorKind::Output, path);
+        EXPECT_ERROR_WITH(write_matte(m, *s.layer, "a", path),
+                          "is also an input: refusing to overwrite the input file");
+        EXPECT_ERROR_WITH(write_colour(keyable(*s.layer->ranks()), *s.layer, path), path,
+                          "is also an input");
+        EXPECT_ERROR_WITH(write_keyable(keyable(*s.layer->ranks()), *s.layer, path), path,
+                          "is also an input");
+        EXPECT_ERROR_WITH(write_decrypt(decrypt(*s.layer->ranks(), s.layer->manifest()),
+                                        s.layer->data_window(), s.layer->display_window(),
+                                        *s.layer, path, false),
+                          path, "is also an input");
+    }
+    EXPECT_EQ(read_bytes(input), before);
+    OutputOptions overwrite;
+    overwrite.overwrite_input = true;
+    EXPECT_TRUE(write_matte(m, *s.layer, "a", input, overwrite));
+    EXPECT_NE(read_bytes(input), before);
+    EXPECT_EQ(read(input).spec.nchannels, 1);
+}
+
+// The one rule of output legality, as the CLI plans with it and the writers apply it.
+TEST(CheckOutput, RolesFormatsAndFolders)
+{
+    const Source s = source();
+    const std::string dir = s.dir;
+    EXPECT_NO_THROW(check_output(dir + "/m.exr", ImageRole::Data));
+    EXPECT_NO_THROW(check_output(dir + "/p.png", ImageRole::Colour));
+    EXPECT_ERROR_KIND(check_output(dir, ImageRole::Data), ErrorKind::Output, dir);
+    EXPECT_ERROR_WITH(check_output(dir, ImageRole::Data), "is a directory");
+    EXPECT_ERROR_WITH(check_output(dir + "/noext", ImageRole::Data), "has no extension");
+    EXPECT_ERROR_WITH(check_output(dir + "/x.xyz", ImageRole::Data), "cannot write '.xyz' files");
+    EXPECT_ERROR_WITH(check_output(dir + "/none/m.exr", ImageRole::Data),
+                      "folder '" + dir + "/none' does not exist");
+    EXPECT_ERROR_WITH(check_output(dir + "/in.exr/m.exr", ImageRole::Data), "is not a folder");
+    // A folder that changes per frame or per name is checked by the write of each file.
+    EXPECT_NO_THROW(check_output(dir + "/f.####/m.exr", ImageRole::Data));
+    EXPECT_NO_THROW(check_output(dir + "/{name}/m.exr", ImageRole::Data));
+    WriteImageOptions o;
+    o.type = OIIO::TypeDesc::UINT8;
+    EXPECT_ERROR_WITH(check_output(dir + "/m.exr", ImageRole::Data, o), "EXR holds no uint8");
+    EXPECT_NO_THROW(check_output(dir + "/m.png", ImageRole::Data, o));
+    // Ids: a float EXR with a lossless codec only.
+    EXPECT_ERROR_WITH(check_output(dir + "/k.png", ImageRole::Ids), "channel B", "float .exr");
+    o.type = OIIO::TypeDesc::HALF;
+    EXPECT_ERROR_WITH(check_output(dir + "/k.exr", ImageRole::Ids, o), "half cannot hold");
+    EXPECT_NO_THROW(check_output(dir + "/k.exr", ImageRole::Colour, o));
+    WriteImageOptions lossy;
+    lossy.compression = "dwaa";
+    EXPECT_ERROR_WITH(check_output(dir + "/k.exr", ImageRole::Ids, lossy), "is lossy");
+    EXPECT_ERROR_WITH(check_output(dir + "/m.exr", ImageRole::Data, lossy), "is lossy");
+    EXPECT_NO_THROW(check_output(dir + "/p.exr", ImageRole::Colour, lossy));
+    lossy.compression = "dwaz";
+    EXPECT_ERROR_WITH(check_output(dir + "/p.exr", ImageRole::Colour, lossy), "did you mean");
+    // Inputs by file identity: a hard link is the same file; a pattern is compared as a path.
+    WriteImageOptions protect;
+    protect.protect = { dir + "/in.exr", dir + "/shot.####.exr" };
+    fs::create_hard_link(dir + "/in.exr", dir + "/hard.exr");
+    EXPECT_ERROR_WITH(check_output(dir + "/hard.exr", ImageRole::Data, protect), "is also an input");
+    EXPECT_ERROR_WITH(check_output(dir + "/../" + fs::path(dir).filename().string() + "/shot.####.exr",
+                                   ImageRole::Data, protect),
+                      "is also an input");
+    EXPECT_NO_THROW(check_output(dir + "/other.exr", ImageRole::Data, protect));
 }

@@ -4,13 +4,16 @@ errors of the command line, `idmatte view` from the C++ command, and Ctrl-C."""
 
 import http.client
 import json
+import os
 import signal
+import stat
 import subprocess
 import sys
 
 import pytest
 from conftest import BUILD, PYTHONPATH, Truth, to_8bit
 
+import idmatte
 import idmatte_reference as ref
 
 
@@ -183,10 +186,13 @@ def run_view(*args):
 def test_start_up_errors_are_one_line(tmp_path, demo_exr):
     cases = [
         ([str(tmp_path / "missing.exr")], "missing.exr: no such file"),
-        ([str(demo_exr), "--frames", "1-3"], "no frame number pattern"),
+        ([str(demo_exr), "--frames", "1-3"], "has no frame token"),
         ([str(demo_exr), "--layer", "Nope"], "Nope"),
         ([str(demo_exr), "--save-dir", str(tmp_path / "nowhere")], "not a folder"),
-        ([str(tmp_path / "shot.####.exr"), "--frames", "1-2"], "no such file"),
+        ([str(tmp_path / "shot.####.exr"), "--frames", "1-2"], "missing frames 1-2 (2 frames)"),
+        # The CLI's resolution and words (idmatte.sequence_frames), with its hint for #.
+        ([str(tmp_path / "shot.#.exr")],
+         "no files match this sequence (# is one digit here: #### is four)"),
         ([str(demo_exr), "--port", "70000"], "--port"),
     ]
     for args, text in cases:
@@ -245,3 +251,36 @@ def test_save_writes_only_into_save_dir(server, demo_exr):
     assert status == 400
     assert not (server.save_dir.parent / "target.exr").exists()
     assert sorted(p.name for p in server.save_dir.iterdir()) == ["g.png", "link.exr", "m.exr"]
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027])
+def test_saves_honour_the_umask(start_server, demo_exr, umask):
+    """The viewer's saves go through the core's writer, as the CLI's outputs do: atomic (no
+    temporary left behind) and with the mode any new file gets, 0666 less the umask."""
+    old = os.umask(umask)
+    try:
+        server = start_server(demo_exr)  # the server inherits this umask
+    finally:
+        os.umask(old)
+    server.json("/api/pick", {"x": 110, "y": 195})
+    server.json("/api/save", {"kind": "matte", "name": "m"})
+    server.json("/api/save", {"kind": "graded", "name": "g.png"})
+    assert sorted(p.name for p in server.save_dir.iterdir()) == ["g.png", "m.exr"]
+    for name in ("m.exr", "g.png"):
+        mode = stat.S_IMODE((server.save_dir / name).stat().st_mode)
+        assert mode == 0o666 & ~umask, (name, oct(mode))
+    # The graded picture: display-referred RGB, 8 bits, as write_png always wrote it.
+    import OpenImageIO as oiio
+    png = oiio.ImageBuf(str(server.save_dir / "g.png"))
+    assert png.spec().format == oiio.UINT8 and png.spec().nchannels == 3
+
+
+def test_help_says_which_layer_opens_first(tmp_path, demo_exr):
+    """The demo has CryptoAsset, CryptoMaterial and CryptoObject: the help says the viewer opens
+    the one ending in Object, and it does."""
+    r = run_view("--help")
+    text = " ".join(r.stdout.split())
+    assert r.returncode == 0 and "ends in 'Object', such as CryptoObject" in text, r.stdout
+    assert "(default: the first)" not in text
+    layers = idmatte.open(str(demo_exr)).layers
+    assert layers.index("CryptoObject") > 0  # not simply the first

@@ -23,7 +23,10 @@ def _parser():
     p.add_argument("--port", type=int, default=0, help="port on 127.0.0.1 (default: any free)")
     p.add_argument("--save-dir", default=".", help="the only folder saves are written to "
                                                    "(default: the current folder)")
-    p.add_argument("--layer", default="", help="the layer shown first (default: the first)")
+    p.add_argument("--layer", default="",
+                   help="the layer shown first, by full name or unambiguous suffix (default: the "
+                        "first layer whose name ends in 'Object', such as CryptoObject: objects "
+                        "are what one keys first; without one, the first layer by name)")
     return p
 
 

@@ -9,11 +9,11 @@ beauty can go as JPEG.
 """
 
 import io
-import os
-import tempfile
 
 import numpy as np
 from PIL import Image
+
+from .. import _idmatte
 
 FORMATS = {"png": ("PNG", "image/png"), "jpeg": ("JPEG", "image/jpeg")}
 
@@ -50,20 +50,12 @@ def encode(image, width=0, fmt="png", quality=90):
 
 
 def write_png(image, path):
-    """Writes `image` (a uint8 picture) as an 8-bit PNG, atomically.
+    """Writes `image` (a uint8 picture, Session.graded_display_image) as an 8-bit PNG through
+    the core's writer.
 
-    Written to a temporary file in the same folder and renamed, so a failure leaves no partial
-    file and an existing symlink at `path` is replaced, never followed.
+    Atomic (a temporary file in the same folder, renamed), so a failure leaves no partial file
+    and an existing symlink at `path` is replaced, never followed; the file gets the mode any
+    new file gets (0666 less the umask), as the CLI's outputs do.
     """
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".idmatte-", suffix=".png", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            scaled(image, 0).save(f, "PNG")
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    # The writer takes [0, 1] floats and rounds them to 8 bits: v / 255 comes back as v exactly.
+    _idmatte._write_display_picture(path, np.ascontiguousarray(image[..., :3], dtype=np.float32) / 255)

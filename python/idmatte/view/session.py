@@ -82,32 +82,21 @@ def _number(what, value, low, high):
 class Frames:
     """The files a viewer may read: one path, or a sequence pattern and its frames.
 
-    Uses the core's sequence grammar (idmatte.PathPattern, idmatte.parse_frame_list), so
-    `'shot.####.exr' --frames 1-48` means here what it means to the idmatte command.
+    Resolved by the core (idmatte.sequence_frames, missing_frames, missing_frames_text), so
+    `'shot.####.exr' --frames 1-48` means here what it means to the idmatte command, and a
+    missing frame is reported in its words.
     """
 
     def __init__(self, path, frames=None):
         path = os.fspath(path)
         pattern = idmatte.PathPattern(path)
-        has_frame, at = pattern.has_frame, pattern.at
-        if has_frame:
-            if frames is not None:
-                numbers = idmatte.parse_frame_list(frames)
-            else:
-                numbers = pattern.frames_on_disk()
-            if not numbers:
-                raise UsageError(f"{path}: no frames of this pattern on disk")
-            self.paths = {int(f): os.path.abspath(at(int(f))) for f in numbers}
-        else:
-            if frames is not None:
-                raise UsageError(f"--frames: {path} has no frame number pattern (####)")
-            self.paths = {0: os.path.abspath(os.fspath(path))}
-        missing = [p for p in self.paths.values() if not os.path.isfile(p)]
+        numbers = idmatte.sequence_frames(pattern, frames)  # the CLI's resolution and texts
+        missing = idmatte.missing_frames(pattern, numbers)
         if missing:
-            more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
-            raise UsageError(f"{missing[0]}: no such file{more}")
+            raise UsageError(f"{path}: {idmatte.missing_frames_text(pattern, missing, len(numbers))}")
+        self.paths = {int(f): os.path.abspath(pattern.at(int(f))) for f in numbers}
         self.numbers = sorted(self.paths)
-        self.sequence = has_frame
+        self.sequence = pattern.has_frame
 
 
 class Session:
@@ -124,6 +113,7 @@ class Session:
         if not self.layers:
             raise UsageError(f"{self.path}: no ID-coverage layers")
         if not layer:  # objects are what one keys first; else the first layer by name
+            # (the --help of __main__.py says so: keep them together)
             objects = [n for n in self.layers if n.lower().endswith("object")]
             layer = (objects or self.layers)[0]
         self.layer = first.layer(layer).name

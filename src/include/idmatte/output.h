@@ -20,6 +20,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace idmatte {
 
@@ -51,6 +52,9 @@ public:
     const std::string& final_path() const { return m_final; }
     /// Rename the finished file into place. Throws Error naming the final path.
     void commit();
+    /// `message` (a writer's error) with the temporary path replaced by the final one: errors
+    /// name the path the user gave, never a name they have never seen.
+    std::string final_named(std::string message) const;
 
 private:
     void forget();
@@ -89,20 +93,50 @@ struct WriteImageOptions {
     /// Let OpenImageIO stamp the current time (DateTime). Off by default: without a stamp the
     /// same pixels and attributes always give the same bytes.
     bool stamp_datetime = false;
-    /// A file that must never be replaced (the input the result was made from), checked as the
-    /// same file under any spelling or link.
-    std::string protect;
+    /// Files that must never be replaced (the inputs the result was made from), each checked
+    /// as the same file under any spelling or link (same_file()). Empty paths are
+    /// skipped.
+    std::vector<std::string> protect;
     /// Header attributes added to the image's own (an attribute of the same name is replaced).
     OIIO::ParamValueList attributes;
     TemporaryFileHooks temporary_hooks;
 };
 
-/// True when `a` and `b` both exist and are the same file (under any spelling or link).
+/// Whether `a` and `b` name one file, by file identity: the same device and inode when both
+/// exist (any spelling, a hard or symbolic link), else the same absolute path once normalised
+/// (a file still to be made, a sequence pattern).
 bool same_file(const std::string& a, const std::string& b);
+
+/// OpenImageIO's name of the format `path` would be written in ("openexr", "png", ...), or ""
+/// when its extension names none that can be written.
+std::string output_format(const std::string& path);
+
+/// What the pixels of an image are, which decides the files that may hold them and whether
+/// they get a display transform.
+enum class ImageRole {
+    Data,                 ///< mattes, coverage, anything measured: never transformed, lossless
+    Colour,               ///< scene-linear colour without alpha (preview)
+    PremultipliedColour,  ///< scene-linear colour premultiplied by its alpha (spec alpha_channel)
+    Ids,                  ///< id bits stored as float (the keyable's B): a float, lossless EXR
+};
+
+/// Output legality, the one rule every writer and front end applies (the CLI while planning,
+/// write_image and write_output while writing). Throws Error of kind Output naming `path` when
+/// `path` cannot be written as `role` with `options`:
+/// - `path` is a directory, or its folder does not exist or cannot be written (a folder
+///   holding a frame token or `{name}` is left to the write of each file);
+/// - its extension names no format that can be written;
+/// - the type does not fit the format (EXR holds no uint8 or uint16), or the role (Ids: only a
+///   float EXR keeps ids);
+/// - a lossy EXR compression for Data or Ids (exact_exr_compression(): kind Usage);
+/// - it is the same file as one of `options.protect`: "is also an input".
+void check_output(const std::string& path, ImageRole role, const WriteImageOptions& options = {});
 
 /// Write `image` to `path` in the format its extension names, through a TemporaryFile: on any
 /// failure nothing is left behind and an existing file at `path` is untouched. The image's data
-/// and display windows and channel names are written as they are.
+/// and display windows and channel names are written as they are. check_output() (as Colour:
+/// any compression) first. The file gets the permissions any new file gets (0666 less the
+/// umask).
 void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options = {});
 

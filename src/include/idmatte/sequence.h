@@ -31,6 +31,9 @@ public:
     /// must be exactly what at() writes for its frame. Throws Usage when the token is in a
     /// folder name (folders are listed, not searched).
     std::vector<int> frames_on_disk() const;
+    /// " (# is one digit here: #### is four)" for a token of `#` (or `@`), else "": what to add
+    /// when no file matches, since oiiotool reads one `#` as four digits.
+    std::string digit_hint() const;
 
 private:
     std::string m_text;
@@ -45,6 +48,10 @@ private:
 /// than max_frame_list_size() frames).
 std::vector<int> parse_frame_list(std::string_view text);
 
+/// A frame list given as numbers, held to parse_frame_list()'s rules: each frame 0 or more,
+/// at most max_frame_list_size(), repeats dropped (the first stays). Throws Usage otherwise.
+std::vector<int> frame_list(std::vector<int> frames);
+
 /// The most frames a list may hold (10 million): more is a typo, not a shot.
 size_t max_frame_list_size();
 
@@ -55,5 +62,23 @@ std::pair<int, int> parse_chunk(std::string_view text);
 /// hold every frame exactly once, in order, and their sizes differ by at most one. Throws
 /// Usage unless 1 <= K <= N.
 std::vector<int> chunk_slice(const std::vector<int>& frames, int k, int n);
+
+/// Frame resolution, once for every front end (the CLI's batch, idmatte.jobs, the viewer): the
+/// frames of `pattern` to work on. `given` (a frame list, already parsed) when not null, else
+/// the frames of the files on disk, sorted; none on disk is a Usage error naming the pattern
+/// (with its digit_hint()). A pattern without a frame token is the one frame 0, and frames
+/// given for it are a Usage error.
+std::vector<int> sequence_frames(const PathPattern& pattern, const std::vector<int>* given = nullptr);
+
+/// Those of `frames` whose file is not on disk, in order (one listing of the folder, or a stat
+/// per frame when the token is in a folder name).
+std::vector<int> missing_frames(const PathPattern& pattern, const std::vector<int>& frames);
+
+/// The one line that reports `missing` frames (missing_frames()) of a run of `frames` frames,
+/// "" when none: "missing frame 3", "missing frames 1, 5-7, 9-21x2 (6 frames)" (the first 20
+/// runs, then how many in all), "no such file" for a pattern without a token. When every frame
+/// is missing the pattern's digit_hint() follows.
+std::string missing_frames_text(const PathPattern& pattern, const std::vector<int>& missing,
+                                size_t frames);
 
 }  // namespace idmatte

@@ -38,24 +38,17 @@ struct OutputOptions : WriteImageOptions {
     /// No clobbering: when set, an output file that exists already is left alone (not written)
     /// and its path is added here.
     std::vector<std::string>* kept = nullptr;
+    /// The writers of a layer's results (write_matte, write_colour, write_keyable,
+    /// write_premultiplied, write_decrypt) add the layer's own file to `protect`: true lets
+    /// them replace it (an explicit request, by this name).
+    bool overwrite_input = false;
     int nthreads = 0;
 };
 
-/// What the pixels of an image are, which decides whether they get a display transform.
-enum class ImageRole {
-    Data,                 ///< mattes, ids, anything measured: never transformed
-    Colour,               ///< scene-linear colour without alpha (keyable, preview)
-    PremultipliedColour,  ///< scene-linear colour premultiplied by its alpha (spec alpha_channel)
-};
-
-/// OpenImageIO's name of the format `path` would be written in ("openexr", "png", ...), or ""
-/// when its extension names none that can be written.
-std::string output_format(const std::string& path);
-
 /// Write `image` to `path` in the layout and type its format needs, colour through the display
-/// transform when the file is display-referred, with `options.attributes` in the header. Data
-/// is never written with a lossy EXR compression (exact_exr_compression(): an Error naming
-/// `path`).
+/// transform when the file is display-referred, with `options.attributes` in the header, after
+/// check_output(path, role, options) (so data is never written with a lossy EXR compression,
+/// nor over a file of `options.protect`).
 /// Returns false when `options.kept` is set and `path` exists (left alone, added to kept).
 bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string& path,
                   const OutputOptions& options = {});
@@ -66,9 +59,14 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
 bool write_matte(const OIIO::ImageBuf& matte, const Layer& layer, std::string_view list_text,
                  const std::string& path, const OutputOptions& options = {});
 
-/// Write a colour image made from `layer` (keyable, preview): set_output_metadata(layer).
+/// Write a colour image made from `layer` (preview): set_output_metadata(layer).
 bool write_colour(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
                   const OutputOptions& options = {});
+
+/// Write a keyable image of `layer` (keyable()): as write_colour, but as ImageRole::Ids, since
+/// its B channel holds id bits: only a float, losslessly compressed EXR.
+bool write_keyable(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
+                   const OutputOptions& options = {});
 
 /// Write the beauty premultiplied by the matte of `list_text` (beauty.h premultiply): the matte
 /// header plus `idmatte/image` = "premult"; premultiplied colour.

@@ -32,14 +32,13 @@ namespace {
         exact_exr_compression(options.compression, path);
         if (layers.empty())
             throw Error(ErrorKind::Usage, path, "no layer to write");
-        std::vector<std::string> inputs = options.inputs;
-        if (!options.protect.empty())
-            inputs.push_back(options.protect);
+        // The files the layers came from are inputs too: check_output refuses them (and
+        // write_image checks again).
+        WriteImageOptions checked = options;
+        checked.protect.insert(checked.protect.end(), options.inputs.begin(), options.inputs.end());
         for (const LayerRef& layer : layers)
-            inputs.push_back(layer->file_path());
-        for (const std::string& input : inputs)
-            if (same_file(path, input))
-                throw Error(ErrorKind::Output, path, "refusing to overwrite the input file");
+            checked.protect.push_back(layer->file_path());
+        check_output(path, ImageRole::Ids, checked);
         const OIIO::ROI display = layers.front()->display_window();
         for (size_t i = 0; i < layers.size(); ++i) {
             const Layer& layer = *layers[i];

@@ -1,10 +1,13 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// FileIdentity: what tells a file re-rendered at the same path from the one read before.
+// FileIdentity: what tells a file re-rendered at the same path from the one read before, and
+// whether two paths name one file.
 #include <idmatte/error.h>
 #include <idmatte/file.h>
+#include <idmatte/output.h>
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 
 #include <sys/stat.h>
 
@@ -46,6 +49,18 @@ std::string FileIdentity::fingerprint() const
     // Numbers first, the path last: a path may contain any separator.
     return std::to_string(device) + ":" + std::to_string(inode) + ":" + std::to_string(size) + ":"
            + std::to_string(mtime_ns) + ":" + std::to_string(ctime_ns) + ":" + path;
+}
+
+bool same_file(const std::string& a, const std::string& b)
+{
+    struct stat sa, sb;
+    if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0)
+        return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    std::error_code ec;
+    const auto normal = [&](const std::string& p) {
+        return std::filesystem::absolute(p, ec).lexically_normal();
+    };
+    return normal(a) == normal(b);
 }
 
 }  // namespace idmatte

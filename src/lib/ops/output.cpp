@@ -4,6 +4,7 @@
 #include <idmatte/file.h>
 #include <idmatte/idmatte.h>
 #include <idmatte/output.h>
+#include <idmatte/sequence.h>
 #include <idmatte/suggest.h>
 
 #include <OpenImageIO/imageio.h>
@@ -32,13 +33,52 @@ std::string temporary_name(const std::string& final_path)
         .string();
 }
 
-}  // namespace
-
-bool same_file(const std::string& a, const std::string& b)
+// The folder a file goes into must exist and be writable. A folder that changes per frame or
+// per name ("out.####/", "{name}/") is checked by the write of each file, where it is known.
+void check_folder(const std::string& path)
 {
+    const fs::path folder = fs::path(path).parent_path();
+    const std::string shown = folder.empty() ? "." : folder.string();
+    if (PathPattern(shown).has_frame() || shown.find("{name}") != std::string::npos)
+        return;
     std::error_code ec;
-    return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
+    if (!fs::is_directory(shown, ec))
+        throw Error(ErrorKind::Output, path, fs::exists(shown, ec)
+                                                 ? "'" + shown + "' is not a folder"
+                                                 : "folder '" + shown + "' does not exist");
+    if (::access(shown.c_str(), W_OK | X_OK) != 0)
+        throw Error(ErrorKind::Output, path, "folder '" + shown + "' is not writable");
 }
+
+// The type and codec the role needs. Ids are float bits: any conversion (half, integers) or a
+// lossy codec turns them into other ids; coverage must come back as written too.
+void check_role(const std::string& path, ImageRole role, const std::string& format,
+                const WriteImageOptions& options)
+{
+    const OIIO::TypeDesc type = options.type;
+    const bool integer = type == OIIO::TypeDesc::UINT8 || type == OIIO::TypeDesc::UINT16;
+    if (format == "openexr" && integer)
+        throw Error(ErrorKind::Output, path, std::string("EXR holds no ") + type.c_str()
+                                                 + ": use float or half (or a .png/.tif output)");
+    if (role == ImageRole::Ids) {
+        if (format != "openexr")
+            throw Error(ErrorKind::Output, path, "holds ids (a keyable image keeps the id in channel "
+                                                 "B): only a float .exr keeps them; for a "
+                                                 "picture, write a preview");
+        if (type != OIIO::TypeDesc::UNKNOWN && type != OIIO::TypeDesc::FLOAT)
+            throw Error(ErrorKind::Output, path, std::string("holds ids (a keyable image keeps the id "
+                                                             "in channel B), which ")
+                                                     + type.c_str() + " cannot hold: write float");
+    }
+    if (format == "openexr" && !options.compression.empty()) {
+        if (role == ImageRole::Data || role == ImageRole::Ids)
+            exact_exr_compression(options.compression, path);
+        else
+            parse_exr_compression(options.compression, path);
+    }
+}
+
+}  // namespace
 
 TemporaryFile::TemporaryFile(std::string final_path, TemporaryFileHooks hooks)
     : m_final(std::move(final_path)), m_temp(temporary_name(m_final)), m_hooks(std::move(hooks))
@@ -62,6 +102,11 @@ void TemporaryFile::forget()
     m_live = false;
     if (m_hooks.forget)
         m_hooks.forget(m_token);
+}
+
+std::string TemporaryFile::final_named(std::string message) const
+{
+    return OIIO::Strutil::replace(message, m_temp, m_final, true);
 }
 
 void TemporaryFile::commit()
@@ -117,11 +162,39 @@ ExrCompression exact_exr_compression(std::string_view text, std::string_view con
     return c;
 }
 
+std::string output_format(const std::string& path)
+{
+    auto out = OIIO::ImageOutput::create(path);
+    OIIO::geterror();  // clear the error a failed create leaves behind
+    return out ? std::string(out->format_name()) : std::string();
+}
+
+void check_output(const std::string& path, ImageRole role, const WriteImageOptions& options)
+{
+    std::error_code ec;
+    if (fs::is_directory(path, ec))
+        throw Error(ErrorKind::Output, path, "is a directory: give a file name in it (e.g. "
+                                             + (fs::path(path) / "matte.exr").string() + ")");
+    const std::string format = output_format(path);
+    if (format.empty()) {
+        const std::string ext = OIIO::Strutil::lower(fs::path(path).extension().string());
+        throw Error(ErrorKind::Output, path,
+                    (ext.empty() ? std::string("has no extension")
+                                 : "cannot write '" + ext + "' files")
+                        + " (use .exr, or .png/.tif/.jpg for pictures)");
+    }
+    check_role(path, role, format, options);
+    check_folder(path);
+    for (const std::string& input : options.protect)
+        if (!input.empty() && same_file(path, input))
+            throw Error(ErrorKind::Output, path,
+                        "is also an input: refusing to overwrite the input file");
+}
+
 void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options)
 {
-    if (!options.protect.empty() && same_file(path, options.protect))
-        throw Error(ErrorKind::Output, path, "refusing to overwrite the input file");
+    check_output(path, ImageRole::Colour, options);
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
     if (!out)
         throw Error(ErrorKind::Output, path, "cannot write this format: " + OIIO::geterror());
@@ -150,7 +223,9 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path,
         std::string message = out->geterror();
         if (message.empty())
             message = image.geterror();
-        throw Error(ErrorKind::Output, path, "cannot write: " + (message.empty() ? "unknown error" : message));
+        throw Error(ErrorKind::Output, path, "cannot write: "
+                                                 + (message.empty() ? "unknown error"
+                                                                    : temp.final_named(message)));
     }
     out.reset();
     temp.commit();

@@ -133,6 +133,27 @@ int parse_frame_number(std::string_view s, const std::string& item, std::string_
     return std::stoi(std::string(s));
 }
 
+// Drop repeats, keeping each frame's first place: sort positions by frame (stable, so the first
+// of equal frames leads), mark the others, compact. O(n log n) and two int arrays, where a set
+// of seen frames would cost a node per frame.
+std::vector<int> without_repeats(std::vector<int> frames)
+{
+    std::vector<uint32_t> order(frames.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return frames[a] < frames[b]; });
+    std::vector<bool> repeat(frames.size(), false);
+    for (size_t i = 1; i < order.size(); ++i)
+        if (frames[order[i]] == frames[order[i - 1]])
+            repeat[order[i]] = true;
+    size_t kept = 0;
+    for (size_t i = 0; i < frames.size(); ++i)
+        if (!repeat[i])
+            frames[kept++] = frames[i];
+    frames.resize(kept);
+    return frames;
+}
+
 }  // namespace
 
 std::vector<int> parse_frame_list(std::string_view text)
@@ -182,23 +203,19 @@ std::vector<int> parse_frame_list(std::string_view text)
             frames.push_back(int(f));
     if (ranges.size() == 1)
         return frames;  // one range never repeats a frame
-    // Drop repeats, keeping each frame's first place: sort positions by frame (stable, so the
-    // first of equal frames leads), mark the others, compact. O(n log n) and two int arrays,
-    // where a set of seen frames would cost a node per frame.
-    std::vector<uint32_t> order(frames.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](uint32_t a, uint32_t b) { return frames[a] < frames[b]; });
-    std::vector<bool> repeat(frames.size(), false);
-    for (size_t i = 1; i < order.size(); ++i)
-        if (frames[order[i]] == frames[order[i - 1]])
-            repeat[order[i]] = true;
-    size_t kept = 0;
-    for (size_t i = 0; i < frames.size(); ++i)
-        if (!repeat[i])
-            frames[kept++] = frames[i];
-    frames.resize(kept);
-    return frames;
+    return without_repeats(std::move(frames));
+}
+
+std::vector<int> frame_list(std::vector<int> frames)
+{
+    for (const int f : frames)
+        if (f < 0)
+            throw Error(ErrorKind::Usage, "frames", "frame " + std::to_string(f)
+                                                        + " is negative (frames are 0 or more)");
+    if (frames.size() > max_frame_list_size())
+        throw Error(ErrorKind::Usage, "frames", "more than " + std::to_string(max_frame_list_size())
+                                                    + " frames; is it a typo?");
+    return without_repeats(std::move(frames));
 }
 
 std::pair<int, int> parse_chunk(std::string_view text)
@@ -232,6 +249,144 @@ std::vector<int> chunk_slice(const std::vector<int>& frames, int k, int n)
     const size_t begin = size_t(k - 1) * m / size_t(n);
     const size_t end = size_t(k) * m / size_t(n);
     return { frames.begin() + long(begin), frames.begin() + long(end) };
+}
+
+std::string PathPattern::digit_hint() const
+{
+    if (!has_frame() || (m_text[m_token_pos] != '#' && m_text[m_token_pos] != '@'))
+        return {};
+    const char c = m_text[m_token_pos];
+    return std::string(" (") + c + " is one digit here: " + std::string(4, c) + " is four)";
+}
+
+std::vector<int> sequence_frames(const PathPattern& pattern, const std::vector<int>* given)
+{
+    if (!pattern.has_frame()) {
+        if (given)
+            throw Error(ErrorKind::Usage, pattern.text(),
+                        "has no frame token (####, %04d or @@@@) for the frames to go in");
+        return { 0 };
+    }
+    if (given)
+        return *given;
+    std::vector<int> frames = pattern.frames_on_disk();
+    if (frames.empty())
+        throw Error(ErrorKind::Usage, pattern.text(),
+                    "no files match this sequence" + pattern.digit_hint());
+    return frames;
+}
+
+std::vector<int> missing_frames(const PathPattern& pattern, const std::vector<int>& frames)
+{
+    // One listing of the folder when the token is in the file name, else a stat per frame.
+    std::vector<int> on_disk;
+    bool listed = pattern.has_frame();
+    try {
+        if (listed)
+            on_disk = pattern.frames_on_disk();
+    } catch (const Error&) {
+        listed = false;  // the token is in a folder name: no listing to take
+    }
+    std::vector<int> missing;
+    for (const int f : frames) {
+        std::error_code ec;
+        const bool found = listed ? std::binary_search(on_disk.begin(), on_disk.end(), f)
+                                  : fs::is_regular_file(pattern.at(f), ec);
+        if (!found)
+            missing.push_back(f);
+    }
+    return missing;
+}
+
+namespace {
+
+// Missing frames as compact runs, in list order: "4-2000000", "1, 5-7, 9-21x2". Only the
+// first few runs are kept as text, so two million missing frames cost a few counters.
+class FrameRuns {
+public:
+    static constexpr size_t max_shown = 20;
+
+    void add(int frame)
+    {
+        if (m_open) {
+            if (m_run.n == 1 && frame > m_run.first) {
+                m_run.step = frame - m_run.first, m_run.last = frame, m_run.n = 2;
+                return;
+            }
+            if (m_run.n == 2 && m_run.step != 1 && frame == m_run.last + 1) {
+                // "1, 5, 6, 7" is "1, 5-7", not "1-5x4, 6-7".
+                close({ m_run.first, m_run.first, 1, 1 });
+                m_run = { m_run.last, frame, 1, 2 };
+                return;
+            }
+            if (m_run.n >= 2 && int64_t(frame) == int64_t(m_run.last) + m_run.step) {
+                m_run.last = frame, ++m_run.n;
+                return;
+            }
+            close(m_run);
+        }
+        m_run = { frame, frame, 1, 1 };
+        m_open = true;
+    }
+    /// The runs shown, and how many there are in all.
+    std::string finish(size_t& runs)
+    {
+        if (m_open)
+            close(m_run), m_open = false;
+        runs = m_runs;
+        return m_shown;
+    }
+
+private:
+    struct Run {
+        int first, last, step;
+        size_t n;
+    };
+    void close(const Run& r)
+    {
+        if (++m_runs > max_shown)
+            return;
+        if (!m_shown.empty())
+            m_shown += ", ";
+        if (r.n == 1)
+            m_shown += std::to_string(r.first);
+        else if (r.n == 2 && r.step != 1)
+            m_shown += std::to_string(r.first) + ", " + std::to_string(r.last);
+        else if (r.step == 1)
+            m_shown += std::to_string(r.first) + "-" + std::to_string(r.last);
+        else
+            m_shown += OIIO::Strutil::fmt::format("{}-{}x{}", r.first, r.last, r.step);
+    }
+
+    Run m_run { 0, 0, 1, 0 };
+    bool m_open = false;
+    size_t m_runs = 0;
+    std::string m_shown;
+};
+
+}  // namespace
+
+std::string missing_frames_text(const PathPattern& pattern, const std::vector<int>& missing,
+                                size_t frames)
+{
+    if (missing.empty())
+        return {};
+    if (!pattern.has_frame())
+        return "no such file";
+    FrameRuns runs;
+    for (const int f : missing)
+        runs.add(f);
+    size_t count = 0;
+    const std::string shown = runs.finish(count);
+    std::string text = (missing.size() == 1 ? "missing frame " : "missing frames ") + shown;
+    if (count > FrameRuns::max_shown)
+        text += OIIO::Strutil::fmt::format(", ... ({} ranges in all)", count);
+    if (missing.size() > 1)
+        text += OIIO::Strutil::fmt::format(" ({} frames)", missing.size());
+    // Not one frame found: most likely the token's width is not the files' (#, not ####).
+    if (missing.size() == frames)
+        text += pattern.digit_hint();
+    return text;
 }
 
 }  // namespace idmatte

@@ -35,11 +35,14 @@ OIIO::TypeDesc default_type(const std::string& format)
 }
 
 // The header of a result of `layer`: the kind's own attributes, then the layer's declaration
-// when asked, then the caller's attributes (which win).
+// when asked, then the caller's attributes (which win). The layer's file is protected unless
+// the caller asked otherwise.
 OutputOptions with_header(const OutputOptions& options, const Layer& layer,
                           const OIIO::ParamValueList& own)
 {
     OutputOptions out = options;
+    if (!options.overwrite_input)
+        out.protect.push_back(layer.file_path());
     OIIO::ParamValueList a = own;
     if (options.keep_metadata)
         set_cryptomatte_metadata(a, layer);
@@ -65,13 +68,6 @@ OIIO::ParamValueList output_header(const Layer& layer)
 
 }  // namespace
 
-std::string output_format(const std::string& path)
-{
-    auto out = OIIO::ImageOutput::create(path);
-    OIIO::geterror();  // clear the error a failed create leaves behind
-    return out ? std::string(out->format_name()) : std::string();
-}
-
 bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string& path,
                   const OutputOptions& options)
 {
@@ -80,13 +76,8 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
         options.kept->push_back(path);
         return false;
     }
+    check_output(path, role, options);  // before any work
     const std::string format = output_format(path);
-    if (format.empty())
-        throw Error(ErrorKind::Output, path, "cannot write this format");
-    // Data (mattes, ids, decrypts) must come back as written: a lossy codec is refused here,
-    // for every front end.
-    if (role == ImageRole::Data && format == "openexr" && !options.compression.empty())
-        exact_exr_compression(options.compression, path);
     WriteImageOptions write = options;
     if (write.type == OIIO::TypeDesc::UNKNOWN)
         write.type = default_type(format);
@@ -116,6 +107,12 @@ bool write_colour(const OIIO::ImageBuf& image, const Layer& layer, const std::st
                   const OutputOptions& options)
 {
     return write_output(image, ImageRole::Colour, path, with_header(options, layer, output_header(layer)));
+}
+
+bool write_keyable(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
+                   const OutputOptions& options)
+{
+    return write_output(image, ImageRole::Ids, path, with_header(options, layer, output_header(layer)));
 }
 
 bool write_premultiplied(const OIIO::ImageBuf& rgba, const Layer& layer,
