@@ -6,10 +6,12 @@
 
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <cstring>
 #include <unistd.h>
 
 namespace idmatte::cli {
+namespace fs = std::filesystem;
 
 namespace {
 
