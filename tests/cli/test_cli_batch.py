@@ -191,7 +191,8 @@ def test_many_missing_runs_stay_one_short_line(run, sequence, tmp_path):
     alternating = ",".join(f"{f}-{f + 1}" for f in range(10, 410, 4))
     p = run(pattern, "--frames", alternating, "--info")
     (line,) = error_lines(p)
-    assert line.endswith(", ... (100 ranges in all) (200 frames)"), line
+    # None of the frames asked for is on disk: the line ends with the pattern's digit hint.
+    assert line.endswith(", ... (100 ranges in all) (200 frames) (# is one digit here: #### is four)"), line
     shown = line.split(": missing frames ")[1].split(", ... ")[0].split(", ")
     assert shown == [f"{f}-{f + 1}" for f in range(10, 90, 4)]
 
