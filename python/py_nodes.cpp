@@ -310,6 +310,7 @@ void declare_nodes(py::module_& parent)
         const N::ResultCache::Stats s = cache->stats();
         py::dict d;
         d["hits"] = s.hits;
+        d["waits"] = s.waits;
         d["misses"] = s.misses;
         d["evictions"] = s.evictions;
         d["entries"] = s.entries;

@@ -256,19 +256,20 @@ Result Node::result(const Context& ctx)
     Result r;
     try {
         r.fingerprint = fingerprint(c);
-        // The region's own result, else the whole image's (it answers any region inside it).
-        r.image = cache->find(r.fingerprint + "@" + roi_key(c.roi));
-        if (!r.image && c.roi.defined())
-            if (auto all = cache->find(r.fingerprint + "@all"); all && contains(all->roi(), c.roi))
+        // A whole image already made answers any region inside it.
+        if (c.roi.defined())
+            if (auto all = cache->find(r.fingerprint + "@all"); all && contains(all->roi(), c.roi)) {
                 r.image = all;
-        if (r.image)
-            return r;
-        ++m_computes;
-        OIIO::ImageBuf image = compute(c);
-        if (image.has_error())
-            throw Error(context(), image.geterror());
-        r.image = std::make_shared<const OIIO::ImageBuf>(std::move(image));
-        cache->insert(r.fingerprint + "@" + roi_key(c.roi), r.image);
+                return r;
+            }
+        // Else the region's own result; a thread asking for one being computed waits for it.
+        r.image = cache->get(r.fingerprint + "@" + roi_key(c.roi), [&] {
+            ++m_computes;
+            OIIO::ImageBuf image = compute(c);
+            if (image.has_error())
+                throw Error(context(), image.geterror());
+            return std::make_shared<const OIIO::ImageBuf>(std::move(image));
+        });
     } catch (const InputFailed& e) {
         r.error = e.what();  // an input's own error, already naming the node that failed
         r.error_kind = e.kind();

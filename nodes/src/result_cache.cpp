@@ -1,21 +1,13 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// The shared node result cache: a list in use order and a map into it, under one mutex (a
-// lookup is a hash and a splice; the work it saves is a whole node's compute).
+// The shared node result cache: the core's LruCache of images, sized in pixel bytes.
+#include <idmatte/lru_cache.h>
 #include <idmatte/nodes/result_cache.h>
 
 #include <cstdlib>
-#include <list>
-#include <mutex>
-#include <unordered_map>
 
 namespace idmatte::nodes {
 
 namespace {
-
-size_t image_bytes(const OIIO::ImageBuf& image)
-{
-    return image.spec().image_bytes();
-}
 
 size_t default_max_bytes()
 {
@@ -30,37 +22,11 @@ size_t default_max_bytes()
 
 }  // namespace
 
-struct ResultCache::Impl {
-    struct Entry {
-        std::string key;
-        std::shared_ptr<const OIIO::ImageBuf> image;
-        size_t bytes;
-    };
-    mutable std::mutex mutex;
-    std::list<Entry> order;  // most recently used first
-    std::unordered_map<std::string, std::list<Entry>::iterator> index;
-    size_t max_bytes = 0, bytes = 0;
-    Stats stats;
-
-    void erase(std::list<Entry>::iterator it)
-    {
-        bytes -= it->bytes;
-        index.erase(it->key);
-        order.erase(it);
-    }
-    void trim()
-    {
-        while (bytes > max_bytes && !order.empty()) {
-            erase(std::prev(order.end()));
-            ++stats.evictions;
-        }
-    }
+struct ResultCache::Impl : LruCache<Image> {
+    using LruCache<Image>::LruCache;
 };
 
-ResultCache::ResultCache(size_t max_bytes) : m_impl(std::make_unique<Impl>())
-{
-    m_impl->max_bytes = max_bytes;
-}
+ResultCache::ResultCache(size_t max_bytes) : m_impl(std::make_unique<Impl>(max_bytes)) {}
 
 ResultCache::~ResultCache() = default;
 
@@ -75,67 +41,35 @@ const std::shared_ptr<ResultCache>& ResultCache::shared()
     return cache;
 }
 
-std::shared_ptr<const OIIO::ImageBuf> ResultCache::find(const std::string& key)
+ResultCache::Image ResultCache::find(const std::string& key) { return m_impl->find(key); }
+
+ResultCache::Image ResultCache::get(const std::string& key, const std::function<Image()>& compute)
 {
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    auto it = m_impl->index.find(key);
-    if (it == m_impl->index.end()) {
-        ++m_impl->stats.misses;
-        return nullptr;
-    }
-    ++m_impl->stats.hits;
-    m_impl->order.splice(m_impl->order.begin(), m_impl->order, it->second);
-    return it->second->image;
+    return m_impl->get(key, [&] {
+        Image image = compute();
+        const size_t bytes = image ? image->spec().image_bytes() : 0;
+        return LruCache<Image>::Made{ std::move(image), bytes };
+    });
 }
 
-void ResultCache::insert(const std::string& key, std::shared_ptr<const OIIO::ImageBuf> image)
-{
-    const size_t size = image ? image_bytes(*image) : 0;
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    if (auto it = m_impl->index.find(key); it != m_impl->index.end())
-        m_impl->erase(it->second);
-    if (!image || size > m_impl->max_bytes)
-        return;
-    m_impl->order.push_front({ key, std::move(image), size });
-    m_impl->index[key] = m_impl->order.begin();
-    m_impl->bytes += size;
-    m_impl->trim();
-}
+void ResultCache::set_max_bytes(size_t max_bytes) { m_impl->set_max_bytes(max_bytes); }
 
-void ResultCache::set_max_bytes(size_t max_bytes)
-{
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    m_impl->max_bytes = max_bytes;
-    m_impl->trim();
-}
+size_t ResultCache::max_bytes() const { return m_impl->max_bytes(); }
 
-size_t ResultCache::max_bytes() const
-{
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    return m_impl->max_bytes;
-}
-
-size_t ResultCache::bytes() const
-{
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    return m_impl->bytes;
-}
+size_t ResultCache::bytes() const { return m_impl->bytes(); }
 
 ResultCache::Stats ResultCache::stats() const
 {
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    Stats s = m_impl->stats;
-    s.entries = m_impl->order.size();
-    return s;
+    const LruCache<Image>::Stats s = m_impl->stats();
+    Stats out;
+    out.hits = s.hits;
+    out.waits = s.waits;
+    out.misses = s.misses;
+    out.evictions = s.evictions;
+    out.entries = s.entries;
+    return out;
 }
 
-void ResultCache::clear()
-{
-    std::lock_guard<std::mutex> lock(m_impl->mutex);
-    m_impl->order.clear();
-    m_impl->index.clear();
-    m_impl->bytes = 0;
-    m_impl->stats = {};
-}
+void ResultCache::clear() { m_impl->clear(); }
 
 }  // namespace idmatte::nodes

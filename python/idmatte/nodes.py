@@ -100,8 +100,9 @@ def _context(context, roi, nthreads):
 
 
 def cache_stats():
-    """The shared node result cache as a dict: hits, misses, evictions, entries, bytes and
-    max_bytes (also under idmatte.cache_stats()["results"])."""
+    """The shared node result cache as a dict: hits, waits (hits that waited for another
+    thread computing the same result), misses, evictions, entries, bytes and max_bytes (also
+    under idmatte.cache_stats()["results"])."""
     return dict(_n.cache_stats())
 
 

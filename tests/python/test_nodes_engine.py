@@ -97,6 +97,44 @@ def test_two_threads_evaluate_two_frames_of_one_graph(shot):
         np.testing.assert_array_equal(got[frame], alone[frame])
 
 
+def test_two_threads_asking_for_one_missing_result_compute_it_once(tmp_path):
+    # Big enough (1024x1024, a grade over a keyer over a source) that the two requests
+    # overlap: the second finds the first's compute in flight and waits for it.
+    scene = json.loads(json.dumps(SCENE))
+    scene.update(width=1024, height=1024, samples=1)
+    for o in scene["objects"]:
+        o["shape"] = {k: [c * 10 for c in v] if isinstance(v, list) else v * 10
+                      for k, v in o["shape"].items() if k != "type"} | {"type": o["shape"]["type"]}
+    path = render(tmp_path / "big.exr", scene)
+    src = nodes.CryptoSource(file=str(path), layer="CryptoObject")
+    key = nodes.Keyer(src, matte_list="bunny1:*")
+    grade = nodes.MatteGrade(src, key, transform={"type": "cdl", "slope": [1.5, 1.0, 0.5]})
+    alone = np.array(grade.evaluate())
+    for _ in range(3):
+        nodes.clear_cache()
+        before = [n.compute_count for n in (src, key, grade)]
+        barrier = threading.Barrier(2)
+        got, errors = [None, None], []
+
+        def run(i):
+            try:
+                barrier.wait()
+                got[i] = np.array(grade.evaluate())
+            except Exception as e:  # reported below
+                errors.append(e)
+
+        threads = [threading.Thread(target=run, args=(i,)) for i in (0, 1)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert not errors
+        assert [n.compute_count - b for n, b in zip((src, key, grade), before)] == [1, 1, 1]
+        for image in got:
+            np.testing.assert_array_equal(image, alone)
+    assert nodes.cache_stats()["waits"] >= 1  # ...at least one request waited for another's
+
+
 def every_node(path):
     src = nodes.CryptoSource(file=str(path), layer="CryptoObject", name="src")
     key = nodes.Keyer(src, name="key", matte_list="bunny1:*")

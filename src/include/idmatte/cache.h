@@ -15,7 +15,8 @@
 ///   decoded again and never mixed with the old one, whose entries are dropped when it is seen.
 /// - Concurrent requests for one key make it once: the others wait for the first and share its
 ///   result (or its error).
-/// - Thread-safe.
+/// - Thread-safe. The LRU, the byte limit and the waiting are LruCache's (lru_cache.h), which
+///   the nodes' result cache shares.
 
 #include <idmatte/file.h>
 
@@ -47,8 +48,9 @@ public:
     std::shared_ptr<const RankImage>
     ranks(const std::string& file, const std::string& key,
           const std::function<std::shared_ptr<const RankImage>()>& decode);
-    /// The cached ranks under `key`, or null (never decodes; counts a hit when found).
-    std::shared_ptr<const RankImage> find_ranks(const std::string& file, const std::string& key);
+    /// The cached ranks under `key` (which names their file's identity), or null (never
+    /// decodes or waits for a decode; counts a hit when found).
+    std::shared_ptr<const RankImage> find_ranks(const std::string& key);
 
     /// The limit in bytes; lowering it evicts at once.
     void set_max_bytes(size_t max_bytes);

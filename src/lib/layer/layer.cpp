@@ -449,7 +449,7 @@ std::shared_ptr<const RankImage> Layer::ranks(OIIO::ROI roi, int nthreads) const
     const std::shared_ptr<Cache>& cache = Cache::shared();
     const std::string file = m_identity.fingerprint();
     if (!whole)
-        if (auto all = cache->find_ranks(file, ranks_key(*this, dw)))
+        if (auto all = cache->find_ranks(ranks_key(*this, dw)))
             return crop(*all, r);  // decoded already: cropping is cheaper than decoding
     return cache->ranks(file, ranks_key(*this, r), [&] { return decode(r, nthreads); });
 }
@@ -458,7 +458,7 @@ std::shared_ptr<const RankImage> Layer::cached_ranks() const
 {
     if (m_memory_ranks || m_identity.path.empty())
         return m_memory_ranks;
-    return Cache::shared()->find_ranks(m_identity.fingerprint(), ranks_key(*this, data_window()));
+    return Cache::shared()->find_ranks(ranks_key(*this, data_window()));
 }
 
 namespace pvt {
