@@ -294,6 +294,14 @@ void declare_nodes(py::module_& parent)
                  return g.provenance(name, N::Context(frame)).dump();
              })
         .def("frame_pattern", &N::Graph::frame_pattern)
+        .def_property_readonly("base_dir", &N::Graph::base_dir)
+        .def("write",
+             [](const N::Graph& g, py::handle path, const std::string& name, int frame,
+                int nthreads) {
+                 const std::string p = path_argument(path, "path");
+                 py::gil_scoped_release release;
+                 g.write(p, name, N::Context(frame, {}, nthreads));
+             })
         .def("export_looks",
              [](const N::Graph& g, py::handle path, int frame) {
                  const std::string p = path_argument(path, "path");

@@ -361,15 +361,44 @@ Value Graph::provenance(std::string_view name, const Context& ctx) const
 {
     std::vector<NodeRef> used;
     upstream(node(name.empty() ? m_output : name), used);
-    Value sources = Value::array(), lists = Value::object();
+    Value lists = Value::object();
     for (const NodeRef& n : used) {
-        if (auto src = std::dynamic_pointer_cast<CryptoSource>(n))
-            sources.push_back(src->resolved_path(ctx.frame));
         if (auto key = std::dynamic_pointer_cast<Keyer>(n))
             lists[key->name()] = { { "list", key->param("matte_list") },
                                    { "names", key->selected_names(ctx) } };
     }
-    return { { "graph", to_json() }, { "sources", sources }, { "lists", lists } };
+    return { { "graph", to_json() }, { "sources", sources(name, ctx) }, { "lists", lists } };
+}
+
+std::vector<std::string> Graph::sources(std::string_view name, const Context& ctx) const
+{
+    std::vector<NodeRef> used;
+    upstream(node(name.empty() ? m_output : name), used);
+    std::vector<std::string> out;
+    for (const NodeRef& n : used)
+        if (auto src = std::dynamic_pointer_cast<CryptoSource>(n))
+            out.push_back(src->resolved_path(ctx.frame));
+    return out;
+}
+
+OIIO::ImageBuf Graph::output_image(std::string_view name, const Context& ctx) const
+{
+    const Result r = result(name, ctx);
+    if (!r.ok())
+        throw Error(r.error_kind, {}, r.error);
+    OIIO::ImageBuf image;
+    image.copy(*r.image);  // the shared result stays as the cache holds it
+    image.specmod().attribute("idmatte/graph", provenance(name, ctx).dump());
+    return image;
+}
+
+void Graph::write(const std::string& path, std::string_view name, const Context& ctx,
+                  WriteImageOptions options) const
+{
+    for (std::string& s : sources(name, ctx))
+        options.protect.push_back(std::move(s));
+    check_output(path, ImageRole::Colour, options);  // before any pixel is computed
+    write_image(output_image(name, ctx), path, options);
 }
 
 OIIO::ImageBuf Graph::evaluate(std::string_view name, const Context& ctx) const

@@ -9,12 +9,16 @@
     from dask.distributed import Client
     report = jobs.extract_sequence(..., client=Client("scheduler:8786"))
 
+    g = nodes.Graph.load("comp.json")           # or the path itself
+    report = jobs.graph_sequence(g, "1-240", "out.####.exr")   # the same, for a node graph
+
 Each frame is independent: one that fails (missing, truncated, no such layer) is reported and
 the others go on. Outputs are written to a temporary name and renamed, so a frame is either
 written completely or not at all, and an input is never overwritten. Dask is optional
 (``pip install idmatte[dask]``); without a client nothing imports it.
 """
 
+import functools
 import os
 import time
 from collections.abc import Mapping
@@ -23,7 +27,7 @@ from dataclasses import dataclass
 
 from . import _idmatte
 
-__all__ = ["FrameResult", "SequenceReport", "extract_frame", "extract_sequence"]
+__all__ = ["FrameResult", "SequenceReport", "extract_frame", "extract_sequence", "graph_sequence"]
 
 @dataclass(frozen=True)
 class FrameResult:
@@ -87,10 +91,11 @@ def extract_frame(input_path, layer, mattes, output_path, nthreads=0, *, skip_ex
     alone (status "skipped") and the input is not read. Returns a FrameResult with frame -1
     (extract_sequence fills in the frame number).
     """
-    return _extract(-1, input_path, layer, [(output_path, mattes)], nthreads, skip_existing)[0]
+    return _extract(-1, input_path, [(output_path, mattes)], nthreads, layer=layer,
+                    skip_existing=skip_existing)[0]
 
 
-def _extract(frame, input_path, layer, outputs, nthreads, skip_existing):
+def _extract(frame, input_path, outputs, nthreads, *, layer, skip_existing):
     """The FrameResults of one frame's outputs [(path, mattes)], from one read of the layer."""
     start = time.perf_counter()
     todo = [(o, m) for o, m in outputs if not (skip_existing and os.path.exists(o))]
@@ -183,7 +188,8 @@ def extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=No
         must be able to import idmatte and reach the paths). None: frames run here on a thread
         pool of ``max_workers`` threads (default: the number of CPUs), each frame single
         threaded; the GIL is released during the C++ work, so the threads run in parallel.
-    progress: optional callable, called with each FrameResult as it completes (local runs).
+    progress: optional callable, called with each FrameResult as its frame completes (on Dask,
+        as the results are gathered, in frame order).
     skip_existing: leave outputs that exist alone (status "skipped", as the CLI's
         ``--no-clobber``); a frame whose outputs all exist is not read.
 
@@ -206,43 +212,151 @@ def extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=No
         if out.text == inputs.text:
             raise _idmatte.UsageError(f"{out.text}: the output pattern is the input pattern")
     jobs = [(f, inputs.at(f), [(o.at(f), m) for o, m in outputs]) for f in frame_list]
+    work = functools.partial(_extract, layer=layer, skip_existing=skip_existing)
+    return _run_frames(work, jobs, client, max_workers, progress)
+
+
+def _run_frames(work, jobs, client, max_workers, progress):
+    """The one frame loop of every sequence job: ``work(frame, input, outputs, nthreads)``
+    (a FrameResult per output, never raising for a bad frame) for each job (frame, input,
+    outputs), on Dask when ``client`` is given (``work`` must pickle: a module-level function
+    or a functools.partial of one), else on a local thread pool. Progress is called with each
+    FrameResult as its frame completes. Returns the SequenceReport in the order of ``jobs``."""
     if not jobs:
         return SequenceReport()
     if client is not None:
-        return _run_on_dask(client, jobs, layer, skip_existing)
-
+        return _run_on_dask(client, work, jobs, progress)
     workers = max_workers or os.cpu_count() or 1
     workers = max(1, min(workers, len(jobs)))
     nthreads = 1 if workers > 1 else 0  # parallel over frames, not inside each one
     results = {}
     with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="idmatte-frame") as pool:
-        futures = [pool.submit(_extract, f, i, layer, outs, nthreads, skip_existing)
-                   for f, i, outs in jobs]
+        futures = [pool.submit(work, f, i, outs, nthreads) for f, i, outs in jobs]
         for fut in as_completed(futures):
-            results[fut] = fut.result()  # _extract reports failures instead of raising
+            results[fut] = fut.result()  # work reports failures instead of raising
             if progress is not None:
                 for r in results[fut]:
                     progress(r)
     return SequenceReport(r for fut in futures for r in results[fut])
 
 
-def _run_on_dask(client, jobs, layer, skip_existing):
-    futures = client.map(
-        _extract,
-        [f for f, _, _ in jobs],
-        [i for _, i, _ in jobs],
-        [layer] * len(jobs),
-        [outs for _, _, outs in jobs],
-        [0] * len(jobs),
-        [skip_existing] * len(jobs),
-        pure=False,
-    )
+def _run_on_dask(client, work, jobs, progress):
+    futures = client.map(work, [f for f, _, _ in jobs], [i for _, i, _ in jobs],
+                         [outs for _, _, outs in jobs], [0] * len(jobs), pure=False)
     report = SequenceReport()
     for (frame, inp, outs), fut in zip(jobs, futures):
         try:
-            report.extend(fut.result())
+            results = fut.result()
         except Exception as e:  # the task itself died (worker lost, cannot import idmatte...)
-            report.extend(FrameResult(frame, inp, o, "failed",
-                                      f"{inp}: dask task failed: {type(e).__name__}: {e}")
-                          for o, _ in outs)
+            results = [FrameResult(frame, inp, o, "failed",
+                                   f"{inp}: dask task failed: {type(e).__name__}: {e}")
+                       for o, _ in outs]
+        report.extend(results)
+        if progress is not None:
+            for r in results:
+                progress(r)
     return report
+
+
+def _graph_handle(graph):
+    """The compiled graph a frame evaluates: the one given (a local run shares it between
+    threads, each frame in its own context), or rebuilt from (JSON text, absolute folder) in a
+    Dask worker's process."""
+    if isinstance(graph, tuple):
+        text, base_dir = graph
+        return _idmatte._nodes.Graph.from_json(text, base_dir)
+    return graph
+
+
+def _graph_frame(frame, source, outputs, nthreads, *, graph, skip_existing):
+    """The FrameResults of one frame of a graph: each output [(path, node name)] written from
+    the node evaluated in the frame's context (Graph.write: atomic, never over a source)."""
+    results = []
+    try:
+        g = _graph_handle(graph)
+    except Exception as e:  # a graph that cannot be rebuilt fails every output of the frame
+        return [FrameResult(frame, source, str(o), "failed", f"{source}: {e}") for o, _ in outputs]
+    for path, name in outputs:
+        start = time.perf_counter()
+        if skip_existing and os.path.exists(path):
+            results.append(FrameResult(frame, source, str(path), "skipped"))
+            continue
+        try:
+            g.write(path, name, frame, nthreads)
+            status, message = "written", ""
+        except (_idmatte.Error, OSError) as e:
+            status, message = "failed", str(e)
+        except Exception as e:  # a frame must never take the batch down
+            status, message = "failed", f"{source}: {type(e).__name__}: {e}"
+        results.append(FrameResult(frame, source, str(path), status, message,
+                                   time.perf_counter() - start))
+    return results
+
+
+def _graph_outputs(graph, out_pattern, node):
+    """[(output PathPattern, node name)]: one pair, or one per item of a mapping
+    {out_pattern: node name}; every name checked against the graph."""
+    if isinstance(out_pattern, Mapping):
+        if node is not None:
+            raise TypeError("graph_sequence: give node or a mapping {out_pattern: node}, not both")
+        if not out_pattern:
+            raise _idmatte.UsageError("graph_sequence: the mapping of outputs is empty")
+        pairs = list(out_pattern.items())
+    else:
+        pairs = [(out_pattern, node if node is not None else graph.output)]
+    out = []
+    for pattern, name in pairs:
+        if not isinstance(name, str):
+            raise TypeError(f"graph_sequence: a node name must be a str, got {type(name).__name__}")
+        graph[name]  # idmatte.UsageError naming the nodes there are
+        out.append((_idmatte.PathPattern(_check_pattern(pattern, "an output pattern")), name))
+    if len({o.text for o, _ in out}) != len(out):
+        raise _idmatte.UsageError("graph_sequence: two outputs have the same pattern")
+    return out
+
+
+def graph_sequence(graph, frames, out_pattern, client=None, *, node=None, max_workers=None,
+                   progress=None, skip_existing=False):
+    """Evaluate a node graph over a sequence and write each frame, as ``idmatte --graph
+    comp.json --frames ... -o out.####.exr`` does, locally or on Dask (extract_sequence's
+    frame loop: the same workers, progress, reports and failure handling).
+
+    graph: an idmatte.nodes.Graph or the path of a graph file. Its sequence is the first
+        CryptoSource file with a frame token (Graph.frame_pattern); a graph without one is a
+        usage error. Locally one graph serves every frame, each evaluated in its own
+        nodes.Context (so frames share nothing but the caches); a Dask task rebuilds it from
+        its JSON with absolute paths.
+    frames: as extract_sequence (None: the frames of the sequence's files on disk).
+    out_pattern: the output path with a frame token (made absolute), written from ``node``
+        (default: the graph's output); or a mapping {out_pattern: node name}.
+    Each output is written atomically (Graph.write: with the ``idmatte/graph`` provenance
+    header) and never over a source file. Returns a SequenceReport (one FrameResult per frame
+    and output); bad usage raises before any frame runs.
+    """
+    from . import nodes
+
+    if isinstance(graph, (str, os.PathLike)):
+        graph = nodes.Graph.load(os.path.abspath(os.fspath(graph)))
+    if not isinstance(graph, nodes.Graph):
+        raise TypeError(f"graph_sequence: graph must be a nodes.Graph or a path, got "
+                        f"{type(graph).__name__}")
+    graph.check()
+    outputs = _graph_outputs(graph, out_pattern, node)
+    if not graph.frame_pattern:
+        raise _idmatte.UsageError("graph_sequence: the graph reads no sequence (no CryptoSource "
+                                  "file has a frame token such as ####)")
+    inputs = _idmatte.PathPattern(os.path.abspath(graph.frame_pattern))
+    frame_list = _frame_list(frames, inputs)
+    for out, _ in outputs:
+        if len(frame_list) > 1 and not out.has_frame:
+            raise _idmatte.UsageError(
+                f"{out.text}: every frame would write this one file: add a frame token "
+                "(####, %04d or @@@@)")
+        if out.text == inputs.text:
+            raise _idmatte.UsageError(f"{out.text}: the output pattern is the input pattern")
+    handle = graph._g
+    if client is not None:  # what crosses to another process: text and absolute paths
+        handle = (handle.to_json(), os.path.abspath(handle.base_dir or "."))
+    jobs = [(f, inputs.at(f), [(o.at(f), n) for o, n in outputs]) for f in frame_list]
+    work = functools.partial(_graph_frame, graph=handle, skip_existing=skip_existing)
+    return _run_frames(work, jobs, client, max_workers, progress)

@@ -62,14 +62,13 @@ void run_graph(FrameState& st, const Step& step)
     for (const nodes::NodeRef& n : g.nodes())
         if (auto src = std::dynamic_pointer_cast<nodes::CryptoSource>(n))
             st.inputs_seen.push_back(src->resolved_path(st.frame));
-    const nodes::Result out = g.result({}, ctx);
-    if (!out.ok())
-        throw Error(out.error_kind, step.arg, out.error);
     Result r;
     r.kind = ResultKind::Color;
-    r.image.copy(*out.image);  // the shared result stays as the cache holds it
-    // What the output was made from, as a matte records its list.
-    r.image.specmod().attribute("idmatte/graph", g.provenance({}, ctx).dump());
+    try {
+        r.image = g.output_image({}, ctx);  // with what it was made from, as a matte its list
+    } catch (const Error& e) {
+        throw Error(e.kind(), step.arg, e.what());
+    }
     st.result = std::move(r);
 }
 

@@ -199,7 +199,7 @@ def test_paths_are_absolute_before_they_reach_workers(render_sequence, tmp_path,
     report = jobs.extract_sequence(name, "1,2", "CryptoObject", "bunny1:body",
                                    os.path.relpath(tmp_path / "m.####.exr"), client=client)
     assert report.ok, report.summary()
-    (frames, inputs, _, outputs, _, _), = client.calls
+    (frames, inputs, outputs, _), = client.calls
     assert all(os.path.isabs(p) for p in inputs)
     assert all(os.path.isabs(o) for outs in outputs for o, _ in outs)
     assert sorted(os.listdir(tmp_path)) == ["elsewhere", "m.0001.exr", "m.0002.exr"]

@@ -1,6 +1,6 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-"""idmatte.jobs.extract_sequence on a dask.distributed LocalCluster with 2 worker processes
-gives the same files and the same report as the local thread pool.
+"""idmatte.jobs.extract_sequence and graph_sequence on a dask.distributed LocalCluster with 2
+worker processes give the same files and the same report as the local thread pool.
 
 Dask is optional for idmatte, so this test brings its own: when /usr/bin/python3 cannot import
 dask.distributed, `pip install --target` puts it in $IDMATTE_BUILD/test_deps/dask (reused by
@@ -27,13 +27,16 @@ import dataclasses, json, sys
 def main():
     from dask.distributed import Client, LocalCluster
     from idmatte import jobs
-    pattern, out_pattern, result_path = sys.argv[1:4]
+    job, source, out_pattern, result_path = sys.argv[1:5]
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
         client.wait_for_workers(2, timeout=120)
         workers = len(client.scheduler_info()["workers"])
-        report = jobs.extract_sequence(pattern, "1-5", "CryptoObject", ["bunny1:*"],
-                                       out_pattern, client=client)
+        if job == "graph":  # source: a graph file
+            report = jobs.graph_sequence(source, "1-5", out_pattern, client=client)
+        else:  # source: the sequence pattern
+            report = jobs.extract_sequence(source, "1-5", "CryptoObject", ["bunny1:*"],
+                                           out_pattern, client=client)
     with open(result_path, "w") as f:
         json.dump({"workers": workers,
                    "report": [dataclasses.asdict(r) for r in report],
@@ -74,15 +77,9 @@ def package_path():
     return str(Path(idmatte.__file__).resolve().parent.parent)
 
 
-def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir):
+def run_cluster(tmp_path, build_dir, job, source, out_pattern):
+    """CLUSTER_SCRIPT's report (FrameResults) of `job` ("matte" or "graph") on 2 workers."""
     extra = dask_path(build_dir)
-    local_dir, dask_dir = tmp_path / "local", tmp_path / "dask"
-    local_dir.mkdir()
-    dask_dir.mkdir()
-
-    local = jobs.extract_sequence(render_sequence, "1-5", "CryptoObject", ["bunny1:*"],
-                                  str(local_dir / "matte.####.exr"))
-
     script = tmp_path / "run_cluster.py"
     script.write_text(CLUSTER_SCRIPT)
     result_path = tmp_path / "result.json"
@@ -90,15 +87,16 @@ def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir
     env["PYTHONPATH"] = os.pathsep.join(
         p for p in (extra, package_path(), env.get("PYTHONPATH", "")) if p)
     run = subprocess.run(
-        [sys.executable, str(script), render_sequence, str(dask_dir / "matte.####.exr"),
-         str(result_path)],
+        [sys.executable, str(script), job, str(source), str(out_pattern), str(result_path)],
         capture_output=True, text=True, timeout=RUN_TIMEOUT, env=env, cwd=str(tmp_path))
     assert run.returncode == 0, run.stderr[-3000:]
     result = json.loads(result_path.read_text())
     assert result["workers"] == 2
     assert result["type"] == "SequenceReport"
+    return [jobs.FrameResult(**r) for r in result["report"]]
 
-    remote = [jobs.FrameResult(**r) for r in result["report"]]
+
+def assert_same_run(remote, local, local_dir, dask_dir, written):
     assert [r.frame for r in remote] == [1, 2, 3, 4, 5]
     assert [r.status for r in remote] == [r.status for r in local]
     # Our part of a message (file, layer, what failed) must agree; the decoder's own detail after
@@ -111,10 +109,39 @@ def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir
     assert [r.frame for r in remote if r.ok] == [1, 2, 5]
 
     # The same files, byte for byte, and nothing else (no partial or temporary files).
-    assert sorted(os.listdir(dask_dir)) == sorted(os.listdir(local_dir)) == [
-        "matte.0001.exr", "matte.0002.exr", "matte.0005.exr"]
+    assert sorted(os.listdir(dask_dir)) == sorted(os.listdir(local_dir)) == written
     for name in os.listdir(local_dir):
         assert (dask_dir / name).read_bytes() == (local_dir / name).read_bytes(), name
+
+
+def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir):
+    local_dir, dask_dir = tmp_path / "local", tmp_path / "dask"
+    local_dir.mkdir()
+    dask_dir.mkdir()
+    local = jobs.extract_sequence(render_sequence, "1-5", "CryptoObject", ["bunny1:*"],
+                                  str(local_dir / "matte.####.exr"))
+    remote = run_cluster(tmp_path, build_dir, "matte", render_sequence,
+                         dask_dir / "matte.####.exr")
+    assert_same_run(remote, local, local_dir, dask_dir,
+                    ["matte.0001.exr", "matte.0002.exr", "matte.0005.exr"])
+
+
+def test_local_cluster_runs_a_graph_as_the_local_pool(render_sequence, tmp_path, build_dir):
+    from idmatte import nodes
+
+    src = nodes.CryptoSource(file=render_sequence, layer="CryptoObject", name="src")
+    key = nodes.Keyer(src, name="key", matte_list="bunny1:*")
+    grade = nodes.MatteGrade(src, key, name="grade",
+                             transform={"type": "cdl", "slope": [1.5, 1.0, 0.5]})
+    graph_path = tmp_path / "comp.json"
+    nodes.Graph([src, key, grade], output="grade").save(graph_path)
+    local_dir, dask_dir = tmp_path / "local", tmp_path / "dask"
+    local_dir.mkdir()
+    dask_dir.mkdir()
+    local = jobs.graph_sequence(graph_path, "1-5", str(local_dir / "out.####.exr"))
+    remote = run_cluster(tmp_path, build_dir, "graph", graph_path, dask_dir / "out.####.exr")
+    assert_same_run(remote, local, local_dir, dask_dir,
+                    ["out.0001.exr", "out.0002.exr", "out.0005.exr"])
 
 
 def test_frame_results_pickle():

@@ -15,6 +15,7 @@
 /// the wrong type is refused with an idmatte::Error naming the graph file and the node.
 
 #include <idmatte/nodes/node.h>
+#include <idmatte/output.h>
 
 #include <string>
 #include <vector>
@@ -86,6 +87,22 @@ public:
     /// Check connections (every required input connected, inputs in the graph, no cycle).
     /// Throws Error naming `context` and the node.
     void check(const std::string& context = "graph") const;
+
+    /// The resolved files of the CryptoSources node `name` (empty: output()) reads, for ctx's
+    /// frame: what an output made from it must never replace.
+    std::vector<std::string> sources(std::string_view name = {}, const Context& ctx = {}) const;
+    /// The image of node `name` (empty: output()) in `ctx` as a file of it holds it: a copy of
+    /// the shared result with the header attribute `idmatte/graph` (provenance()). Throws
+    /// Error with the node's message and kind when it fails.
+    OIIO::ImageBuf output_image(std::string_view name, const Context& ctx) const;
+    /// Write output_image(name, ctx) to `path` with write_image (atomic; never over one of
+    /// sources(name, ctx), nor over options.protect). Throws Error naming the path or the node.
+    void write(const std::string& path, std::string_view name, const Context& ctx,
+               WriteImageOptions options = {}) const;
+
+    /// What relative CryptoSource files are relative to (the graph file's folder; empty for a
+    /// graph built in memory without one).
+    const std::string& base_dir() const { return m_base_dir; }
 
     /// Evaluate `name` (empty: output()) in `ctx`. Never throws: errors are on the ImageBuf;
     /// an unknown name is such an error too. A graph is evaluated for several contexts (frames,
