@@ -58,6 +58,19 @@ ListArg list_argument(py::handle obj, const char* what, bool allow_none)
     return arg;
 }
 
+void report_diagnostics(const Layer& layer, const CheckedList& checked, bool strict)
+{
+    for (const std::string& d : checked.diagnostics) {
+        if (strict)
+            throw Error(ErrorKind::Usage, layer.context(), d + " (strict=True)");
+        const py::object type = py::module_::import("idmatte._idmatte").attr("UnmatchedWarning");
+        const std::string message = layer.context() + ": " + d;
+        // stacklevel 2: the warning names the caller's line, not the binding.
+        if (PyErr_WarnEx(type.ptr(), message.c_str(), 2) != 0)
+            throw py::error_already_set();  // -W error made it an exception
+    }
+}
+
 std::string path_argument(py::handle obj, const char* what)
 {
     py::object os = py::module_::import("os");

@@ -41,8 +41,9 @@ struct PyLayer {
 
 /// A list resolved against one layer once (Layer.select), reusable by matte, preview and pick.
 struct PySelection {
-    std::vector<std::string> entries;    // the list as entries
-    std::vector<std::string> unmatched;  // wildcard patterns that matched no manifest name
+    std::vector<std::string> entries;      // the list as entries
+    std::vector<std::string> unmatched;    // entries that name nothing in the manifest
+    std::vector<std::string> diagnostics;  // list_check.h: what is doubtful, in words
     Selection selection;
     std::string layer;  // name of the layer it was resolved against
 };
@@ -61,6 +62,18 @@ struct ListArg {
         return given ? layer.select(entries) : Selection();
     }
 
+    /// The list checked against the layer (call without the GIL): a Selection given resolved
+    /// was checked when it was made, and None selects nothing; neither has diagnostics.
+    CheckedList check(const Layer& layer) const
+    {
+        if (!resolved && given)
+            return check_list(layer, entries);
+        CheckedList out;
+        out.entries = entries;
+        out.selection = resolve(layer);
+        return out;
+    }
+
     /// The matte of this list over the layer's data window (call without the GIL): streamed
     /// from the file the first time, from the cached ranks once the layer is asked again.
     OIIO::ImageBuf matte(const Layer& layer, int nthreads) const
@@ -74,6 +87,11 @@ struct ListArg {
 /// resolved. None is allowed only when `allow_none`. Anything else raises TypeError naming
 /// `what`; bad list text raises idmatte.Error.
 ListArg list_argument(py::handle obj, const char* what, bool allow_none = false);
+
+/// The diagnostics of a checked list (GIL held): each one a warnings.warn of
+/// idmatte.UnmatchedWarning naming the layer, so `-W error` makes it an exception; with `strict`
+/// the first one raises idmatte.UsageError instead.
+void report_diagnostics(const Layer& layer, const CheckedList& checked, bool strict);
 
 /// A sequence of str (list or tuple, not a str itself) as strings; TypeError otherwise.
 std::vector<std::string> string_sequence(py::handle obj, const char* what);

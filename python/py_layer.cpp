@@ -1,5 +1,5 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Layer (file.h, matte.h): one ranked ID-coverage layer, the kernels that key it and the pictures
+// Layer (layer.h, matte.h): one ranked ID-coverage layer, the kernels that key it and the pictures
 // of its ids. One declare_layer_<group> per group of methods, so each stays short.
 #include "py_common.h"
 
@@ -28,12 +28,6 @@ const Manifest& manifest_nogil(const Layer& layer)
 {
     py::gil_scoped_release release;
     return layer.manifest();
-}
-
-py::object name_or_none(const Manifest& manifest, uint32_t id)
-{
-    const std::string* name = manifest.find_name(id);
-    return name ? py::object(py::str(*name)) : py::object(py::none());
 }
 
 // The rank pixels of a layer as two zero-copy read-only views of the RankImage's planes: ids
@@ -162,8 +156,10 @@ void declare_layer_mattes(py::class_<PyLayer>& cls)
                 sel.layer = l.layer->name();
                 {
                     py::gil_scoped_release release;
-                    sel.selection = arg.resolved ? *arg.resolved
-                                                 : l.layer->select(arg.entries, &sel.unmatched);
+                    CheckedList checked = arg.check(*l.layer);
+                    sel.selection = std::move(checked.selection);
+                    sel.unmatched = std::move(checked.unmatched);
+                    sel.diagnostics = std::move(checked.diagnostics);
                 }
                 sel.entries = std::move(arg.entries);
                 return sel;
@@ -176,16 +172,22 @@ void declare_layer_mattes(py::class_<PyLayer>& cls)
 )doc")
         .def(
             "matte",
-            [](const PyLayer& l, py::object items, int nthreads) {
+            [](const PyLayer& l, py::object items, int nthreads, bool strict) {
                 const ListArg arg = list_argument(items, "matte");
+                CheckedList checked;
+                {
+                    py::gil_scoped_release release;
+                    checked = arg.check(*l.layer);
+                }
+                report_diagnostics(*l.layer, checked, strict);  // before the work
                 OIIO::ImageBuf buf;
                 {
                     py::gil_scoped_release release;
-                    buf = arg.matte(*l.layer, nthreads);
+                    buf = idmatte::matte(*l.layer, checked.selection, nthreads);
                 }
                 return image_to_numpy(std::move(buf), true);
             },
-            py::arg("items"), py::kw_only(), py::arg("nthreads") = 0,
+            py::arg("items"), py::kw_only(), py::arg("nthreads") = 0, py::arg("strict") = false,
             R"doc(The matte of a list: numpy float32 (height, width) over the data window.
 
 Per pixel, the summed coverage of the ranks whose id the list selects (exact 32-bit equality).
@@ -205,6 +207,10 @@ A layer's first matte is streamed from the file a band of rows at a time and not
 decodes its ranks into the shared cache, and later ones are re-extractions (milliseconds).
 Call ranks() first to cache from the start. The GIL is released while reading and computing,
 so other Python threads run meanwhile. The array owns the C++ buffer (no copy).
+A list that names something the layer does not have (a pattern matching no name, a name the
+manifest lacks, an empty list) emits an idmatte.UnmatchedWarning naming the entry and the closest
+manifest name, as the CLI warns: ``python -W error::idmatte.UnmatchedWarning`` (or ``-W error``)
+makes it an exception. ``strict=True`` raises idmatte.UsageError instead, before any work.
 Raises idmatte.Error for bad list text or a layer that cannot be decoded (e.g. half-float ids),
 TypeError for anything but str, list/tuple of str or Selection.
 )doc")
@@ -242,27 +248,15 @@ void declare_layer_pick(py::class_<PyLayer>& cls)
                int nthreads) {
                 const PickMode mode = parse_pick_mode(mode_text);
                 ListArg arg = list_argument(current, "pick: current", true);
-                Pick picked;
-                std::vector<std::string> edited;
-                const Manifest* manifest = nullptr;
+                std::string record;
                 {
                     py::gil_scoped_release release;
-                    manifest = &l.layer->manifest();
-                    const Selection sel = arg.resolve(*l.layer);
-                    picked = idmatte::pick(*l.layer->ranks(nthreads), x, y, mode, sel);
-                    edited = apply_pick(arg.entries, picked, mode, *manifest, l.layer->hash());
+                    const Selection selected = arg.resolve(*l.layer);
+                    record = pick_record(*l.layer->ranks(nthreads), l.layer->manifest(),
+                                         l.layer->hash(), x, y, mode, arg.entries, false,
+                                         &selected).to_json();
                 }
-                py::dict out;
-                out["found"] = picked.found;
-                out["id"] = picked.found ? py::object(py::str(id_hex(picked.id))) : py::none();
-                out["name"] = picked.found ? name_or_none(*manifest, picked.id) : py::none();
-                out["coverage"] = picked.found ? picked.coverage : 0.f;
-                out["rank"] = picked.rank;
-                out["entry"] = picked.found ? py::object(py::str(entry_for_id(picked.id, *manifest)))
-                                            : py::none();
-                out["entries"] = edited;
-                out["list"] = format_list(edited);
-                return out;
+                return py::module_::import("json").attr("loads")(record);
             },
             py::arg("x"), py::arg("y"), py::arg("mode") = "add", py::arg("current") = py::none(),
             py::kw_only(), py::arg("nthreads") = 0,
@@ -272,9 +266,10 @@ mode "add": the highest-ranked id there that is not 0, has coverage > 0 and is n
 by ``current``; mode "remove": the highest-ranked id there that ``current`` selects.
 ``current`` is the list being edited (str list text, list of entries, Selection, or None).
 
-Returns a dict:
+Returns a dict, the record the CLI's ``--pick:format=json`` prints (pick.h PickRecord):
+  x, y      as given; origin "top"; mode "add" or "remove"
   found     False when there is nothing to add or remove there (or (x, y) is outside the
-            data window); the other fields are then None / 0 / -1
+            data window); id, coverage, rank and entry are then None
   id        the id's "%08x" spelling
   name      its manifest name, or None when the manifest does not name it
   coverage  its coverage at that pixel
@@ -283,6 +278,9 @@ Returns a dict:
   entries   ``current`` edited by the pick: "add" appends ``entry``; "remove" drops every
             entry that selects exactly that id (wildcard entries are kept)
   list      ``entries`` as list text
+  ranks     the pixel's ranks that hold an id or coverage, top first: [{rank, id, name,
+            coverage, entry, selected}] (``selected``: ``current`` selects it)
+Raises idmatte.Error outside the image.
 GIL released while reading the pixels.
 )doc");
 }

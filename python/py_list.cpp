@@ -11,6 +11,15 @@ py::object float32(float value);
 
 void declare_list(py::module_& m)
 {
+    // A warning class of our own, so that a pipeline can turn exactly this into an error
+    // (warnings.simplefilter("error", idmatte.UnmatchedWarning)) or silence it.
+    m.attr("UnmatchedWarning") = py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
+        "idmatte.UnmatchedWarning",
+        "A matte list names something the layer does not have: a pattern that matches no "
+        "manifest name, or a name the manifest lacks (still matched by its hash; the message "
+        "offers the closest name). Emitted by Layer.matte(); strict=True raises "
+        "idmatte.UsageError instead.",
+        PyExc_UserWarning, nullptr));
     m.def(
         "parse_list",
         [](const std::string& text) { return idmatte::parse_list(text); }, py::arg("text"),

@@ -85,36 +85,19 @@ py::object evaluate(N::Node& node, int frame, py::handle roi_obj, int nthreads,
     return image_view(r.image, roi);
 }
 
-py::dict pick_dict(N::Keyer& key, const Pick& picked, const Manifest& manifest)
-{
-    py::dict out;
-    out["found"] = picked.found;
-    out["id"] = picked.found ? py::object(py::str(id_hex(picked.id))) : py::none();
-    const std::string* name = picked.found ? manifest.find_name(picked.id) : nullptr;
-    out["name"] = name ? py::object(py::str(*name)) : py::none();
-    out["coverage"] = picked.found ? picked.coverage : 0.f;
-    out["rank"] = picked.rank;
-    out["entry"] = picked.found ? py::object(py::str(entry_for_id(picked.id, manifest)))
-                                : py::none();
-    out["entries"] = key.entries();
-    out["list"] = key.param("matte_list").get<std::string>();
-    return out;
-}
-
-py::dict edit(N::Node& node, int x, int y, bool add, int frame)
+py::object edit(N::Node& node, int x, int y, bool add, int frame)
 {
     auto* key = dynamic_cast<N::Keyer*>(&node);
     if (!key)
         throw py::type_error(std::string("pick: ") + node.type() + " is not a Keyer");
-    Pick picked;
-    N::CryptoLayer cl;
+    std::string record;
     {
         py::gil_scoped_release release;
         const N::Context ctx(frame);
-        cl = key->crypto_layer(ctx);
-        picked = add ? key->pick(x, y, ctx) : key->unpick(x, y, ctx);
+        record = (add ? key->pick(x, y, ctx) : key->unpick(x, y, ctx)).to_json();
     }
-    return pick_dict(*key, picked, *cl.manifest);
+    // The core's record, as Layer.pick and the CLI's --pick:format=json give it.
+    return py::module_::import("json").attr("loads")(record);
 }
 
 std::vector<std::string> input_names(const N::Node& n)

@@ -28,7 +28,12 @@ accepted to skip resolving again. Immutable.
             "The selected ids as sorted manifest spellings (\"%08x\" of the bits).")
         .def_property_readonly(
             "unmatched", [](const PySelection& s) { return s.unmatched; },
-            "Wildcard patterns that matched no manifest name (they select nothing).")
+            "Entries that name nothing in the manifest: patterns that match no name (they select "
+            "nothing) and names it lacks (still matched by their hash).")
+        .def_property_readonly(
+            "diagnostics", [](const PySelection& s) { return s.diagnostics; },
+            "What is doubtful about the list, in words (the CLI's warnings, without the layer's "
+            "name): each unmatched entry with the closest manifest name, an empty list.")
         .def_property_readonly(
             "layer", [](const PySelection& s) { return s.layer; },
             "The name of the layer it was resolved against.")

@@ -116,22 +116,23 @@ std::vector<std::string> Keyer::selected_names(const Context& ctx) const
     return out;
 }
 
-Pick Keyer::edit(int x, int y, PickMode mode, const Context& ctx)
+PickRecord Keyer::edit(int x, int y, PickMode mode, const Context& ctx)
 {
     std::lock_guard<std::recursive_mutex> lock(m_mutex);  // one edit at a time
     const CryptoLayer cl = crypto_layer(ctx);
     const bool replace = mode == PickMode::Add && bool_param("single_selection");
     const Selection current = replace ? Selection() : selection(ctx);
-    const Pick picked = idmatte::pick(*cl.layer->ranks(), x, y, mode, current);
-    if (!picked.found)
-        return picked;
-    const std::vector<std::string> before = replace ? std::vector<std::string>() : entries();
-    set_param("matte_list",
-              format_list(apply_pick(before, picked, mode, *cl.manifest, cl.layer->hash())));
+    PickRecord picked = pick_record(*cl.layer->ranks(), *cl.manifest, cl.layer->hash(), x, y,
+                                    mode, replace ? std::vector<std::string>() : entries(),
+                                    false, &current);
+    if (picked.pick.found)
+        set_param("matte_list", format_list(picked.entries));
+    else
+        picked.entries = entries();  // unchanged, even with single_selection
     return picked;
 }
 
-Pick Keyer::pick(int x, int y, const Context& ctx)
+PickRecord Keyer::pick(int x, int y, const Context& ctx)
 {
     try {
         return edit(x, y, PickMode::Add, ctx);
@@ -142,7 +143,7 @@ Pick Keyer::pick(int x, int y, const Context& ctx)
     }
 }
 
-Pick Keyer::unpick(int x, int y, const Context& ctx)
+PickRecord Keyer::unpick(int x, int y, const Context& ctx)
 {
     try {
         return edit(x, y, PickMode::Remove, ctx);

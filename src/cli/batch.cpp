@@ -244,9 +244,13 @@ bool run_one_frame(const CommandLine& cl, Reporter& reporter, int frame, size_t 
     const auto fail = [&](const Error& e) {
         rec.outcome = Outcome::Failed;
         rec.error = e.kind();
-        reporter.error(e.context().empty() && !st.input.empty()
-                           ? Error(e.kind(), st.input, e.what()).what()
-                           : e.what());
+        const std::string message = e.context().empty() && !st.input.empty()
+                                        ? Error(e.kind(), st.input, e.what()).what()
+                                        : e.what();
+        // A layer's warning that became the error (a refused sidecar) is said once.
+        st.warnings.erase(std::remove(st.warnings.begin(), st.warnings.end(), message),
+                          st.warnings.end());
+        reporter.error(message);
     };
     try {
         for (const Step& step : cl.chain)

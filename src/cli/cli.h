@@ -111,7 +111,7 @@ struct Result {
 /// A matte made ahead, in the one pass over the layer, for its step to take.
 struct PreparedMatte {
     OIIO::ImageBuf image;
-    std::vector<std::string> unmatched;  ///< entries naming nothing in the manifest
+    CheckedList checked;  ///< its list and the list's match diagnostics
 };
 
 /// Everything one frame's run of the chain knows. One per frame; never shared.
@@ -133,6 +133,7 @@ struct FrameState {
     std::vector<std::string> inputs_seen;  ///< files this frame read, never to be overwritten
     int status = 0;  ///< 1 when a check found problems
     std::map<const Step*, PreparedMatte> prepared_mattes;  ///< made in one pass, taken in turn
+    std::vector<LayerRef> warned_layers;  ///< layers whose warnings are among `warnings`
 
     const File& open_file();
     LayerRef layer();

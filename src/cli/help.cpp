@@ -15,8 +15,9 @@ y counts DOWN from the top of the image. --pick X,Y:origin=bottom counts y up fr
 as Nuke does. A pixel outside the image is an error naming the image's size.
 
 Lists: a name the manifest lacks (still matched by its hash, as in Nuke), a list that selects no
-pixel, and an empty list are warnings; --strict makes them errors. A malformed raw id (<zzz>,
-<>) is an error. A result that no -o writes is an error.
+pixel, and an empty list are warnings; --strict makes them errors. A raw id is <number> (the
+float, <0.25>) or <0x> and 8 hex digits (the bits, as --info prints ids: <0x3f800000>); a
+malformed one (<zzz>, <>, <3f800000>) is an error. A result that no -o writes is an error.
 
 Sequences: INPUT, -o and --render paths may hold one frame token: #### or @@@@ (one digit per
 character, Nuke style; unlike oiiotool, # is ONE digit), %04d, or %d. Without --frames, the

@@ -40,20 +40,6 @@ std::string quoted_arg(const std::string& text) { return "'" + text + "'"; }
 
 namespace {
 
-// A list checked to the entry: malformed raw ids are usage errors found before any work.
-std::vector<std::string> parse_list_arg(const std::string& where, const std::string& text)
-{
-    try {
-        std::vector<std::string> entries = parse_list(text);
-        uint32_t id = 0;
-        for (const std::string& e : entries)
-            (void)parse_raw_id_entry(e, id);
-        return entries;
-    } catch (const Error& e) {
-        throw Error(e.kind(), where, e.what());
-    }
-}
-
 void need_layer_input(const PlanState& ps, const Step& step)
 {
     if (!ps.has_input)
@@ -126,7 +112,7 @@ void plan_layer(PlanState& ps, Step& step)
 void plan_matte(PlanState& ps, Step& step)
 {
     reads_ranks(ps, step, true);
-    step.entries = parse_list_arg("--matte", step.arg);
+    step.entries = parse_checked_list(step.arg, "--matte");
     if (step.entries.empty())
         ps.warnings.push_back("--matte " + quoted_arg(step.arg)
                               + ": the list is empty: the matte is black");
@@ -151,13 +137,7 @@ void plan_matte_file(PlanState& ps, Step& step)
     }
     if (in.bad())
         throw Error(ErrorKind::Usage, step.arg, "cannot read the names file");
-    try {
-        uint32_t id = 0;
-        for (const std::string& e : step.entries)
-            (void)parse_raw_id_entry(e, id);
-    } catch (const Error& e) {
-        throw Error(e.kind(), step.arg, e.what());
-    }
+    check_raw_ids(step.entries, step.arg);
     if (step.entries.empty())
         ps.warnings.push_back(step.arg + ": no entries: the matte is black");
     ps.kind = ResultKind::Matte;
@@ -183,7 +163,7 @@ void plan_preview(PlanState& ps, Step& step)
     reads_ranks(ps, step, false);
     step.text_value = word_modifier(step, "mode", "colors", { "colors", "colours", "edges" });
     if (auto it = step.mods.find("highlight"); it != step.mods.end()) {
-        step.entries = parse_list_arg("--preview:highlight", it->second);
+        step.entries = parse_checked_list(it->second, "--preview:highlight");
         step.has_entries = true;
     }
     ps.kind = ResultKind::Color;

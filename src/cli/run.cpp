@@ -6,8 +6,6 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/strutil.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <filesystem>
 
@@ -32,7 +30,14 @@ const File& FrameState::open_file()
 LayerRef FrameState::layer()
 {
     LayerRef l = open_file().layer(layer_name);
-    l->check_decodable();
+    l->check_decodable();  // the error, rather than the same text as a warning
+    // The layer's own warnings (a missing or broken manifest, no hash metadata), once however
+    // many commands of the chain use it.
+    if (std::find(warned_layers.begin(), warned_layers.end(), l) == warned_layers.end()) {
+        warned_layers.push_back(l);
+        for (const std::string& w : l->warnings())
+            warnings.push_back(w);
+    }
     return l;
 }
 
@@ -46,21 +51,13 @@ void warn(FrameState& st, const std::string& context, const std::string& message
     st.warnings.push_back(Error(ErrorKind::Usage, context, message).what());
 }
 
-void warn_unmatched(FrameState& st, const Layer& layer, const std::vector<std::string>& unmatched)
+// The list's match diagnostics (list_check.h), each a warning. An empty list was warned about
+// when planning, once for every frame.
+void warn_unmatched(FrameState& st, const Layer& layer, const CheckedList& checked)
 {
-    if (unmatched.empty())
-        return;
-    std::vector<std::string> names;
-    for (const Manifest::Entry& e : layer.manifest().entries())
-        names.push_back(e.name);
-    for (const std::string& u : unmatched) {
-        if (has_wildcards(u))
-            warn(st, layer.context(), "pattern '" + u + "' matches no name"
-                         + did_you_mean(u, names));
-        else
-            warn(st, layer.context(), "'" + u + "' is not in the manifest"
-                         + did_you_mean(unescape_entry(u), names) + " (matched by its hash)");
-    }
+    for (const std::string& d : checked.diagnostics)
+        if (!checked.entries.empty())
+            warn(st, layer.context(), d);
 }
 
 // Whether every pixel of `image` is 0. A matte is local float: scanned until its first
@@ -89,17 +86,17 @@ void warn_empty(FrameState& st, const Layer& layer, const OIIO::ImageBuf& matte)
 void prepare_mattes(FrameState& st, const Layer& layer)
 {
     std::vector<const Step*> steps;
+    std::vector<CheckedList> checked;
     std::vector<Selection> selections;
-    std::vector<std::vector<std::string>> unmatched;
     for (const Step& s : *st.chain)
         if (s.name == "--matte" || s.name == "--matte-file") {
             steps.push_back(&s);
-            unmatched.emplace_back();
-            selections.push_back(layer.select(s.entries, &unmatched.back()));
+            checked.push_back(check_list(layer, s.entries));
+            selections.push_back(checked.back().selection);
         }
     std::vector<OIIO::ImageBuf> images = mattes(layer, selections);
     for (size_t i = 0; i < steps.size(); ++i)
-        st.prepared_mattes[steps[i]] = { std::move(images[i]), std::move(unmatched[i]) };
+        st.prepared_mattes[steps[i]] = { std::move(images[i]), std::move(checked[i]) };
 }
 
 // The matte of the current list, as the current result. `step` is the --matte or --matte-file
@@ -117,12 +114,12 @@ void make_matte(FrameState& st, const Step* step = nullptr)
             prepare_mattes(st, *layer);
         PreparedMatte& prepared = st.prepared_mattes.at(step);
         r.image = std::move(prepared.image);
-        warn_unmatched(st, *layer, prepared.unmatched);
+        warn_unmatched(st, *layer, prepared.checked);
     } else {
-        std::vector<std::string> unmatched;
-        const Selection sel = layer->select(st.entries, &unmatched);
-        warn_unmatched(st, *layer, unmatched);
-        r.image = st.options->keep_ranks ? matte(*layer->ranks(), sel) : matte(*layer, sel);
+        const CheckedList checked = check_list(*layer, st.entries);
+        warn_unmatched(st, *layer, checked);
+        r.image = st.options->keep_ranks ? matte(*layer->ranks(), checked.selection)
+                                         : matte(*layer, checked.selection);
     }
     warn_empty(st, *layer, r.image);
     r.layer = layer;
@@ -203,9 +200,9 @@ void run_preview(FrameState& st, const Step& step)
     LayerRef layer = st.layer();
     Selection highlight;
     if (step.has_entries) {
-        std::vector<std::string> unmatched;
-        highlight = layer->select(step.entries, &unmatched);
-        warn_unmatched(st, *layer, unmatched);
+        const CheckedList checked = check_list(*layer, step.entries);
+        warn_unmatched(st, *layer, checked);
+        highlight = checked.selection;
     }
     Result r;
     r.kind = ResultKind::Color;
@@ -218,45 +215,21 @@ void run_pick(FrameState& st, const Step& step)
 {
     LayerRef layer = st.layer();
     const PickMode mode = parse_pick_mode(step.text_value);
-    const Selection current = layer->select(st.entries);
-    const auto ranks = layer->ranks();
-    // Nuke counts y up from the bottom of the format (the display window); OIIO down from its top.
-    const OIIO::ROI& display = ranks->display_window();
-    const int y = step.bottom_origin ? display.yend - 1 - (step.y - display.ybegin) : step.y;
-    if (!display.contains(step.x, y) && !ranks->ids(step.x, y))
-        throw Error(ErrorKind::Usage, st.input, OIIO::Strutil::fmt::format(
-                                       "--pick {}: outside the image: {}x{} (x {}..{}, y {}..{} "
-                                       "counted from the {})",
-                                       step.arg, display.width(), display.height(), display.xbegin,
-                                       display.xend - 1, display.ybegin, display.yend - 1,
-                                       step.bottom_origin ? "bottom (:origin=bottom)" : "top"));
-    const Pick picked = pick(*ranks, step.x, y, mode, current);
+    PickRecord picked;
+    try {
+        picked = pick_record(*layer->ranks(), layer->manifest(), layer->hash(), step.x, step.y,
+                             mode, st.entries, step.bottom_origin);
+    } catch (const Error& e) {
+        throw Error(e.kind(), e.context(), "--" + e.message() + (step.bottom_origin ? " (:origin=bottom)" : ""));
+    }
     const std::vector<std::string> before = st.entries;
-    st.entries = apply_pick(st.entries, picked, mode, layer->manifest(), layer->hash());
+    st.entries = picked.entries;
     st.has_list = true;
-    const std::string list = format_list(st.entries);
-    if (!picked.found)
+    if (!picked.pick.found)
         st.warnings.push_back(layer->context() + ": nothing to " + step.text_value + " at "
                               + std::to_string(step.x) + "," + std::to_string(step.y));
     const std::string prefix = st.batch ? st.input + ": " : "";
-    if (step.int_value) {
-        nlohmann::ordered_json j;
-        j["x"] = step.x;
-        j["y"] = step.y;
-        j["mode"] = step.text_value;
-        j["found"] = picked.found;
-        j["id"] = picked.found ? nlohmann::ordered_json(id_hex(picked.id)) : nullptr;
-        const std::string* name = picked.found ? layer->manifest().find_name(picked.id) : nullptr;
-        j["name"] = name ? nlohmann::ordered_json(*name) : nullptr;
-        j["coverage"] = picked.found ? nlohmann::ordered_json(picked.coverage) : nullptr;
-        j["rank"] = picked.found ? nlohmann::ordered_json(picked.rank) : nullptr;
-        j["entry"] = picked.found ? nlohmann::ordered_json(entry_for_id(picked.id, layer->manifest()))
-                                  : nullptr;
-        j["list"] = list;
-        st.out += prefix + j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-    } else {
-        st.out += prefix + list + "\n";
-    }
+    st.out += prefix + (step.int_value ? picked.to_json() : format_list(st.entries)) + "\n";
     // The matte on the stack follows the edited list, so `--pick ... -o` writes it.
     if (st.result.kind == ResultKind::Matte && st.entries != before)
         make_matte(st);

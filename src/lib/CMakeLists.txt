@@ -14,6 +14,7 @@ add_library(idmatte
     layer/rank_image.cpp
     # selection: names -> ids (hashes, the list grammar, wildcard patterns)
     selection/hash.cpp
+    selection/list_check.cpp
     selection/matte_list.cpp
     selection/pattern.cpp
     selection/selection.cpp

@@ -158,11 +158,11 @@ def test_decrypt_split_one_file_per_name(run, psyop, tmp_path):
 
 def file_stem(name):
     """The file name a split decrypt gives `name`: UTF-8 kept, / \\ control characters and a
-    leading dot replaced by _ (no collisions assumed)."""
+    leading dot replaced by _, trailing spaces and dots dropped (no collisions assumed)."""
     s = "".join("_" if c in "/\\" or ord(c) < 0x20 or ord(c) == 0x7F else c for c in name)
     if s.startswith("."):
         s = "_" + s[1:]
-    return s or "unnamed"
+    return s.rstrip(" .") or "unnamed"
 
 
 def test_matte_special_characters_by_list(run, psyop, tmp_path):

@@ -324,9 +324,10 @@ def test_split_decrypt_keeps_utf8_file_names(run, psyop, tmp_path):
     p = run(f, "--decrypt:split=1", "-o", out / "{name}.exr", check=0)
     assert p.stderr == ""
     names = sorted(x.name for x in out.iterdir())
-    # Only the slash is replaced; Cyrillic, quotes, commas and spaces stay.
+    # Only the slash is replaced and the trailing spaces dropped; Cyrillic, quotes, commas and
+    # inner spaces stay.
     assert names == sorted(["равнина.exr", "name_containing_slash.exr",
-                            'name containing a "quote"  .exr', "name, with, comma.exr"])
+                            'name containing a "quote".exr', "name, with, comma.exr"])
     m, spec = read_matte(out / "равнина.exr")
     assert spec.getattribute("idmatte/matte_list") == "равнина"
     np.testing.assert_array_equal(m, truth.matte([truth.manifest["равнина"]]))

@@ -61,6 +61,9 @@ def test_cli_example_runs_and_its_outputs_are_what_it_says(tmp_path):
     b = oiio.ImageBuf(str(tmp_path / "not_bunny2.exr")).get_pixels(oiio.FLOAT)
     assert np.allclose(a + b, 1.0, atol=1e-6)
     assert a.max() > 0.99
+    # the raw id in hex is bunny2's id: the same matte as the name
+    h = oiio.ImageBuf(str(tmp_path / "bunny2_by_id.exr")).get_pixels(oiio.FLOAT)
+    assert np.array_equal(a, h)
 
 
 def test_batch_example_runs_and_writes_every_frame(tmp_path):
@@ -91,6 +94,14 @@ def test_author_cli_example_runs(tmp_path):
     run_here(tmp_path, ["bash", "-euo", "pipefail"], code)
     for name in ("merged.exr", "enc.exr", "merged.png"):
         assert (tmp_path / name).is_file(), name
+
+
+def test_python_typo_example_warns_and_strict_raises(tmp_path):
+    (_, code), = examples("pytypo")
+    out = run_here(tmp_path, ["/usr/bin/python3", "-"], code)
+    lines = out.splitlines()
+    assert "'bunny1:bdy' is not in the manifest" in lines[0] and "(strict=True)" in lines[0]
+    assert "did you mean 'bunny1:body'?" in lines[1]
 
 
 def test_host_cmake_snippet_is_the_host_example():

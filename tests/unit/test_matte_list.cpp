@@ -354,6 +354,40 @@ TEST(MatteList, RawIdEntries)
     EXPECT_FALSE(has_wildcards("<0.25>"));
 }
 
+TEST(MatteList, HexRawIdsAreTheirBits)
+{
+    uint32_t id = 1;
+    ASSERT_TRUE(parse_raw_id_entry("<0x5def0d04>", id));
+    EXPECT_EQ(id, 0x5def0d04u);
+    ASSERT_TRUE(parse_raw_id_entry("<0X3F800000>", id));
+    EXPECT_EQ(id, 0x3f800000u);
+    // Any bits, even those of no finite float (a NaN, a denormal): the hex form names them.
+    ASSERT_TRUE(parse_raw_id_entry("<0x7fc00001>", id));
+    EXPECT_EQ(id, 0x7fc00001u);
+    ASSERT_TRUE(parse_raw_id_entry("<0x00000000>", id));
+    EXPECT_EQ(id, 0u);
+    // Each id --info prints (id_hex) reads back as the same id.
+    for (uint32_t bits : { 0x13851a76u, 0xd9682f08u, 0x008586a5u, 0xffffffffu }) {
+        ASSERT_TRUE(parse_raw_id_entry("<0x" + id_hex(bits) + ">", id));
+        EXPECT_EQ(id, bits);
+    }
+    EXPECT_EQ(Selection::resolve({ "<0x13851a76>" }, Manifest()).ids(),
+              std::vector<uint32_t> { hash_name("bunny") });
+    // Not 8 hex digits after 0x, a sign, or hex without 0x: errors, never a hex float.
+    for (const char* bad : { "<0x5def>", "<0x5def0d04a>", "<0x5def0d0g>", "<-0x3f800000>",
+                             "<0x1p3>", "<0x>", "<x5def0d04>" }) {
+        id = 77;
+        EXPECT_THROW(parse_raw_id_entry(bad, id), Error) << bad;
+        EXPECT_EQ(id, 77u);
+    }
+    try {
+        (void)parse_raw_id_entry("<5def0d04>", id);
+        ADD_FAILURE() << "<5def0d04> was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("<0x5def0d04>"), std::string::npos) << e.what();
+    }
+}
+
 TEST(MatteList, RawIdRoundTripManyIds)
 {
     std::mt19937 rng(99u);

@@ -212,7 +212,10 @@ TEST(FileNames, KeepUtf8ReplaceOnlyWhatAFileNameCannotHold)
     EXPECT_EQ(file_names(Strings { "равнина", "bunny1:body", "comma, inside", "Grüße 日本" }),
               (Strings { "равнина", "bunny1:body", "comma, inside", "Grüße 日本" }));
     EXPECT_EQ(file_names(Strings { "a/b", "a\\b", "tab\there", "nl\n", ".hidden", "..", "" }),
-              (Strings { "a_b", "a_b_2", "tab_here", "nl_", "_hidden", "_.", "unnamed" }));
+              (Strings { "a_b", "a_b_2", "tab_here", "nl_", "_hidden", "_", "unnamed" }));
+    // Trailing spaces and dots are dropped (Windows drops them, and a name ending so hides).
+    EXPECT_EQ(file_names(Strings { "name containing a \"quote\"  ", "dots...", " . .", "a. b" }),
+              (Strings { "name containing a \"quote\"", "dots", "unnamed", "a. b" }));
     // Bytes that are not UTF-8 (a stray continuation, a truncated sequence, an overlong '/').
     EXPECT_EQ(file_names(Strings { "x\x80y", "z\xd0", "\xc0\xaf" }),
               (Strings { "x_y", "z_", "__" }));

@@ -285,9 +285,16 @@ TEST(WriteDecrypt, Split)
 
 TEST(WriteNames, ChannelNamesAndSplitPaths)
 {
-    EXPECT_EQ(channel_names({ "a b", "a_b", "a b", "", "1x", "-y", "ok-_9" }),
-              (std::vector<std::string> { "a_b", "a_b_2", "a_b_3", "unnamed", "_1x", "_-y", "ok-_9" }));
-    EXPECT_EQ(channel_names({ "x_2", "x", "x" }), (std::vector<std::string> { "x_2", "x", "x_3" }));
+    using Strings = std::vector<std::string>;
+    const std::vector<uint32_t> seven = { 1, 2, 3, 0x00800000u, 5, 6, 7 };
+    EXPECT_EQ(channel_names({ "a b", "a_b", "a b", "", "1x", "-y", "ok-_9" }, seven),
+              (Strings { "a_b", "a_b_2", "a_b_3", "id_00800000", "_1x", "_-y", "ok-_9" }));
+    EXPECT_EQ(channel_names({ "x_2", "x", "x" }, { 1, 2, 3 }), (Strings { "x_2", "x", "x_3" }));
+    // No ASCII letter: the id names the channel, not a row of '_'.
+    EXPECT_EQ(channel_names({ "равнина", "12345", "++", "равнина" },
+                            { 0x9623511eu, 0x11u, 0x22u, 0x9623511eu }),
+              (Strings { "id_9623511e", "id_00000011", "id_00000022", "id_9623511e_2" }));
+    EXPECT_THROW(channel_names({ "a" }, {}), Error);
     EXPECT_EQ(split_path("out/{name}.exr", "n"), "out/n.exr");
     EXPECT_EQ(split_path("out/all.exr", "n"), "out/all.n.exr");
     EXPECT_EQ(split_path("all.png", "n"), "all.n.png");

@@ -8,9 +8,9 @@
 The server never computes an image itself: it sets node parameters and evaluates, and every
 picture it shows goes through the core's display path (picture.h: the display window, the
 display transform of colour, 8 bits), the one the CLI writes PNGs with, so the page shows the
-pixels of the CLI's file of the same view. The only
-thing the nodes do not offer, the ranked ids under the cursor, comes from the core's
-Layer.ranks() (the same decoded ranks the nodes share through the core's cache).
+pixels of the CLI's file of the same view. The only thing the nodes do not offer, the ranked ids
+under the cursor, is the core's pick record (Layer.pick, over the same decoded ranks the nodes
+share through the core's cache).
 
 All methods are called from worker threads; one lock serialises them, because nodes are
 mutable (their params) and one page drives one session.
@@ -20,7 +20,6 @@ import math
 import os
 import threading
 
-import numpy as np
 
 import idmatte
 from idmatte import nodes
@@ -150,6 +149,7 @@ class Session:
     def state(self):
         with self._lock:
             L = self._layer()
+            checked = L.select(self.keyer.params["matte_list"])  # the core's list check
             return {
                 "version": self.version,
                 "file": os.path.basename(self.path),
@@ -158,7 +158,8 @@ class Session:
                 "layers": self.layers,
                 "layer": self.layer,
                 "list": self.keyer.params["matte_list"],
-                "unmatched": list(L.select(self.keyer.params["matte_list"]).unmatched),
+                "unmatched": list(checked.unmatched),
+                "diagnostics": list(checked.diagnostics),
                 "grade": self.grade,
                 "before": self.before,
                 "data_window": list(L.data_window),
@@ -192,7 +193,7 @@ class Session:
 
     def set_list(self, text):
         with self._lock:
-            idmatte.parse_list(text)  # raises idmatte.Error on bad list text, before any change
+            self._layer().select(text)  # idmatte.Error for bad list text, before any change
             self.keyer.params["matte_list"] = text
             self._changed()
             return self.keyer.params["matte_list"]
@@ -230,31 +231,14 @@ class Session:
     # ---- pixels --------------------------------------------------------------------------
 
     def hover(self, x, y):
-        """The ranked ids at image pixel (x, y): [{id, name, entry, coverage, selected}]."""
+        """The ranked ids at image pixel (x, y): [{rank, id, name, entry, coverage, selected}],
+        the core's pick record of that pixel (Layer.pick's "ranks")."""
         with self._lock:
             L = self._layer()
             x0, y0, x1, y1 = L.data_window
             if not (x0 <= x < x1 and y0 <= y < y1):
                 return []
-            ids, coverage = L.ranks()
-            names = _names_by_id(L)
-            selected = L.select(self.keyer.params["matte_list"])
-            out = []
-            for rank in range(ids.shape[2]):
-                bits = int(ids[y - y0, x - x0, rank])
-                cov = float(coverage[y - y0, x - x0, rank])
-                if bits == 0 and cov == 0.0:
-                    continue
-                hex_id = f"{bits:08x}"
-                fid = np.uint32(bits).view(np.float32)
-                name = names.get(hex_id)
-                out.append({
-                    "rank": rank, "id": hex_id, "name": name, "coverage": cov,
-                    "entry": idmatte.escape_name(name) if name is not None
-                    else idmatte.raw_id_entry(fid),
-                    "selected": hex_id in selected,
-                })
-            return out
+            return L.pick(x, y, current=self.keyer.params["matte_list"])["ranks"]
 
     def image(self, view):
         """The picture of a view as uint8: (h, w) for the matte, (h, w, 3) otherwise, over the
@@ -286,19 +270,3 @@ class Session:
         """Writes the current matte as an EXR (the core writer: matte header, atomic)."""
         with self._lock:
             self._layer().save_matte(self.keyer.params["matte_list"], path)
-
-
-_NAMES_CACHE = {}
-
-
-def _names_by_id(layer):
-    """id hex -> manifest name for a layer, built once per (file, layer) identity."""
-    key = (layer.path, layer.name, os.stat(layer.path).st_mtime_ns)
-    names = _NAMES_CACHE.get(key)
-    if names is None:
-        names = {}
-        for name, hex_id in layer.manifest.items():  # values have the exponent fix applied
-            names.setdefault(hex_id, name)
-        _NAMES_CACHE.clear()
-        _NAMES_CACHE[key] = names
-    return names

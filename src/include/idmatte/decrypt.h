@@ -7,7 +7,7 @@
 /// id has non-zero coverage: a 1,500-name UHD layer then costs megabytes, not tens of gigabytes.
 /// Shared rules as in matte.h (ROI, nthreads, float32, exact id comparison).
 
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 #include <idmatte/manifest.h>
 #include <idmatte/rank_image.h>
 

@@ -22,8 +22,9 @@
 ///   window get 0. It returns false
 ///   with the message on dst (dst.geterror()) instead of throwing. Messages name the layer.
 
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 #include <idmatte/matte_list.h>
+#include <idmatte/pick.h>  // the eyedropper, once declared here
 #include <idmatte/rank_image.h>
 
 #include <OpenImageIO/imagebuf.h>
@@ -78,27 +79,5 @@ bool preview(OIIO::ImageBuf& dst, const RankImage& ranks, PreviewMode mode,
 
 /// The preview colour of an id (sum of these times coverage gives the colours preview).
 void preview_color(uint32_t id, float rgb[3]);
-
-enum class PickMode { Add, Remove };
-PickMode parse_pick_mode(std::string_view text);
-
-struct Pick {
-    bool found = false;  ///< false: nothing to add or remove at that pixel
-    uint32_t id = 0;
-    float coverage = 0.f;
-    int rank = -1;
-};
-
-/// Add: the highest-ranked id at (x, y) that is not 0, has coverage > 0 and is not in
-/// `current`. Remove: the highest-ranked id there that is in `current`. (x, y) are OIIO pixel
-/// coordinates (y counts down from the top). Off the data window inside the display window
-/// nothing is found; outside both, throws Error naming the image's size.
-Pick pick(const RankImage& ranks, int x, int y, PickMode mode, const Selection& current = {});
-
-/// Edit list entries by a pick: Add appends the id's entry; Remove drops every entry that
-/// selects exactly that id by name or raw id. Wildcard entries are kept (they name no single id).
-std::vector<std::string> apply_pick(const std::vector<std::string>& entries, const Pick& picked,
-                                    PickMode mode, const Manifest& manifest,
-                                    HashKind hash = HashKind::Murmur3);
 
 }  // namespace idmatte

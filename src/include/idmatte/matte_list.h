@@ -7,7 +7,11 @@
 ///   list text <-> entries   CSV: commas, optional double quotes, backslash makes the next
 ///                           character literal;
 ///   entry     <-> name      a pattern: unescaped `*`, `?`, `[...]` are wildcards matched against
-///                           manifest names, `\x` is x literally; `<number>` is a raw float id.
+///                           manifest names, `\x` is x literally; `<number>` is a raw float id
+///                           and `<0x` + 8 hex digits + `>` the id with those bits (as --info
+///                           prints ids: `<0x5def0d04>`). Nuke's gizmo refuses the hex form, so
+///                           no list written by Nuke changes meaning; a hex id without `0x`
+///                           (`<5def0d04>`) is refused with that hint.
 /// A Selection is resolved once (hashing, wildcard matching) so that pixel kernels compare only
 /// integers. It is immutable and safe to share between threads.
 
@@ -64,9 +68,11 @@ private:
 bool has_wildcards(std::string_view entry);
 /// The literal name of an entry without wildcards (escapes removed).
 std::string unescape_entry(std::string_view entry);
-/// If the entry is `<number>`, its id bits. An entry that starts with an unescaped `<` but is not
-/// `<number>` of a finite float (`<zzz>`, `<>`, `<0.25`) throws Error naming the entry: it is a
-/// mistyped raw id, and hashing it as a name would silently select nothing.
+/// If the entry is `<number>`, its id bits: the float's bits, or for `<0x` + 8 hex digits + `>`
+/// those bits themselves (any bits, even those of no finite float). An entry that starts with an
+/// unescaped `<` but is neither (`<zzz>`, `<>`, `<0.25`, `<0x5def>`, `<5def0d04>`) throws Error
+/// naming the entry: it is a mistyped raw id, and hashing it as a name would silently select
+/// nothing.
 bool parse_raw_id_entry(std::string_view entry, uint32_t& id);
 /// Pattern(pattern).matches(name), for one-off matches.
 bool match_entry(std::string_view pattern, std::string_view name);

@@ -12,7 +12,7 @@
 /// idmatte::Error naming the output path.
 
 #include <idmatte/decrypt.h>
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 #include <idmatte/output.h>
 
 #include <OpenImageIO/imagebuf.h>

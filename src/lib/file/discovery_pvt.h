@@ -4,7 +4,7 @@
 // (the spec of a buffer in memory): the cryptomatte/<key>/* metadata, the rank channels it
 // declares, and looking a layer up by name. One set of rules, whatever the pixels come from.
 
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 
 #include <string>
 #include <string_view>

@@ -8,11 +8,13 @@
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfMultiPartInputFile.h>
+#include <OpenEXR/openexr.h>
 
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <vector>
 
 namespace idmatte::pvt {
 
@@ -102,19 +104,19 @@ private:
     uint64_t m_size = 0;
 };
 
-}  // namespace
-
 // OpenEXR 3.1 allocates a string, opaque or manifest attribute at the size the header declares
 // (up to 2 GiB), and a preview at the width x height it declares, before reading a byte of it:
 // a 1.5 KB file can cost gigabytes. Walk the headers with OpenEXR's rules and refuse a value
 // that would run past the end of the file. Anything else malformed is left for OpenEXR.
-void refuse_header_sizes_past_the_end(const std::string& path)
+}  // namespace
+
+uint64_t refuse_header_sizes_past_the_end(const std::string& path)
 {
     HeaderBytes bytes(path);
     const uint64_t size = bytes.size();
     int32_t magic, version;
     if (!bytes.int_at(0, magic) || magic != 20000630 || !bytes.int_at(4, version))
-        return;  // not OpenEXR: OpenEXR says so
+        return 0;  // not OpenEXR: OpenEXR says so
     const bool multipart = (version & 0x1000) != 0;
     const auto past_the_end = [&](const std::string& attr, const std::string& type, uint64_t need,
                                   uint64_t at) {
@@ -127,23 +129,23 @@ void refuse_header_sizes_past_the_end(const std::string& path)
     std::string name, type;
     for (;;) {  // each part's header
         if (multipart && bytes.name_at(pos, name) && name.empty())
-            return;  // the empty header that ends the list
+            return pos + 1;  // the empty header that ends the list
         for (;;) {  // each attribute
             if (!bytes.name_at(pos, name))
-                return;
+                return 0;
             pos += name.size() + 1;
             if (name.empty())
                 break;
             int32_t declared;
             if (!bytes.name_at(pos, type) || !bytes.int_at(pos + type.size() + 1, declared) || declared < 0)
-                return;
+                return 0;
             pos += type.size() + 1 + 4;
             if (auto fixed = fixed_value_sizes().find(type); fixed != fixed_value_sizes().end()) {
                 pos += fixed->second;
             } else if (type == "chlist") {
                 for (;;) {  // channel name, then type, pLinear, 3 reserved, x and y sampling
                     if (!bytes.name_at(pos, name))
-                        return;
+                        return 0;
                     pos += name.size() + 1;
                     if (name.empty())
                         break;
@@ -152,7 +154,7 @@ void refuse_header_sizes_past_the_end(const std::string& path)
             } else if (type == "preview") {
                 int32_t w, h;
                 if (!bytes.int_at(pos, w) || !bytes.int_at(pos + 4, h) || w < 0 || h < 0)
-                    return;
+                    return 0;
                 const uint64_t pixels = uint64_t(w) * uint64_t(h) * 4;
                 if (pos + 8 + pixels > size)
                     past_the_end(name, type, pixels + 8, pos);
@@ -164,8 +166,67 @@ void refuse_header_sizes_past_the_end(const std::string& path)
             }
         }
         if (!multipart)
-            return;
+            return pos;
     }
+}
+
+namespace {
+
+// The offset table of a file whose headers end at `table`: for each part in order, as many
+// little-endian uint64 offsets as it has chunks. A copy cut short leaves offsets that point
+// past its end (OpenEXR then says only "Unable to query scanline information").
+std::string offset_table_problem(const std::string& path, uint64_t table,
+                                 const std::vector<int32_t>& chunks)
+{
+    HeaderBytes bytes(path);
+    const uint64_t size = bytes.size();
+    uint64_t pos = table;
+    for (size_t part = 0; part < chunks.size(); ++part) {
+        uint64_t past = 0, first = 0;
+        int32_t first_chunk = -1;
+        for (int32_t c = 0; c < chunks[part]; ++c, pos += 8) {
+            int32_t lo, hi;
+            if (!bytes.int_at(pos, lo) || !bytes.int_at(pos + 4, hi))
+                return "truncated: the file (" + std::to_string(size)
+                       + " bytes) ends inside the offset table of part " + std::to_string(part);
+            const uint64_t offset = uint64_t(uint32_t(lo)) | uint64_t(uint32_t(hi)) << 32;
+            if (offset >= size && past++ == 0)
+                first = offset, first_chunk = c;
+        }
+        if (past)
+            return "truncated: the offset table of part " + std::to_string(part) + " points past "
+                   "the end of the file for " + std::to_string(past) + " of "
+                   + std::to_string(chunks[part]) + " chunks (chunk " + std::to_string(first_chunk)
+                   + " at byte " + std::to_string(first) + "; the file has "
+                   + std::to_string(size) + " bytes)";
+    }
+    return {};
+}
+
+}  // namespace
+
+std::string truncation_problem(const std::string& path, uint64_t table)
+{
+    if (table == 0)
+        return {};
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // quiet
+    exr_context_t ctx = nullptr;
+    std::vector<int32_t> chunks;
+    if (exr_start_read(&ctx, path.c_str(), &init) == EXR_ERR_SUCCESS) {
+        int parts = 0;
+        if (exr_get_count(ctx, &parts) == EXR_ERR_SUCCESS)
+            for (int p = 0; p < parts; ++p) {
+                int32_t n = 0;
+                if (exr_get_chunk_count(ctx, p, &n) != EXR_ERR_SUCCESS || n < 0) {
+                    chunks.clear();
+                    break;
+                }
+                chunks.push_back(n);
+            }
+    }
+    exr_finish(&ctx);
+    return chunks.empty() ? std::string() : offset_table_problem(path, table, chunks);
 }
 
 // OpenImageIO 2.4 aborts (an assertion in TypeDesc_from_ImfPixelType) on a channel whose pixel

@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -23,8 +24,15 @@ std::string roi_text(const OIIO::ROI& r);
 std::unique_ptr<OIIO::ImageInput> open_exr(const std::string& path, std::string& error);
 
 /// Throws Error when a header attribute's value, as OpenEXR 3.1 would read it, runs past the end
-/// of the file (OpenEXR allocates what a header declares before reading it).
-void refuse_header_sizes_past_the_end(const std::string& path);
+/// of the file (OpenEXR allocates what a header declares before reading it). Returns where the
+/// headers end and the offset tables begin, 0 when the walk cannot tell (OpenEXR reports it).
+uint64_t refuse_header_sizes_past_the_end(const std::string& path);
+
+/// What is wrong with the offset tables that start at byte `table` (from
+/// refuse_header_sizes_past_the_end): "truncated: ..." when they point past the end of the
+/// file or the file ends inside them, the usual sign of a copy cut short; empty when sound or
+/// when `table` is 0.
+std::string truncation_problem(const std::string& path, uint64_t table);
 
 /// Throws Error when a part of the file declares a channel of a pixel type OpenEXR does not
 /// define (OpenImageIO 2.4 aborts on those). Other problems are left for OIIO to report.

@@ -36,7 +36,8 @@ FileRef File::open(const std::string& path)
     for (int attempt = 0;; ++attempt) {
         file->m_identity = FileIdentity::of(path);
         file->m_specs.clear();
-        refuse_header_sizes_past_the_end(path);
+        file->m_warnings.clear();
+        const uint64_t table = refuse_header_sizes_past_the_end(path);
         refuse_undefined_channel_types(path);
         std::string err;
         auto in = open_exr(path, err);
@@ -48,6 +49,8 @@ FileRef File::open(const std::string& path)
         in->geterror();  // seeking past the last subimage sets an error we expect
         if (file->m_specs.empty())
             throw Error(ErrorKind::Format, path, "cannot read the header");
+        if (std::string cut = pvt::truncation_problem(path, table); !cut.empty())
+            file->m_warnings.push_back(path + ": " + cut);
         if (FileIdentity::of(path) == file->m_identity)
             break;
         if (attempt == 2)

@@ -2,7 +2,7 @@
 // FileIdentity: what tells a file re-rendered at the same path from the one read before, and
 // whether two paths name one file.
 #include <idmatte/error.h>
-#include <idmatte/file.h>
+#include <idmatte/file_identity.h>
 #include <idmatte/output.h>
 
 #include <cerrno>

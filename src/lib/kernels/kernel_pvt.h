@@ -6,7 +6,7 @@
 #include "../file/exr_input_pvt.h"
 
 #include <idmatte/error.h>
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 #include <idmatte/rank_image.h>
 
 #include <OpenImageIO/imagebuf.h>

@@ -1,7 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Validation against FORMAT.md: the header and manifest rules File::open does not already warn
 // about, and one parallel pass over the pixels.
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 #include <idmatte/hash.h>
 #include <idmatte/validate.h>
 

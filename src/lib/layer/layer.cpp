@@ -8,7 +8,7 @@
 
 #include <idmatte/cache.h>
 #include <idmatte/error.h>
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 
 #include <OpenImageIO/imagebufalgo_util.h>
 #include <OpenImageIO/strutil.h>
@@ -155,8 +155,14 @@ void Layer::load_manifest() const
         const fs::path folder = fs::path(m_path).parent_path();
         const fs::path full = folder / m_info.sidecar;
         std::error_code ec;
-        const fs::path real = fs::weakly_canonical(full, ec);
-        const fs::path real_folder = fs::weakly_canonical(folder.empty() ? "." : folder, ec);
+        // A missing sidecar (a render copied without it) only costs the names: ids are hashed.
+        if (!fs::exists(full, ec)) {
+            m_manifest_warnings.push_back(ctx + ": sidecar manifest " + in_quotes(m_info.sidecar)
+                                          + " not found; names are still hashed");
+            return;
+        }
+        const fs::path real = fs::canonical(full, ec);
+        const fs::path real_folder = fs::canonical(folder.empty() ? "." : folder, ec);
         const auto rel = real.lexically_relative(real_folder);
         if (rel.empty() || *rel.begin() == "..") {
             m_manifest_error = "sidecar manifest " + in_quotes(m_info.sidecar)
@@ -288,7 +294,8 @@ template<class F> auto decoding(const std::string& context, F f) -> decltype(f()
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
-        throw Error(ErrorKind::Format, context, std::string("cannot read pixels: ") + e.what());
+        throw Error(ErrorKind::Format, context,
+                    std::string("cannot read pixels: the file is truncated or corrupt (") + e.what() + ")");
     }
 }
 

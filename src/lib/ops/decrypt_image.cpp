@@ -17,14 +17,17 @@ OIIO::ImageBuf decrypt_image(const std::vector<SparseMatte>& mattes, OIIO::ROI r
                     std::to_string(mattes.size()) + " names x " + std::to_string(npixels)
                         + " pixels do not fit in one image; write one file per name (split)");
     std::vector<std::string> names;
-    for (const SparseMatte& m : mattes)
+    std::vector<uint32_t> ids;
+    for (const SparseMatte& m : mattes) {
         names.push_back(m.name);
+        ids.push_back(m.id);
+    }
     OIIO::ImageSpec spec(region.width(), region.height(), int(mattes.size()),
                          OIIO::TypeDesc::FLOAT);
     spec.x = region.xbegin, spec.y = region.ybegin;
     spec.full_x = display.xbegin, spec.full_y = display.ybegin;
     spec.full_width = display.width(), spec.full_height = display.height();
-    spec.channelnames = channel_names(names);
+    spec.channelnames = channel_names(names, ids);
     spec.alpha_channel = -1;
     nlohmann::ordered_json real_names;
     for (size_t i = 0; i < names.size(); ++i)

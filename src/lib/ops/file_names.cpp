@@ -1,7 +1,11 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Manifest names as file names (UTF-8 kept, only what a file name cannot hold replaced) and as
 // ASCII channel names.
+#include <idmatte/error.h>
 #include <idmatte/file_names.h>
+#include <idmatte/hash.h>
+
+#include <algorithm>
 
 #include <cctype>
 #include <cstdint>
@@ -52,29 +56,37 @@ std::string file_name(const std::string& name)
             out.append(name, i, step);
         i += step;
     }
+    // Windows drops trailing spaces and dots from file names and Explorer hides them: a file
+    // named so could not be opened by its own name there.
+    while (!out.empty() && (out.back() == ' ' || out.back() == '.'))
+        out.pop_back();
     return out.empty() ? "unnamed" : out;
 }
 
-std::string channel_name(const std::string& name)
+std::string channel_name(const std::string& name, uint32_t id)
 {
+    // Without an ASCII letter (a Cyrillic name, digits and signs) the name would become a row
+    // of '_' that says nothing and tells one such name from another only by a "_2": the id does.
+    if (std::none_of(name.begin(), name.end(),
+                     [](unsigned char c) { return c < 0x80 && std::isalpha(c); }))
+        return "id_" + id_hex(id);
     std::string out;
     for (const unsigned char c : name)
         out += (std::isalnum(c) || c == '_' || c == '-') ? char(c) : '_';
-    if (out.empty())
-        return "unnamed";
     if (std::isdigit(static_cast<unsigned char>(out[0])) || out[0] == '-')
         out.insert(out.begin(), '_');
     return out;
 }
 
-// `rename` of each name, a repeat of an earlier result made unique with "_2", "_3", ...
+// `rename` of each name (and its index), a repeat of an earlier result made unique with "_2",
+// "_3", ...
 template<class Rename>
 std::vector<std::string> unique_names(const std::vector<std::string>& names, Rename rename)
 {
     std::vector<std::string> out;
     std::set<std::string> taken;
-    for (const std::string& name : names) {
-        const std::string base = rename(name);
+    for (size_t i = 0; i < names.size(); ++i) {
+        const std::string base = rename(names[i], i);
         std::string unique = base;
         for (int n = 2; taken.count(unique); ++n)
             unique = base + "_" + std::to_string(n);
@@ -88,12 +100,18 @@ std::vector<std::string> unique_names(const std::vector<std::string>& names, Ren
 
 std::vector<std::string> file_names(const std::vector<std::string>& names)
 {
-    return unique_names(names, file_name);
+    return unique_names(names, [](const std::string& name, size_t) { return file_name(name); });
 }
 
-std::vector<std::string> channel_names(const std::vector<std::string>& names)
+std::vector<std::string> channel_names(const std::vector<std::string>& names,
+                                       const std::vector<uint32_t>& ids)
 {
-    return unique_names(names, channel_name);
+    if (ids.size() != names.size())
+        throw Error(ErrorKind::Usage, "channel_names", std::to_string(names.size()) + " names but "
+                                                           + std::to_string(ids.size()) + " ids");
+    return unique_names(names, [&](const std::string& name, size_t i) {
+        return channel_name(name, ids[i]);
+    });
 }
 
 }  // namespace idmatte

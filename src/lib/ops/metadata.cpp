@@ -1,6 +1,6 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The header attributes of idmatte's outputs and the one Cryptomatte metadata writer.
-#include <idmatte/file.h>
+#include <idmatte/layer.h>
 #include <idmatte/idmatte.h>
 #include <idmatte/manifest.h>
 #include <idmatte/metadata.h>

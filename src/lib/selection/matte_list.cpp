@@ -6,6 +6,7 @@
 #include <idmatte/error.h>
 #include <idmatte/matte_list.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -127,27 +128,49 @@ std::string unescape_entry(std::string_view entry)
     return out;
 }
 
+namespace {
+bool eight_hex_digits(std::string_view s)
+{
+    return s.size() == 8 && std::all_of(s.begin(), s.end(), [](char c) {
+               return std::isxdigit(static_cast<unsigned char>(c)) != 0;
+           });
+}
+}  // namespace
+
 bool parse_raw_id_entry(std::string_view entry, uint32_t& id)
 {
     // An unescaped '<' starts a raw id; anything else after it is a mistake to report, not a
     // name to hash (it would select nothing and pass silently).
     if (entry.empty() || entry.front() != '<')
         return false;
-    const auto malformed = [&](const char* why) {
+    const auto malformed = [&](const std::string& why) {
         return Error(ErrorKind::Usage, "matte list entry '" + std::string(entry) + "'",
-                     std::string(why) + ": a raw id is <number>, e.g. <0.25> (escape the '<' of "
-                                        "a name that starts with one)");
+                     why + ": a raw id is <number>, e.g. <0.25>, or <0x> and 8 hex "
+                                        "digits, e.g. <0x3f800000> (escape the '<' of a name "
+                                        "that starts with one)");
     };
     if (entry.size() < 2 || entry.back() != '>')
         throw malformed("unclosed raw id");
     const std::string number(entry.substr(1, entry.size() - 2));
     if (number.empty())
         throw malformed("empty raw id");
+    // <0x> and 8 hex digits: the id with those bits, as --info prints ids. strtod would read
+    // the same text (or "-0x...") as a hexadecimal float, a different id: no float has an x.
+    if (number.find_first_of("xX") != std::string::npos) {
+        if (number.size() != 10 || number[0] != '0' || !eight_hex_digits(number.substr(2)))
+            throw malformed("a hex id is 0x and 8 hex digits");
+        id = uint32_t(std::strtoul(number.c_str() + 2, nullptr, 16));
+        return true;
+    }
     char* end = nullptr;
     const double value = std::strtod(number.c_str(), &end);
     const float as_float = static_cast<float>(value);
-    if (end == number.c_str() || *end != '\0' || std::isspace(static_cast<unsigned char>(number[0])))
+    if (end == number.c_str() || *end != '\0' || std::isspace(static_cast<unsigned char>(number[0]))) {
+        if (eight_hex_digits(number))  // an id as --info prints it: say how to write one
+            throw malformed("not a number; the id with the bits " + number + " is <0x" + number
+                            + ">");
         throw malformed("not a number");
+    }
     if (!std::isfinite(value) || !std::isfinite(as_float))
         throw malformed("not a finite float");
     id = float_to_id(as_float);

@@ -102,11 +102,12 @@ public:
     /// > 0 and is not yet in the list is appended (by its manifest name, else as a raw id);
     /// with single_selection the list is replaced by it. Repeated picks on an edge walk down
     /// the ranks. Nothing found (background, 0 coverage, outside): the list is unchanged.
-    /// Returns what was picked (found = false when nothing). Throws Error naming the node.
-    Pick pick(int x, int y, const Context& ctx = {});
+    /// Returns the core's record of the pick (pick.h; pick.found false when nothing). Throws
+    /// Error naming the node.
+    PickRecord pick(int x, int y, const Context& ctx = {});
     /// Eyedropper remove at (x, y): the highest-ranked id there that the list selects is
     /// removed: every entry naming it (by name, by a name that hashes to it, or as a raw id).
-    Pick unpick(int x, int y, const Context& ctx = {});
+    PickRecord unpick(int x, int y, const Context& ctx = {});
 
 protected:
     OIIO::ImageBuf compute(const Context& ctx) override;
@@ -114,7 +115,7 @@ protected:
     void check_param(const std::string& name, const Value& value) const override;
 
 private:
-    Pick edit(int x, int y, PickMode mode, const Context& ctx);
+    PickRecord edit(int x, int y, PickMode mode, const Context& ctx);
     // The last resolved list (a cache keyed by list text and layer, not evaluation state).
     mutable std::string m_selection_key;
     mutable Selection m_selection;

@@ -104,8 +104,8 @@ function apply(s) {
   layer.value = s.layer;
   if (document.activeElement !== $("list") || first) $("list").value = s.list;
   $("list").classList.remove("bad");
-  $("unmatched").textContent = s.unmatched.length
-    ? "matches nothing: " + s.unmatched.join(", ") : "";
+  // The core's words for a doubtful list (with the closest name), as the CLI warns.
+  $("unmatched").textContent = s.list ? s.diagnostics.join("; ") : "";
   if (s.frames.length) {
     $("frame-box").hidden = false;
     const f = $("frame");
