@@ -134,11 +134,14 @@ Layout Decrypt::compute_layout(const Context& ctx) const
 {
     const CryptoLayer cl = source_layer(*this, required_input("source"), ctx);
     std::vector<std::string> names;
-    for (const Manifest::Entry& e : cl.manifest->entries())
+    std::vector<uint32_t> ids;
+    for (const Manifest::Entry& e : cl.manifest->entries()) {
         names.push_back(e.name);
+        ids.push_back(e.id);
+    }
     if (names.empty())
         throw Error(cl.layer->context(), "no manifest names to decrypt");
-    return ranks_layout(*cl.layer, ctx, channel_names(names));
+    return ranks_layout(*cl.layer, ctx, channel_names(names, ids));
 }
 
 }  // namespace idmatte::nodes
