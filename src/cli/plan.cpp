@@ -198,7 +198,7 @@ void plan_render(PlanState& ps, Step& step)
 {
     step.path = PathPattern(step.arg);
     if (auto it = step.mods.find("holdout"); it != step.mods.end())
-        step.entries = parse_list_arg("--render:holdout", it->second);
+        step.entries = parse_checked_list(it->second, "--render:holdout");
     ps.kind = ResultKind::Render;
     ps.render_pending = true;
     ps.inputs.push_back(step.arg);
