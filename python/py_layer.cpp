@@ -209,8 +209,8 @@ Call ranks() first to cache from the start. The GIL is released while reading an
 so other Python threads run meanwhile. The array owns the C++ buffer (no copy).
 A list that names something the layer does not have (a pattern matching no name, a name the
 manifest lacks, an empty list) emits an idmatte.UnmatchedWarning naming the entry and the closest
-manifest name, as the CLI warns: ``python -W error::idmatte.UnmatchedWarning`` (or ``-W error``)
-makes it an exception. ``strict=True`` raises idmatte.UsageError instead, before any work.
+manifest name, as the CLI warns: ``python -W error`` or
+``warnings.simplefilter("error", idmatte.UnmatchedWarning)`` makes it an exception. ``strict=True`` raises idmatte.UsageError instead, before any work.
 Raises idmatte.Error for bad list text or a layer that cannot be decoded (e.g. half-float ids),
 TypeError for anything but str, list/tuple of str or Selection.
 )doc")

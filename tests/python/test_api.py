@@ -329,7 +329,7 @@ def test_pick_matches_truth(psyop_dir):
 def test_pick_outside_and_errors(psyop_dir):
     L = idmatte.open(str(psyop_dir / "cornellBox_CryptoWildcard.0001.exr")).layer()
     out = L.pick(10, 10)  # left of the data window (167, 0)-(793, 540)
-    assert out["found"] is False and out["rank"] == -1
+    assert out["found"] is False and out["rank"] is None  # the pick record: nothing found, no rank
     with pytest.raises(idmatte.Error, match="unknown pick mode 'toggle'"):
         L.pick(200, 10, "toggle")
     with pytest.raises(TypeError):

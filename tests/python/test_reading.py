@@ -65,10 +65,20 @@ def test_dash_w_error_turns_the_warning_into_an_error(demo_render, tmp_path):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (os.path.dirname(os.path.dirname(
         idmatte.__file__)), env.get("PYTHONPATH", "")) if p)
-    p = subprocess.run(["/usr/bin/python3", "-W", "error::idmatte.UnmatchedWarning", str(script)],
+    # -W error (not error::idmatte.UnmatchedWarning: Python resolves a -W category at startup,
+    # before site-packages, so a category from a package that imports numpy is dropped).
+    p = subprocess.run(["/usr/bin/python3", "-W", "error", str(script)],
                        capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode != 0 and "not reached" not in p.stdout
     assert "UnmatchedWarning" in p.stderr and "bunny1:body" in p.stderr
+
+
+def test_a_filter_on_the_class_turns_only_it_into_an_error(demo_render):
+    L = idmatte.open(demo_render).layer("CryptoObject")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", idmatte.UnmatchedWarning)
+        with pytest.raises(idmatte.UnmatchedWarning, match="did you mean 'bunny1:body'"):
+            L.matte("bunny1:bdy")
 
 
 def test_selection_carries_the_diagnostics(demo_render):
