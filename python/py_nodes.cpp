@@ -13,16 +13,6 @@ namespace N = idmatte::nodes;
 
 namespace {
 
-OIIO::ROI roi_argument(py::handle obj)
-{
-    if (obj.is_none())
-        return {};
-    auto t = py::cast<std::vector<int>>(obj);
-    if (t.size() != 4)
-        throw py::type_error("roi must be (xbegin, ybegin, xend, yend)");
-    return OIIO::ROI(t[0], t[2], t[1], t[3]);
-}
-
 // A read-only numpy view (h, w, c) of a shared result; the capsule keeps the result alive.
 py::array image_view(std::shared_ptr<const OIIO::ImageBuf> image, const OIIO::ROI& roi)
 {
@@ -58,7 +48,7 @@ N::Value parse_json(const std::string& text, const std::string& what)
 // A context from the arguments idmatte.nodes.Context holds (variables as JSON text).
 N::Context context_argument(int frame, py::handle roi, int nthreads, const std::string& variables)
 {
-    N::Context ctx(frame, roi_argument(roi), nthreads);
+    N::Context ctx(frame, window_argument(roi, "roi"), nthreads);
     const N::Value v = parse_json(variables.empty() ? "{}" : variables, "Context.variables");
     for (auto it = v.begin(); it != v.end(); ++it)
         ctx.variables[it.key()] = it.value();
@@ -242,6 +232,12 @@ void declare_nodes(py::module_& parent)
         return N::make_node(type, std::move(name));
     });
     m.def("types", &N::node_types);
+    // Context's roi check, the one evaluate() makes: four integers (numpy's too), else a
+    // TypeError that says what was passed.
+    m.def("window", [](py::handle roi) -> py::object {
+        const OIIO::ROI r = window_argument(roi, "roi");
+        return r.defined() ? py::object(window_tuple(r)) : py::object(py::none());
+    });
 
     py::class_<N::Graph>(m, "Graph", "A graph handle (internal).")
         .def(py::init<>())

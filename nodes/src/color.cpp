@@ -128,7 +128,7 @@ OIIO::ImageBuf apply_color(const OIIO::ImageBuf& image, const OIIO::ImageBuf* ma
     check_transform(transform, "transform");
     const OCIO::ConstCPUProcessorRcPtr cpu = processor_for(transform, config);
     if (image.nchannels() < 3)
-        throw Error(image.name().empty() ? "image" : image.name(),
+        throw Error(ErrorKind::Usage, image.name().empty() ? "image" : image.name(),
                     "colour needs R, G, B (the image has "
                         + std::to_string(image.nchannels()) + " channels)");
     const OIIO::ROI r = clip_roi(roi, image.roi());

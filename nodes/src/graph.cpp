@@ -288,14 +288,21 @@ NodeRef Graph::find(std::string_view name) const
 NodeRef Graph::node(std::string_view name) const
 {
     NodeRef n = find(name);
-    if (!n) {
-        std::vector<std::string> names;
-        for (const NodeRef& m : m_nodes)
-            names.push_back(m->name());
-        throw Error(ErrorKind::Usage, "graph", "no node '" + std::string(name) + "' (nodes: "
-                                 + (names.empty() ? "none" : join(names)) + ")");
-    }
+    if (!n)
+        throw Error(ErrorKind::Usage, "graph", missing_node_message(name));
     return n;
+}
+
+std::string Graph::missing_node_message(std::string_view name) const
+{
+    std::vector<std::string> names;
+    for (const NodeRef& m : m_nodes)
+        names.push_back(m->name());
+    const std::string known = " (nodes: " + (names.empty() ? "none" : join(names)) + ")";
+    // An empty name is the default output of a graph that has none.
+    if (name.empty())
+        return "no output node: set the graph's output or name the node to evaluate" + known;
+    return "no node '" + std::string(name) + "'" + known;
 }
 
 void Graph::set_output(std::string name)
@@ -407,7 +414,7 @@ OIIO::ImageBuf Graph::evaluate(std::string_view name, const Context& ctx) const
     NodeRef n = find(which);
     if (!n) {
         OIIO::ImageBuf out;
-        out.errorfmt("graph: no node '{}'", which);
+        out.errorfmt("graph: {}", missing_node_message(which));
         return out;
     }
     return n->evaluate(ctx);

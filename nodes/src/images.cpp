@@ -126,7 +126,7 @@ OIIO::ImageBuf Decrypt::compute(const Context& ctx)
     const std::vector<SparseMatte> mattes = decrypt(*rr.ranks, *cl.manifest, rr.roi,
                                                     ctx.nthreads);
     if (mattes.empty())
-        throw Error(cl.layer->context(), "no manifest names to decrypt");
+        throw Error(ErrorKind::Input, cl.layer->context(), "no manifest names to decrypt");
     return decrypt_image(mattes, rr.roi, rr.ranks->display_window(), cl.layer->context());
 }
 
@@ -140,7 +140,7 @@ Layout Decrypt::compute_layout(const Context& ctx) const
         ids.push_back(e.id);
     }
     if (names.empty())
-        throw Error(cl.layer->context(), "no manifest names to decrypt");
+        throw Error(ErrorKind::Input, cl.layer->context(), "no manifest names to decrypt");
     return ranks_layout(*cl.layer, ctx, channel_names(names, ids));
 }
 

@@ -46,8 +46,7 @@ CryptoLayer source_layer(const Node& node, const NodeRef& source, const Context&
         throw;
     } catch (const std::exception& e) {
         // The source's failure (a file it cannot open) is that node's error.
-        const auto* err = dynamic_cast<const Error*>(&e);
-        throw InputFailed(err ? err->kind() : ErrorKind::Input,
+        throw InputFailed(error_kind(e),
                           named(source->name().empty() ? source->type() : source->name(),
                                 e.what()));
     }
@@ -139,7 +138,7 @@ PickRecord Keyer::pick(int x, int y, const Context& ctx)
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
-        throw Error(context(), e.what());
+        throw Error(error_kind(e), context(), e.what());
     }
 }
 
@@ -150,7 +149,7 @@ PickRecord Keyer::unpick(int x, int y, const Context& ctx)
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
-        throw Error(context(), e.what());
+        throw Error(error_kind(e), context(), e.what());
     }
 }
 

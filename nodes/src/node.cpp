@@ -58,8 +58,7 @@ bool contains(const OIIO::ROI& outer, const OIIO::ROI& inner)
     } catch (const InputFailed&) {
         throw;
     } catch (const std::exception& e) {
-        const auto* err = dynamic_cast<const Error*>(&e);
-        throw InputFailed(err ? err->kind() : ErrorKind::Input,
+        throw InputFailed(error_kind(e),
                           named(input.name().empty() ? input.type() : input.name(), e.what()));
     }
 }
@@ -89,6 +88,12 @@ std::string named(const std::string& name, const std::string& message)
                           && message.size() > name.size()
                           && (message[name.size()] == ':' || message[name.size()] == '.');
     return has_name ? message : Error(name, message).what();
+}
+
+ErrorKind error_kind(const std::exception& e)
+{
+    const auto* error = dynamic_cast<const Error*>(&e);
+    return error ? error->kind() : ErrorKind::Input;
 }
 
 const char* value_type_name(const Value& value)
@@ -187,8 +192,10 @@ void Node::set_param(std::string_view name, const Value& v)
     const ParamSpec& s = spec(name);
     if (!same_kind(s.default_value, v))
         throw Error(ErrorKind::Usage, context() + "." + s.name,
-                    std::string("expected ") + value_type_name(s.default_value) + ", got "
-                        + value_type_name(v) + " " + v.dump());
+                    std::string("expected ") + value_type_name(s.default_value) + " ("
+                        + s.help + "), got "
+                        + (v.is_null() ? std::string("null (None in Python)")
+                                       : value_type_name(v) + std::string(" ") + v.dump()));
     check_param(s.name, v);
     m_values[size_t(&s - m_params.data())] = v;
 }

@@ -13,9 +13,13 @@ namespace idmatte::nodes {
 
 /// An input's error, passed on unchanged (it already names the node that failed).
 /// An idmatte::Error, so hosts calling a node's helpers directly see the one error type.
+/// Keeps the input's kind: a missing file upstream is an input error downstream too.
 struct InputFailed : Error {
     InputFailed(ErrorKind kind, const std::string& message) : Error(kind, {}, message) {}
 };
+
+/// The kind of a failure passed on: an idmatte::Error's own, else Input.
+ErrorKind error_kind(const std::exception& e);
 
 /// `message` as an error of the node `name`: prefixed "name: " unless it already starts with
 /// the node's name ("name: ..." or "name.param: ...").

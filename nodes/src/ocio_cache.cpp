@@ -50,7 +50,7 @@ OCIO::ConstCPUProcessorRcPtr processor_for(const Value& transform, const std::st
     try {
         cpu = cfg->getProcessor(make_transform(transform, cfg))->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
-        throw Error("OCIO", transform.dump() + ": " + e.what());
+        throw Error(ErrorKind::Usage, "OCIO", transform.dump() + ": " + e.what());
     }
     std::lock_guard<std::mutex> lock(mutex);
     // A slider drag makes a new transform per step: keep the cache bounded.

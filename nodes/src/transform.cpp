@@ -6,6 +6,9 @@
 
 #include "transform_pvt.h"
 
+#include <OpenImageIO/strutil.h>
+
+#include <algorithm>
 #include <vector>
 
 namespace idmatte::nodes {
@@ -56,6 +59,27 @@ std::string text(const Value& t, const char* key, const char* fallback)
     return t.contains(key) ? t[key].get<std::string>() : std::string(fallback);
 }
 
+// OCIO's own error for a display or view the config lacks names neither ("empty view name"):
+// say what was asked for and what the config offers instead.
+void check_display_view(const OCIO::ConstConfigRcPtr& config, const std::string& display,
+                        const std::string& view)
+{
+    std::vector<std::string> displays;
+    for (int i = 0; i < config->getNumDisplays(); ++i)
+        displays.emplace_back(config->getDisplay(i));
+    if (std::find(displays.begin(), displays.end(), display) == displays.end())
+        throw Error(ErrorKind::Usage, "OCIO",
+                    "no display '" + display + "' in the config (displays: "
+                        + OIIO::Strutil::join(displays, ", ") + ")");
+    std::vector<std::string> views;
+    for (int i = 0; i < config->getNumViews(display.c_str()); ++i)
+        views.emplace_back(config->getView(display.c_str(), i));
+    if (!view.empty() && std::find(views.begin(), views.end(), view) == views.end())
+        throw Error(ErrorKind::Usage, "OCIO",
+                    "no view '" + view + "' for display '" + display + "' (views: "
+                        + OIIO::Strutil::join(views, ", ") + ")");
+}
+
 }  // namespace
 
 OCIO::ConstTransformRcPtr make_transform(const Value& t, const OCIO::ConstConfigRcPtr& config)
@@ -98,6 +122,7 @@ OCIO::ConstTransformRcPtr make_transform(const Value& t, const OCIO::ConstConfig
     OCIO::DisplayViewTransformRcPtr dv = OCIO::DisplayViewTransform::Create();
     const std::string display = text(t, "display", "");
     std::string view = text(t, "view", "");
+    check_display_view(config, display, view);
     if (view.empty())
         view = config->getDefaultView(display.c_str());
     dv->setSrc(text(t, "src", OCIO::ROLE_SCENE_LINEAR).c_str());

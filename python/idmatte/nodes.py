@@ -72,11 +72,9 @@ class Context:
 
     def __init__(self, frame=1, roi=None, nthreads=0, variables=None):
         object.__setattr__(self, "frame", int(frame))
-        object.__setattr__(self, "roi", None if roi is None else tuple(int(v) for v in roi))
+        object.__setattr__(self, "roi", _n.window(roi))
         object.__setattr__(self, "nthreads", int(nthreads))
         object.__setattr__(self, "variables", dict(variables or {}))
-        if self.roi is not None and len(self.roi) != 4:
-            raise TypeError("Context.roi must be (xbegin, ybegin, xend, yend)")
 
     def __setattr__(self, name, value):
         raise AttributeError("a Context is immutable: make another")

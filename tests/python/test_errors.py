@@ -199,3 +199,47 @@ def test_writing_another_format_is_an_output_error(tmp_path):
     raised(lambda: idmatte.write_exr(str(tmp_path / "wp.png"), L.matte("a")), idmatte.OutputError)
     raised(lambda: L.decrypt().save(str(tmp_path / "d.png")), idmatte.OutputError)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.exr"]
+
+
+def test_pick_outside_the_image_is_the_same_error_everywhere(tmp_path):
+    path = small(tmp_path / "in.exr")
+    L = idmatte.open(path).layer("CryptoObject")
+    _, key = key_graph(path)
+    classes = set()
+    for pick in (lambda: L.pick(50, 50), lambda: L.pick(-1, 0), lambda: key.pick(50, 50),
+                 lambda: key.unpick(0, -1)):
+        with pytest.raises(idmatte.Error) as e:
+            pick()
+        classes.add(type(e.value))
+        assert "outside" in str(e.value), str(e.value)
+    assert classes == {idmatte.UsageError}
+
+
+def test_messages_name_what_was_passed_and_what_is_accepted(tmp_path):
+    """No internals (OCIO's, pybind11's, JSON's) in front of the user."""
+    from idmatte import nodes
+
+    src, key = key_graph(small(tmp_path / "in.exr"))
+    cc = nodes.ColorConvert(src, display="Rec9999", name="cc")
+    e = raised(cc.evaluate, idmatte.UsageError)
+    assert "no display 'Rec9999'" in str(e) and "(displays: sRGB" in str(e), str(e)
+    assert "empty view name" not in str(e)
+    cc.params["display"], cc.params["view"] = "sRGB", "Nope"
+    e = raised(cc.evaluate, idmatte.UsageError)
+    assert "no view 'Nope' for display 'sRGB' (views: " in str(e), str(e)
+
+    e = raised(lambda: nodes.CryptoSource(file=None, name="plate"), idmatte.UsageError)
+    assert str(e).startswith("plate.file: expected string (the EXR"), str(e)
+    assert str(e).endswith("got null (None in Python)") and "null null" not in str(e)
+
+    with pytest.raises(TypeError) as t:
+        key.evaluate(roi=("a", "b", "c", "d"))
+    assert str(t.value) == ("roi: expected (xbegin, ybegin, xend, yend), four integers, got "
+                            "('a', 'b', 'c', 'd')")
+    with pytest.raises(TypeError, match=r"got \(0, 0, 2\)"):
+        key.evaluate(roi=(0, 0, 2))
+    assert key.evaluate(roi=np.array([0, 0, 2, 2])).shape == (2, 2, 4)  # numpy ints are ints
+
+    e = raised(lambda: nodes.Graph().evaluate(), idmatte.UsageError)
+    assert str(e) == ("graph: no output node: set the graph's output or name the node to "
+                      "evaluate (nodes: none)")

@@ -112,6 +112,9 @@ public:
     Result result(std::string_view name = {}, const Context& ctx = {}) const;
 
 private:
+    /// Why node(name) finds nothing, listing the nodes there are.
+    std::string missing_node_message(std::string_view name) const;
+
     std::vector<NodeRef> m_nodes;
     std::string m_output;
     std::string m_base_dir;
