@@ -286,72 +286,114 @@ namespace {
         return std::string(key) + "[" + std::to_string(i) + "]";
     }
 
-}  // namespace
-
-void validate_scene(const Scene& scene, std::string_view context, const SceneLimits& limits)
-{
-    auto fail = [&](const std::string& path, const std::string& message) {
+    [[noreturn]] void fail(std::string_view context, const std::string& path,
+                           const std::string& message)
+    {
         throw Error(ErrorKind::Usage, context, path + ": " + message);
-    };
-    if (scene.version != 1)
-        fail("version", "unsupported version " + std::to_string(scene.version)
-                            + " (this build reads version 1)");
-    for (auto [key, value] : { std::pair<const char*, int>("width", scene.width),
-                               std::pair<const char*, int>("height", scene.height) }) {
-        if (value <= 0)
-            fail(key, "must be > 0");
-        if (value > limits.max_size)
-            fail(key, "must be <= " + std::to_string(limits.max_size)
-                          + " (SceneLimits::max_size; pass larger limits to raise it)");
     }
-    if (scene.samples <= 0)
-        fail("samples", "must be > 0");
-    if (scene.samples > limits.max_samples)
-        fail("samples", "must be <= " + std::to_string(limits.max_samples)
-                            + " (SceneLimits::max_samples; pass larger limits to raise it)");
-    const int64_t total = int64_t(scene.width) * scene.height * scene.samples;
-    if (total > limits.max_samples_total)
-        fail("samples", "width*height*samples = " + std::to_string(total)
-                            + " is more than the limit " + std::to_string(limits.max_samples_total)
-                            + " (SceneLimits::max_samples_total; pass larger limits to raise it)");
-    if (scene.depth < 1)
-        fail("depth", "must be >= 1");
-    if (scene.depth > limits.max_depth)
-        fail("depth", "must be <= " + std::to_string(limits.max_depth)
-                          + " (SceneLimits::max_depth; pass larger limits to raise it)");
-    if (!(scene.filter.width > 0.0) || !std::isfinite(scene.filter.width))
-        fail("filter.width", "must be > 0");
-    if (scene.filter.width > limits.max_filter_width)
-        fail("filter.width", "must be <= " + std::to_string(limits.max_filter_width)
-                                 + " (SceneLimits::max_filter_width; pass larger limits to "
-                                   "raise it)");
-    if (!std::isfinite(scene.shutter[0]) || !std::isfinite(scene.shutter[1]))
-        fail("shutter", "must be finite");
-    if (scene.shutter[0] > scene.shutter[1])
-        fail("shutter", "open must be <= close");
-    if (int64_t(scene.objects.size()) > limits.max_objects)
-        fail("objects", "has " + std::to_string(scene.objects.size())
-                            + " objects, more than the limit " + std::to_string(limits.max_objects)
-                            + " (SceneLimits::max_objects; pass larger limits to raise it)");
 
-    for (size_t i = 0; i < scene.objects.size(); ++i) {
+    // `value` <= `limit`, else an error that names the SceneLimits field to raise.
+    void check_limit(std::string_view context, const char* path, int64_t value, int64_t limit,
+                     const char* field)
+    {
+        if (value > limit)
+            fail(context, path, "must be <= " + std::to_string(limit) + " (SceneLimits::" + field
+                                    + "; pass larger limits to raise it)");
+    }
+
+    // The scene-wide settings: version, size, sampling, depth, filter, shutter.
+    void validate_settings(const Scene& scene, std::string_view context, const SceneLimits& limits)
+    {
+        if (scene.version != 1)
+            fail(context, "version", "unsupported version " + std::to_string(scene.version)
+                                         + " (this build reads version 1)");
+        for (auto [key, value] : { std::pair<const char*, int>("width", scene.width),
+                                   std::pair<const char*, int>("height", scene.height) }) {
+            if (value <= 0)
+                fail(context, key, "must be > 0");
+            check_limit(context, key, value, limits.max_size, "max_size");
+        }
+        if (scene.samples <= 0)
+            fail(context, "samples", "must be > 0");
+        check_limit(context, "samples", scene.samples, limits.max_samples, "max_samples");
+        const int64_t total = int64_t(scene.width) * scene.height * scene.samples;
+        if (total > limits.max_samples_total)
+            fail(context, "samples",
+                 "width*height*samples = " + std::to_string(total) + " is more than the limit "
+                     + std::to_string(limits.max_samples_total)
+                     + " (SceneLimits::max_samples_total; pass larger limits to raise it)");
+        if (scene.depth < 1)
+            fail(context, "depth", "must be >= 1");
+        check_limit(context, "depth", scene.depth, limits.max_depth, "max_depth");
+        if (!(scene.filter.width > 0.0) || !std::isfinite(scene.filter.width))
+            fail(context, "filter.width", "must be > 0");
+        if (scene.filter.width > limits.max_filter_width)
+            fail(context, "filter.width",
+                 "must be <= " + std::to_string(limits.max_filter_width)
+                     + " (SceneLimits::max_filter_width; pass larger limits to raise it)");
+        if (!std::isfinite(scene.shutter[0]) || !std::isfinite(scene.shutter[1]))
+            fail(context, "shutter", "must be finite");
+        if (scene.shutter[0] > scene.shutter[1])
+            fail(context, "shutter", "open must be <= close");
+        if (int64_t(scene.objects.size()) > limits.max_objects)
+            fail(context, "objects",
+                 "has " + std::to_string(scene.objects.size()) + " objects, more than the limit "
+                     + std::to_string(limits.max_objects)
+                     + " (SceneLimits::max_objects; pass larger limits to raise it)");
+    }
+
+    void validate_shape(const Shape& s, const std::string& sp, std::string_view context,
+                        const SceneLimits& limits)
+    {
+        switch (s.type) {
+        case ShapeType::Disc:
+            if (!std::isfinite(s.center[0]) || !std::isfinite(s.center[1]))
+                fail(context, sp + ".center", "must be finite");
+            if (!(s.radius >= 0.0) || !std::isfinite(s.radius))
+                fail(context, sp + ".radius", "must be >= 0");
+            break;
+        case ShapeType::Rect:
+            for (int a = 0; a < 2; ++a)
+                if (!std::isfinite(s.min[a]) || !std::isfinite(s.max[a]))
+                    fail(context, sp, "min and max must be finite");
+            if (s.max[0] < s.min[0] || s.max[1] < s.min[1])
+                fail(context, sp + ".max", "must be >= min on both axes");
+            break;
+        case ShapeType::Polygon:
+            if (s.points.size() < 3)
+                fail(context, sp + ".points", "must have at least 3 points");
+            if (int64_t(s.points.size()) > limits.max_polygon_points)
+                fail(context, sp + ".points",
+                     "has more points than the limit " + std::to_string(limits.max_polygon_points)
+                         + " (SceneLimits::max_polygon_points)");
+            for (const auto& pt : s.points)
+                if (!std::isfinite(pt[0]) || !std::isfinite(pt[1]))
+                    fail(context, sp + ".points", "must be finite");
+            break;
+        }
+    }
+
+    void validate_object(const Scene& scene, size_t i, std::string_view context,
+                         const SceneLimits& limits)
+    {
         const SceneObject& o = scene.objects[i];
         const std::string p = index_path("objects", i);
         if (o.name.empty())
-            fail(p + ".name", "must not be empty");
+            fail(context, p + ".name", "must not be empty");
         if (o.material.empty())
-            fail(p + ".material", "must not be empty");
+            fail(context, p + ".material", "must not be empty");
         const LayerNames names = layer_names(o, scene.strip_namespaces);
         if (names.object.empty())
-            fail(p + ".name", "'" + o.name + "' has an empty object name after its namespace");
+            fail(context, p + ".name",
+                 "'" + o.name + "' has an empty object name after its namespace");
         if (names.asset.empty())
-            fail(p + ".name", "'" + o.name + "' has an empty namespace before ':'");
+            fail(context, p + ".name", "'" + o.name + "' has an empty namespace before ':'");
         if (names.material.empty())
-            fail(p + ".material",
+            fail(context, p + ".material",
                  "'" + o.material + "' has an empty material name after its namespace");
         auto finite = [&](const char* key, double v) {
             if (!std::isfinite(v))
-                fail(p + "." + key, "must be finite");
+                fail(context, p + "." + key, "must be finite");
         };
         finite("z", o.z);
         for (double c : o.color)
@@ -359,38 +401,19 @@ void validate_scene(const Scene& scene, std::string_view context, const SceneLim
         finite("motion", o.motion[0]);
         finite("motion", o.motion[1]);
         if (!(o.opacity >= 0.0 && o.opacity <= 1.0))
-            fail(p + ".opacity", "must be in [0, 1]");
+            fail(context, p + ".opacity", "must be in [0, 1]");
         if (!(o.defocus >= 0.0) || !std::isfinite(o.defocus))
-            fail(p + ".defocus", "must be >= 0");
-        const Shape& s = o.shape;
-        const std::string sp = p + ".shape";
-        switch (s.type) {
-        case ShapeType::Disc:
-            if (!std::isfinite(s.center[0]) || !std::isfinite(s.center[1]))
-                fail(sp + ".center", "must be finite");
-            if (!(s.radius >= 0.0) || !std::isfinite(s.radius))
-                fail(sp + ".radius", "must be >= 0");
-            break;
-        case ShapeType::Rect:
-            for (int a = 0; a < 2; ++a)
-                if (!std::isfinite(s.min[a]) || !std::isfinite(s.max[a]))
-                    fail(sp, "min and max must be finite");
-            if (s.max[0] < s.min[0] || s.max[1] < s.min[1])
-                fail(sp + ".max", "must be >= min on both axes");
-            break;
-        case ShapeType::Polygon:
-            if (s.points.size() < 3)
-                fail(sp + ".points", "must have at least 3 points");
-            if (int64_t(s.points.size()) > limits.max_polygon_points)
-                fail(sp + ".points", "has more points than the limit "
-                                         + std::to_string(limits.max_polygon_points)
-                                         + " (SceneLimits::max_polygon_points)");
-            for (const auto& pt : s.points)
-                if (!std::isfinite(pt[0]) || !std::isfinite(pt[1]))
-                    fail(sp + ".points", "must be finite");
-            break;
-        }
+            fail(context, p + ".defocus", "must be >= 0");
+        validate_shape(o.shape, p + ".shape", context, limits);
     }
+
+}  // namespace
+
+void validate_scene(const Scene& scene, std::string_view context, const SceneLimits& limits)
+{
+    validate_settings(scene, context, limits);
+    for (size_t i = 0; i < scene.objects.size(); ++i)
+        validate_object(scene, i, context, limits);
 }
 
 Scene parse_scene(std::string_view json_text, std::string_view context, const SceneLimits& limits)

@@ -65,6 +65,85 @@ bool parse_rank_channel(std::string_view channel, std::string_view layer, int& g
     return component >= 0;
 }
 
+// The layers one part's cryptomatte/<key>/<field> attributes declare, by key (their rank
+// channels not yet resolved).
+std::map<std::string, LayerInfo> declared_layers(const std::string& path,
+                                                 const OIIO::ImageSpec& spec, int subimage,
+                                                 std::vector<std::string>& warnings)
+{
+    std::map<std::string, LayerInfo> by_key;
+    for (const OIIO::ParamValue& p : spec.extra_attribs) {
+        std::string key, field;
+        if (!split_crypto_attribute(p.name().string(), key, field))
+            continue;
+        if (p.type() != OIIO::TypeString) {
+            warnings.push_back(path + ": metadata " + in_quotes(p.name().string())
+                               + " is not a string; ignored");
+            continue;
+        }
+        LayerInfo& info = by_key[key];
+        info.key = key;
+        info.subimage = subimage;
+        const std::string value = p.get_string();
+        if (field == "name")
+            info.name = value;
+        else if (field == "hash")
+            info.hash_name = value;
+        else if (field == "conversion")
+            info.conversion = value;
+        else if (field == "manifest")
+            info.inline_manifest = value;
+        else if (field == "manif_file")
+            info.sidecar = value;
+    }
+    return by_key;
+}
+
+// Finds the rank channels of `info` in the part: groups NN with components r g b a hold
+// ranks 2NN (r, g) and 2NN+1 (b, a), used while they are consecutive.
+void resolve_rank_channels(const std::string& path, const OIIO::ImageSpec& spec, LayerInfo& info,
+                           std::vector<std::string>& warnings)
+{
+    std::map<int, std::array<int, 4>> groups;
+    for (int c = 0; c < spec.nchannels; ++c) {
+        int group, component;
+        if (parse_rank_channel(spec.channelnames[size_t(c)], info.name, group, component)) {
+            auto it = groups.try_emplace(group, std::array<int, 4>{ -1, -1, -1, -1 }).first;
+            it->second[size_t(component)] = c;
+        }
+    }
+    for (int g = 0;; ++g) {
+        auto it = groups.find(g);
+        if (it == groups.end() || it->second[0] < 0 || it->second[1] < 0)
+            break;
+        info.ranks.push_back({ it->second[0], it->second[1] });
+        if (it->second[2] >= 0 && it->second[3] >= 0)
+            info.ranks.push_back({ it->second[2], it->second[3] });
+        else
+            break;  // an RG-only group can only be the last one
+    }
+    size_t available = 0;
+    for (const auto& [g, c] : groups)
+        available += (c[0] >= 0 && c[1] >= 0) + (c[2] >= 0 && c[3] >= 0);
+    if (info.ranks.size() < available)
+        warnings.push_back(path + ": layer " + in_quotes(info.name)
+                           + ": rank channels are not consecutive; only the first "
+                           + std::to_string(info.ranks.size()) + " ranks are used");
+}
+
+// Whether a channel is named like a rank channel (<anything>NN.<c>): for the error of a file
+// whose metadata declares no layer.
+bool has_rank_like_channels(const OIIO::ImageSpec& spec)
+{
+    for (const std::string& ch : spec.channelnames) {
+        const size_t dot = ch.rfind('.');
+        if (dot != std::string::npos && dot >= 2 && isdigit((unsigned char)ch[dot - 1])
+            && isdigit((unsigned char)ch[dot - 2]))
+            return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 std::vector<LayerRef> discover_layers(const std::string& path,
@@ -72,82 +151,25 @@ std::vector<LayerRef> discover_layers(const std::string& path,
                                       const FileIdentity& identity,
                                       std::vector<std::string>& warnings)
 {
-    std::vector<LayerRef> layers;
-    // Group crypto attributes by (subimage, key), then resolve each layer's channels.
     std::vector<LayerInfo> infos;
     bool rank_like_channels = false;
     for (int s = 0; s < int(specs.size()); ++s) {
         const OIIO::ImageSpec& spec = specs[size_t(s)];
-        std::map<std::string, LayerInfo> by_key;
-        for (const OIIO::ParamValue& p : spec.extra_attribs) {
-            std::string key, field;
-            if (!split_crypto_attribute(p.name().string(), key, field))
-                continue;
-            if (p.type() != OIIO::TypeString) {
-                warnings.push_back(path + ": metadata " + in_quotes(p.name().string())
-                                           + " is not a string; ignored");
-                continue;
-            }
-            LayerInfo& info = by_key[key];
-            info.key = key;
-            info.subimage = s;
-            const std::string value = p.get_string();
-            if (field == "name")
-                info.name = value;
-            else if (field == "hash")
-                info.hash_name = value;
-            else if (field == "conversion")
-                info.conversion = value;
-            else if (field == "manifest")
-                info.inline_manifest = value;
-            else if (field == "manif_file")
-                info.sidecar = value;
-        }
-        for (auto& [key, info] : by_key) {
+        for (auto& [key, info] : declared_layers(path, spec, s, warnings)) {
             if (info.name.empty()) {
                 warnings.push_back(path + ": metadata cryptomatte/" + key
-                                           + " has no name; ignored");
+                                   + " has no name; ignored");
                 continue;
             }
-            // Rank groups by NN, components r g b a; ranks 2NN (r, g) and 2NN+1 (b, a).
-            std::map<int, std::array<int, 4>> groups;
-            for (int c = 0; c < spec.nchannels; ++c) {
-                int group, component;
-                if (parse_rank_channel(spec.channelnames[size_t(c)], info.name, group, component)) {
-                    auto it = groups.try_emplace(group, std::array<int, 4>{ -1, -1, -1, -1 }).first;
-                    it->second[size_t(component)] = c;
-                }
-            }
-            for (int g = 0;; ++g) {
-                auto it = groups.find(g);
-                if (it == groups.end() || it->second[0] < 0 || it->second[1] < 0)
-                    break;
-                info.ranks.push_back({ it->second[0], it->second[1] });
-                if (it->second[2] >= 0 && it->second[3] >= 0)
-                    info.ranks.push_back({ it->second[2], it->second[3] });
-                else
-                    break;  // an RG-only group can only be the last one
-            }
-            size_t available = 0;
-            for (const auto& [g, c] : groups)
-                available += (c[0] >= 0 && c[1] >= 0) + (c[2] >= 0 && c[3] >= 0);
-            if (info.ranks.size() < available)
-                warnings.push_back(path + ": layer " + in_quotes(info.name)
-                                           + ": rank channels are not consecutive; only the first "
-                                           + std::to_string(info.ranks.size())
-                                           + " ranks are used");
+            resolve_rank_channels(path, spec, info, warnings);
             infos.push_back(std::move(info));
         }
-        for (const std::string& ch : spec.channelnames) {
-            const size_t dot = ch.rfind('.');
-            if (dot != std::string::npos && dot >= 2 && isdigit((unsigned char)ch[dot - 1])
-                && isdigit((unsigned char)ch[dot - 2]))
-                rank_like_channels = true;
-        }
+        rank_like_channels = rank_like_channels || has_rank_like_channels(spec);
     }
 
     // A multi-part file may repeat a layer's metadata in every part: keep the part that holds
     // its channels (the first one, if several do).
+    std::vector<LayerRef> layers;
     for (LayerInfo& info : infos) {
         auto same = std::find_if(layers.begin(), layers.end(),
                                  [&](const LayerRef& l) { return l->name() == info.name; });

@@ -10,6 +10,7 @@
 #include <OpenImageIO/parallel.h>
 
 #include <algorithm>
+#include <functional>
 #include <new>
 #include <vector>
 
@@ -37,6 +38,38 @@ bool has_rgb(const OIIO::ImageSpec& spec, BeautyChannels& out, int subimage)
     return true;
 }
 
+// The rows read (x0..x1, from row y0; nch channels from lo) as RGBA over `roi`, with the
+// file's display window; A is 1 where the part has none.
+OIIO::ImageBuf rgba_from_rows(const std::vector<float>& rows, int x0, int x1, int y0, int lo,
+                              int nch, const BeautyChannels& ch, const OIIO::ImageSpec& spec,
+                              const OIIO::ROI& roi, const std::function<Error()>& too_large,
+                              int nthreads)
+{
+    OIIO::ImageSpec out_spec(roi.width(), roi.height(), 4, OIIO::TypeDesc::FLOAT);
+    out_spec.x = roi.xbegin, out_spec.y = roi.ybegin;
+    out_spec.full_x = spec.full_x, out_spec.full_y = spec.full_y;
+    out_spec.full_width = spec.full_width, out_spec.full_height = spec.full_height;
+    out_spec.channelnames = { "R", "G", "B", "A" };
+    out_spec.alpha_channel = 3;
+    OIIO::ImageBuf out;
+    try {
+        out.reset(out_spec, OIIO::InitializePixels::No);
+    } catch (const std::bad_alloc&) {
+        throw too_large();
+    }
+    float* dst = static_cast<float*>(out.localpixels());
+    const size_t row_len = size_t(x1 - x0) * size_t(nch);
+    OIIO::parallel_for(int64_t(0), int64_t(roi.height()), [&](int64_t row) {
+        const float* src = rows.data() + size_t(roi.ybegin + row - y0) * row_len
+                           + size_t(roi.xbegin - x0) * size_t(nch);
+        float* d = dst + size_t(row) * size_t(roi.width()) * 4;
+        for (int x = 0; x < roi.width(); ++x, src += nch, d += 4)
+            for (int c = 0; c < 4; ++c)
+                d[c] = ch.rgba[c] < 0 ? 1.f : src[ch.rgba[c] - lo];
+    }, OIIO::paropt(nthreads));
+    return out;
+}
+
 OIIO::ImageBuf read_part(const File& file, const BeautyChannels& ch, OIIO::ROI roi,
                          int nthreads)
 {
@@ -46,7 +79,8 @@ OIIO::ImageBuf read_part(const File& file, const BeautyChannels& ch, OIIO::ROI r
     roi.zbegin = 0, roi.zend = 1, roi.chbegin = 0, roi.chend = 4;
     const std::string part = "part " + std::to_string(ch.subimage);
     if (roi.width() <= 0 || roi.height() <= 0)
-        throw Error(ErrorKind::Usage, file.path(), part + ": the region is outside the beauty's data window");
+        throw Error(ErrorKind::Usage, file.path(),
+                    part + ": the region is outside the beauty's data window");
 
     // OIIO reads a contiguous channel range; A is fetched only when the part has it.
     int lo = ch.rgba[0], hi = ch.rgba[0] + 1;
@@ -66,9 +100,10 @@ OIIO::ImageBuf read_part(const File& file, const BeautyChannels& ch, OIIO::ROI r
     }
     const size_t rows_bytes = size_t(x1 - x0) * size_t(y1 - y0) * size_t(nch) * sizeof(float);
     const size_t out_bytes = size_t(roi.width()) * size_t(roi.height()) * 4 * sizeof(float);
-    const auto too_large = [&] {
-        return Error(ErrorKind::Resource, file.path(), part + ": beauty window " + std::to_string(roi.width()) + "x"
-                                      + std::to_string(roi.height()) + " is too large to read");
+    const std::function<Error()> too_large = [&] {
+        return Error(ErrorKind::Resource, file.path(),
+                     part + ": beauty window " + std::to_string(roi.width()) + "x"
+                         + std::to_string(roi.height()) + " is too large to read");
     };
     if (pvt::exceeds_physical_memory(rows_bytes + out_bytes))
         throw too_large();
@@ -93,30 +128,7 @@ OIIO::ImageBuf read_part(const File& file, const BeautyChannels& ch, OIIO::ROI r
         throw Error(ErrorKind::Input, file.path(), part + ": cannot read the beauty: "
                                      + (err.empty() ? std::string("unknown error") : err));
     }
-
-    OIIO::ImageSpec out_spec(roi.width(), roi.height(), 4, OIIO::TypeDesc::FLOAT);
-    out_spec.x = roi.xbegin, out_spec.y = roi.ybegin;
-    out_spec.full_x = spec.full_x, out_spec.full_y = spec.full_y;
-    out_spec.full_width = spec.full_width, out_spec.full_height = spec.full_height;
-    out_spec.channelnames = { "R", "G", "B", "A" };
-    out_spec.alpha_channel = 3;
-    OIIO::ImageBuf out;
-    try {
-        out.reset(out_spec, OIIO::InitializePixels::No);
-    } catch (const std::bad_alloc&) {
-        throw too_large();
-    }
-    float* dst = static_cast<float*>(out.localpixels());
-    const size_t row_len = size_t(x1 - x0) * size_t(nch);
-    OIIO::parallel_for(int64_t(0), int64_t(roi.height()), [&](int64_t row) {
-        const float* src = rows.data() + size_t(roi.ybegin + row - y0) * row_len
-                           + size_t(roi.xbegin - x0) * size_t(nch);
-        float* d = dst + size_t(row) * size_t(roi.width()) * 4;
-        for (int x = 0; x < roi.width(); ++x, src += nch, d += 4)
-            for (int c = 0; c < 4; ++c)
-                d[c] = ch.rgba[c] < 0 ? 1.f : src[ch.rgba[c] - lo];
-    }, OIIO::paropt(nthreads));
-    return out;
+    return rgba_from_rows(rows, x0, x1, y0, lo, nch, ch, spec, roi, too_large, nthreads);
 }
 
 // The beauty's channels in the preferred part when it has R, G, B, else in the first that does.

@@ -1,5 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Atomic, reproducible image output and the header convention of idmatte's outputs.
+#include "output_pvt.h"
+
 #include <idmatte/error.h>
 #include <idmatte/file.h>
 #include <idmatte/idmatte.h>
@@ -195,6 +197,12 @@ void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options)
 {
     check_output(path, ImageRole::Colour, options);
+    pvt::write_checked_image(image, path, options);
+}
+
+void pvt::write_checked_image(const OIIO::ImageBuf& image, const std::string& path,
+                              const WriteImageOptions& options)
+{
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
     if (!out)
         throw Error(ErrorKind::Output, path, "cannot write this format: " + OIIO::geterror());

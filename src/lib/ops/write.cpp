@@ -1,6 +1,8 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // Writing results: the layout and type a format needs, the display transform of colour, the
 // header of each kind of result, decrypts as one file or many.
+#include "output_pvt.h"
+
 #include <idmatte/error.h>
 #include <idmatte/file_names.h>
 #include <idmatte/manifest.h>
@@ -82,7 +84,7 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
     if (write.type == OIIO::TypeDesc::UNKNOWN)
         write.type = default_type(format);
     if (format == "openexr") {
-        write_image(image, path, write);
+        pvt::write_checked_image(image, path, write);
         return true;
     }
     // Formats without a data window hold the picture the viewer shows too (picture.h).
@@ -92,7 +94,7 @@ bool write_output(const OIIO::ImageBuf& image, ImageRole role, const std::string
     } catch (const Error& e) {
         throw Error(ErrorKind::Output, path, e.what());
     }
-    write_image(shown, path, write);
+    pvt::write_checked_image(shown, path, write);
     return true;
 }
 
