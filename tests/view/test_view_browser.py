@@ -213,6 +213,22 @@ def test_pasted_list_with_wildcards(demo_page, demo_exr):
     assert page.server.matte().max() == 0
 
 
+def test_a_state_arriving_while_a_paste_waits_keeps_the_pasted_text(demo_page, demo_exr):
+    """A state that lands between a paste and its (debounced) send, as a view change or a hover
+    does on a slow machine, must not put the old list back into the box (the paste was then
+    lost, and the list the server got was the old one)."""
+    page, truth = demo_page, Truth(demo_exr)
+    page.show("matte")
+    box = page.d.find_element(By.ID, "list")
+    page.js("const b = arguments[0]; b.value = 'set:sky';"
+            "b.dispatchEvent(new Event('input', {bubbles: true}));"
+            "apply(Object.assign({}, state, {list: ''}));", box)  # the stale state, at once
+    assert box.get_attribute("value") == "set:sky"
+    page.wait(lambda: page.server.json("/api/state")["list"] == "set:sky", "the pasted list")
+    page.wait_quiet()
+    assert_matte(page.server.matte(), truth.matte(["set:sky"]), "pasted list")
+
+
 def test_views_layers_and_grade(demo_page, demo_exr):
     page, truth = demo_page, Truth(demo_exr)
     page.click(*BODY)

@@ -9,6 +9,7 @@ const $ = (id) => document.getElementById(id);
 const img = $("image");
 
 let state = null;          // the server's /api/state
+let listEdited = false;    // the list box holds text the server has not answered yet
 let view = "beauty";
 let busy = 0;              // requests in flight (body[data-busy] lets tests wait for quiet)
 
@@ -102,7 +103,9 @@ function apply(s) {
     layer.replaceChildren(...s.layers.map((n) => new Option(n, n)));
   }
   layer.value = s.layer;
-  if (document.activeElement !== $("list") || first) $("list").value = s.list;
+  // The box keeps what the user typed or pasted until it is sent, focused or not: a state that
+  // arrives meanwhile (a view change, a hover) must not put the old list back.
+  if ((document.activeElement !== $("list") && !listEdited) || first) $("list").value = s.list;
   $("list").classList.remove("bad");
   // The core's words for a doubtful list (with the closest name), as the CLI warns.
   $("unmatched").textContent = s.list ? s.diagnostics.join("; ") : "";
@@ -225,21 +228,31 @@ function wire() {
     if (!p) return;
     const mode = removing(ev) ? "remove" : "add";
     api("/api/pick", { x: p[0], y: p[1], mode })
-      .then((s) => { status(""); $("list").value = s.list; apply(s); })
+      .then((s) => { status(""); listEdited = false; $("list").value = s.list; apply(s); })
       .then(() => hover(p))
       .catch((e) => status(e.message, true));
   });
   $("remove-mode").addEventListener("change", (ev) => {
     document.body.classList.toggle("remove", ev.target.checked);
   });
-  let typing = null;
+  let typing = null, listSends = 0;
   const sendList = () => {
     clearTimeout(typing);
+    typing = null;
+    const sent = ++listSends;
     api("/api/list", { list: $("list").value })
-      .then((s) => { status(""); apply(s); })
+      .then((s) => {
+        status("");
+        if (sent === listSends && !typing) listEdited = false;  // nothing newer is pending
+        apply(s);
+      })
       .catch((e) => { $("list").classList.add("bad"); status(e.message, true); });
   };
-  $("list").addEventListener("input", () => { clearTimeout(typing); typing = setTimeout(sendList, 250); });
+  $("list").addEventListener("input", () => {
+    listEdited = true;
+    clearTimeout(typing);
+    typing = setTimeout(sendList, 250);
+  });
   $("list").addEventListener("change", sendList);
   $("clear").addEventListener("click", () => { $("list").value = ""; sendList(); });
   $("layer").addEventListener("change", (ev) => {
