@@ -29,10 +29,13 @@ sanitize: sanitize-build
 	echo "== sanitize: ctest"; \
 	( cd $(SANITIZE_BUILD) && ASAN_OPTIONS=$(SAN_ASAN_OPTIONS) UBSAN_OPTIONS=$(SAN_UBSAN_OPTIONS) \
 	    ctest --output-on-failure -j $(SANITIZE_JOBS) --timeout 1200 ) || status=1; \
-	echo "== sanitize: CLI suites (instrumented idmatte, leaks checked)"; \
-	ASAN_OPTIONS=$(SAN_ASAN_OPTIONS) UBSAN_OPTIONS=$(SAN_UBSAN_OPTIONS) \
-	    IDMATTE_BUILD=$(abspath $(SANITIZE_BUILD)) IDMATTE_SANITIZED=1 \
-	    $(PYTHON) -m pytest -q -p no:cacheprovider $(wildcard tests/cli) tests/reliability || status=1; \
+	echo "== sanitize: CLI suites (instrumented idmatte, leaks checked; mk/sanitized_pytest.py)"; \
+	LD_PRELOAD="$(SAN_LIBS)" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+	    IDMATTE_CHILD_ASAN_OPTIONS=$(SAN_ASAN_OPTIONS) UBSAN_OPTIONS=$(SAN_UBSAN_OPTIONS) \
+	    IDMATTE_SANITIZED=1 PYTHONPATH=$(abspath $(SANITIZE_BUILD))/python \
+	    IDMATTE_BUILD=$(abspath $(SANITIZE_BUILD)) \
+	    $(PYTHON) mk/sanitized_pytest.py -q -p no:cacheprovider tests/cli tests/reliability \
+	    || status=1; \
 	echo "== sanitize: Python suite (sanitizer runtimes preloaded, leak checks off)"; \
 	LD_PRELOAD="$(SAN_LIBS)" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
 	    UBSAN_OPTIONS=$(SAN_UBSAN_OPTIONS) IDMATTE_SANITIZED=1 \
