@@ -2,7 +2,7 @@
 // Fuzz target: wildcard matching of a pattern entry against a manifest name.
 // Input: pattern '\0' name (without a '\0' the whole input is both).
 // Properties:
-//   1. match_entry never hangs: its time is checked against a quadratic budget
+//   1. match_entry never hangs: its CPU time is checked against a quadratic budget
 //      (|pattern| * |name| steps), so a cubic or exponential path fails even when it is still
 //      fast on small inputs; libFuzzer's -timeout catches outright hangs.
 //   2. Without wildcards, matching is exactly equality with the unescaped entry.
@@ -17,7 +17,7 @@
 #include <idmatte/matte_list.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 
 using namespace idmatte;
 
@@ -86,6 +86,15 @@ bool reference_match(std::string_view pattern, std::string_view name)
     return prev[units.size()] != 0;
 }
 
+// CPU time of this thread: unlike the wall clock it does not grow when a loaded machine (make
+// test runs the fuzz smoke beside other jobs) hands the core to another process.
+double thread_cpu_ns()
+{
+    timespec t {};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e9 + double(t.tv_nsec);
+}
+
 bool is_ascii(std::string_view s)
 {
     return std::all_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) < 0x80; });
@@ -100,18 +109,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     const std::string_view pattern = text.substr(0, nul);
     const std::string_view name = nul == std::string_view::npos ? text : text.substr(nul + 1);
 
-    // 1. Time against a quadratic budget; re-measure before blaming (the machine is shared).
+    // 1. CPU time against a quadratic budget; re-measure before blaming (a shared machine's
+    // caches and frequency still vary).
     bool result = false;
     const double steps = double(pattern.size() + 1) * double(name.size() + 1);
-    // 1 us per step: ASan-instrumented, niced, on a shared machine; the cubic case of
-    // regressions/ costs ~3 us per step at |p| = 400 and grows linearly from there.
+    // 1 us per step: ASan-instrumented; the cubic case of regressions/ costs ~3 us per step at
+    // |p| = 400 and grows linearly from there.
     const double budget_ns = 1e7 + 1000.0 * steps;
     double best_ns = 1e300;
     for (int attempt = 0; attempt < 3 && best_ns > budget_ns; ++attempt) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const double t0 = thread_cpu_ns();
         result = match_entry(pattern, name);
-        const auto t1 = std::chrono::steady_clock::now();
-        best_ns = std::min(best_ns, double(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
+        best_ns = std::min(best_ns, thread_cpu_ns() - t0);
     }
     FUZZ_CHECK(best_ns <= budget_ns, "match_entry took " + std::to_string(best_ns / 1e6)
                                          + " ms for |p|=" + std::to_string(pattern.size())
