@@ -14,6 +14,9 @@ DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools l
     python3-pytest python3-openimageio python3-venv python3-aiohttp python3-pil \
     libdeflate-dev
 DEB_OPTIONAL :=
+# Installed without their recommendations (python3-distributed's would bring scipy, pandas,
+# numba and some 90 more packages that nothing here uses).
+DEB_BARE :=
 # The pytest suites: Python API, end-to-end CLI, README examples, bad-input corpus, the browser
 # viewer (in headless Chromium). `make test PYTEST_SUITES=tests/cli CTEST_ARGS="-R Keyer"` runs
 # fewer.
@@ -36,11 +39,14 @@ all: build
 # Installs only what is missing, after one apt-get update, so a warm machine pays nothing.
 missing = $(shell for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done)
 deps:
-	@need="$(call missing,$(DEB_PACKAGES))"; want="$(call missing,$(DEB_OPTIONAL))"; \
-	if [ -n "$$need$$want" ]; then \
-	    echo "installing: $$need $$want"; \
+	@need="$(call missing,$(DEB_PACKAGES))"; bare="$(call missing,$(DEB_BARE))"; \
+	want="$(call missing,$(DEB_OPTIONAL))"; \
+	if [ -n "$$need$$bare$$want" ]; then \
+	    echo "installing: $$need $$bare $$want"; \
 	    $(SUDO) apt-get update -q || exit 1; \
 	    if [ -n "$$need" ]; then DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$need || exit 1; fi; \
+	    if [ -n "$$bare" ]; then DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q \
+	        --no-install-recommends $$bare || exit 1; fi; \
 	    if [ -n "$$want" ]; then DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$want \
 	        || echo "WARNING: could not install $$want: the tests that need them will say so"; fi; \
 	fi
@@ -50,6 +56,8 @@ test: DEB_OPTIONAL += blender clang libclang-rt-14-dev
 # The viewer's browser tests need these: required, so `make test` stops if they cannot be had
 # (and tests/view fails, never skips, without them).
 test: DEB_PACKAGES += chromium chromium-driver python3-selenium
+# tests/python/test_dask.py runs idmatte.jobs on a dask.distributed LocalCluster (required too).
+test: DEB_BARE += python3-distributed
 
 $(BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)

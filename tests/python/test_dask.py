@@ -2,23 +2,20 @@
 """idmatte.jobs.extract_sequence and graph_sequence on a dask.distributed LocalCluster with 2
 worker processes give the same files and the same report as the local thread pool.
 
-Dask is optional for idmatte, so this test brings its own: when /usr/bin/python3 cannot import
-dask.distributed, `pip install --target` puts it in $IDMATTE_BUILD/test_deps/dask (reused by
-later runs). The cluster runs in a child process whose PYTHONPATH holds that folder and the
-package, so nothing leaks into the test process."""
+Dask is optional for idmatte, but not for its tests: `make test` installs Debian's
+python3-distributed, and without it these tests fail (never skip). The cluster runs in a child
+process, so its scheduler and workers never touch the test process."""
 
 import dataclasses
+import importlib.util
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from idmatte import jobs
 
-PIP_TIMEOUT = 600
 RUN_TIMEOUT = 300
 
 CLUSTER_SCRIPT = r'''
@@ -47,28 +44,10 @@ if __name__ == "__main__":  # worker processes are spawned and re-import this fi
 '''
 
 
-def dask_path(build_dir):
-    """A folder to add to PYTHONPATH for dask.distributed, or "" when it is importable already."""
-    probe = subprocess.run([sys.executable, "-c", "import dask.distributed"],
-                           capture_output=True, timeout=120)
-    if probe.returncode == 0:
-        return ""
-    target = Path(build_dir) / "test_deps" / "dask"
-    if not os.access(Path(build_dir), os.W_OK):
-        target = Path("/tmp") / f"idmatte_test_deps_{os.getuid()}" / "dask"
-    if (target / "distributed").is_dir():
-        return str(target)
-    target.mkdir(parents=True, exist_ok=True)
-    try:
-        pip = subprocess.run(
-            [sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-             "--no-input", "--target", str(target), "dask[distributed]"],
-            capture_output=True, text=True, timeout=PIP_TIMEOUT)
-    except subprocess.TimeoutExpired:
-        pytest.skip(f"pip install dask[distributed] took longer than {PIP_TIMEOUT} s")
-    if pip.returncode != 0 or not (target / "distributed").is_dir():
-        pytest.skip(f"cannot install dask[distributed]: {pip.stderr.strip()[-500:]}")
-    return str(target)
+def require_dask():
+    # Found without importing it: the test process stays free of dask.
+    assert importlib.util.find_spec("distributed") is not None, (
+        "dask.distributed is not installed: install python3-distributed (`make test` does)")
 
 
 def package_path():
@@ -77,15 +56,15 @@ def package_path():
     return str(Path(idmatte.__file__).resolve().parent.parent)
 
 
-def run_cluster(tmp_path, build_dir, job, source, out_pattern):
+def run_cluster(tmp_path, job, source, out_pattern):
     """CLUSTER_SCRIPT's report (FrameResults) of `job` ("matte" or "graph") on 2 workers."""
-    extra = dask_path(build_dir)
+    require_dask()
     script = tmp_path / "run_cluster.py"
     script.write_text(CLUSTER_SCRIPT)
     result_path = tmp_path / "result.json"
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
-        p for p in (extra, package_path(), env.get("PYTHONPATH", "")) if p)
+        p for p in (package_path(), env.get("PYTHONPATH", "")) if p)
     run = subprocess.run(
         [sys.executable, str(script), job, str(source), str(out_pattern), str(result_path)],
         capture_output=True, text=True, timeout=RUN_TIMEOUT, env=env, cwd=str(tmp_path))
@@ -114,19 +93,19 @@ def assert_same_run(remote, local, local_dir, dask_dir, written):
         assert (dask_dir / name).read_bytes() == (local_dir / name).read_bytes(), name
 
 
-def test_local_cluster_gives_the_same_files(render_sequence, tmp_path, build_dir):
+def test_local_cluster_gives_the_same_files(render_sequence, tmp_path):
     local_dir, dask_dir = tmp_path / "local", tmp_path / "dask"
     local_dir.mkdir()
     dask_dir.mkdir()
     local = jobs.extract_sequence(render_sequence, "1-5", "CryptoObject", ["bunny1:*"],
                                   str(local_dir / "matte.####.exr"))
-    remote = run_cluster(tmp_path, build_dir, "matte", render_sequence,
+    remote = run_cluster(tmp_path, "matte", render_sequence,
                          dask_dir / "matte.####.exr")
     assert_same_run(remote, local, local_dir, dask_dir,
                     ["matte.0001.exr", "matte.0002.exr", "matte.0005.exr"])
 
 
-def test_local_cluster_runs_a_graph_as_the_local_pool(render_sequence, tmp_path, build_dir):
+def test_local_cluster_runs_a_graph_as_the_local_pool(render_sequence, tmp_path):
     from idmatte import nodes
 
     src = nodes.CryptoSource(file=render_sequence, layer="CryptoObject", name="src")
@@ -139,7 +118,7 @@ def test_local_cluster_runs_a_graph_as_the_local_pool(render_sequence, tmp_path,
     local_dir.mkdir()
     dask_dir.mkdir()
     local = jobs.graph_sequence(graph_path, "1-5", str(local_dir / "out.####.exr"))
-    remote = run_cluster(tmp_path, build_dir, "graph", graph_path, dask_dir / "out.####.exr")
+    remote = run_cluster(tmp_path, "graph", graph_path, dask_dir / "out.####.exr")
     assert_same_run(remote, local, local_dir, dask_dir,
                     ["out.0001.exr", "out.0002.exr", "out.0005.exr"])
 
