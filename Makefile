@@ -12,7 +12,7 @@ export IDMATTE_FIXTURES ?= $(abspath tests/data)
 DEB_PACKAGES := cmake g++ make pkg-config libopenimageio-dev openimageio-tools libopenexr-dev \
     libopencolorio-dev pybind11-dev nlohmann-json3-dev libgtest-dev python3-dev python3-numpy \
     python3-pytest python3-openimageio python3-venv python3-aiohttp python3-pil \
-    libdeflate-dev
+    libdeflate-dev ccache
 DEB_OPTIONAL :=
 # Installed without their recommendations (python3-distributed's would bring scipy, pandas,
 # numba and some 90 more packages that nothing here uses).
@@ -28,6 +28,14 @@ CTEST_ARGS    ?=
 # is configured without it, Debian's). Read when a recipe runs, after $(BUILD) is configured.
 BUILD_EXR_PREFIX = $(shell sed -n 's/^IDMATTE_FAST_EXR_INSTALL_DIR:INTERNAL=//p' $(BUILD)/CMakeCache.txt)
 SHARED_EXR_ARGS = $(if $(BUILD_EXR_PREFIX),-DIDMATTE_FAST_EXR_PREFIX=$(BUILD_EXR_PREFIX),-DIDMATTE_FAST_EXR=OFF)
+
+# Every build compiles through ccache (DEB_PACKAGES): a rebuild, another build directory of the
+# same sources (tests/python/test_package.py builds the wheel beside $(BUILD)) or another clone
+# gets back what was compiled once. Paths under the base directory are hashed relative to the
+# build folder, so same-shaped build folders share their objects. The cache is ccache's own
+# (CCACHE_DIR when set).
+export CCACHE_BASEDIR ?= $(CURDIR)
+CCACHE_ARGS := -DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
 
 include mk/fuzz.mk
 include mk/sanitize.mk
@@ -60,7 +68,7 @@ test: DEB_PACKAGES += chromium chromium-driver python3-selenium
 test: DEB_BARE += python3-distributed
 
 $(BUILD)/CMakeCache.txt: | deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON) $(CCACHE_ARGS)
 
 configure: $(BUILD)/CMakeCache.txt
 
@@ -104,4 +112,4 @@ bench: build
 	    --json $(BENCH_DIR)/bench.json $(BENCH_ARGS)
 
 clean:
-	rm -rf $(BUILD) demo
+	rm -rf $(BUILD) $(BUILD)-wheel demo

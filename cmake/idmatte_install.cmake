@@ -19,10 +19,14 @@ function(idmatte_install_library target)
         add_library(idmatte::${ARG_EXPORT_NAME} ALIAS ${target})
     endif()
     # 0.x: the ABI may change with every minor version, so the SONAME carries major.minor.
+    # No -D<target>_EXPORTS (nothing reads it, symbols are exported by default): the shared
+    # build and the wheel's static one then compile each source with the same command, and
+    # ccache hands the wheel's build what build/ compiled (tests/python/test_package.py).
     set_target_properties(${target} PROPERTIES
         EXPORT_NAME ${ARG_EXPORT_NAME}
         VERSION ${PROJECT_VERSION}
-        SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+        SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+        DEFINE_SYMBOL "")
     install(TARGETS ${target} EXPORT idmatteTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime NAMELINK_COMPONENT devel
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT devel

@@ -25,7 +25,7 @@ FUZZ_RUN = PYTHON=$(PYTHON) IDMATTE_CLI=$(abspath $(BUILD))/bin/idmatte \
 $(FUZZ_BUILD)/CMakeCache.txt: | shared-exr
 	CC=$(FUZZ_CC) CXX=$(FUZZ_CXX) cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	    -DIDMATTE_FUZZ=ON -DBUILD_SHARED_LIBS=OFF -DIDMATTE_BUILD_CLI=OFF -DIDMATTE_BUILD_PYTHON=OFF \
-	    -DIDMATTE_BUILD_TESTS=OFF $(SHARED_EXR_ARGS)
+	    -DIDMATTE_BUILD_TESTS=OFF $(SHARED_EXR_ARGS) $(CCACHE_ARGS)
 
 fuzz-build: shared-exr $(FUZZ_BUILD)/CMakeCache.txt
 	cmake --build $(FUZZ_BUILD) -j $(FUZZ_JOBS) --target idmatte_fuzzers

@@ -18,7 +18,7 @@ SAN_LIBS = $(shell $(SANITIZE_CXX) -print-file-name=libasan.so) $(shell $(SANITI
 # The private OpenEXR is $(BUILD)'s (Makefile, SHARED_EXR_ARGS): compiled plainly, as ever.
 $(SANITIZE_BUILD)/CMakeCache.txt: | deps shared-exr
 	CXX=$(SANITIZE_CXX) cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	    -DIDMATTE_SANITIZE=ON -DPython_EXECUTABLE=$(PYTHON) $(SHARED_EXR_ARGS)
+	    -DIDMATTE_SANITIZE=ON -DPython_EXECUTABLE=$(PYTHON) $(SHARED_EXR_ARGS) $(CCACHE_ARGS)
 
 sanitize-build: shared-exr $(SANITIZE_BUILD)/CMakeCache.txt
 	cmake --build $(SANITIZE_BUILD) -j $(SANITIZE_JOBS)

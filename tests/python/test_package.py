@@ -3,6 +3,11 @@
 --system-site-packages, so it sees the system numpy and OpenImageIO module) builds the package
 with scikit-build-core, and the installed package works without PYTHONPATH.
 
+The wheel is built the way IDMATTE_BUILD was (wheel_build_options): in a folder beside it, with
+its generator and compiler launcher, linking its private OpenEXR. With ccache (the Makefile's
+builds use it) the core, nodes and bindings then come back from what IDMATTE_BUILD compiled,
+and the wheel's own steps (configure, static archives, the module's link, install) still run.
+
 The build fetches scikit-build-core from the package index; with no index reachable the test
 is skipped, any other failure fails it. Bounded: every step has a timeout."""
 
@@ -47,23 +52,60 @@ SMOKE = textwrap.dedent(r'''
 ''')
 
 
-def run(cmd, timeout, **kw):
+def run(cmd, timeout, extra_env=(), **kw):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    env.update(PIP_DISABLE_PIP_VERSION_CHECK="1", PIP_NO_INPUT="1")
+    env.update(PIP_DISABLE_PIP_VERSION_CHECK="1", PIP_NO_INPUT="1", **dict(extra_env))
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env, **kw)
 
 
+def cmake_cache(build_dir):
+    """NAME -> value of build_dir's CMakeCache.txt ({} when it has none)."""
+    path = Path(build_dir) / "CMakeCache.txt"
+    if not path.is_file():
+        return {}
+    entries = (re.match(r"([^#/][^:=]*)(?::[A-Z]+)?=(.*)", line) for line in path.open())
+    return {m.group(1): m.group(2) for m in entries if m}
+
+
+def wheel_build_options(build_dir):
+    """(pip arguments, environment) that build the wheel as build_dir was built.
+
+    ccache keys an object on its compile command, with paths under its base directory made
+    relative to the build folder: a sibling folder of build_dir with the same generator gives
+    the same commands (cmake/idmatte_install.cmake drops the one define that told shared and
+    static objects apart). The private OpenEXR is build_dir's, as the fuzz and sanitizer builds
+    link it (IDMATTE_FAST_EXR_PREFIX), instead of a second download and compile."""
+    cache = cmake_cache(build_dir)
+    wheel_dir = Path(build_dir).with_name(Path(build_dir).name + "-wheel")
+    settings = {"build-dir": str(wheel_dir)}
+    # The same compiler by the same name (ccache hashes the name: c++ is not x86_64-linux-gnu-g++,
+    # which scikit-build-core would take from Python's sysconfig) and the same launcher.
+    for name in ("CMAKE_C_COMPILER", "CMAKE_CXX_COMPILER", "CMAKE_C_COMPILER_LAUNCHER",
+                 "CMAKE_CXX_COMPILER_LAUNCHER"):
+        if cache.get(name):
+            settings[f"cmake.define.{name}"] = cache[name]
+    if cache.get("IDMATTE_FAST_EXR_INSTALL_DIR"):
+        settings["cmake.define.IDMATTE_FAST_EXR_PREFIX"] = cache["IDMATTE_FAST_EXR_INSTALL_DIR"]
+    elif cache.get("IDMATTE_FAST_EXR", "ON").upper() in ("OFF", "0", "FALSE", "NO"):
+        settings["cmake.define.IDMATTE_FAST_EXR"] = "OFF"
+    env = {"CMAKE_BUILD_PARALLEL_LEVEL": str(os.cpu_count() or 1)}
+    if cache.get("CMAKE_GENERATOR"):
+        env["CMAKE_GENERATOR"] = cache["CMAKE_GENERATOR"]
+    return [f"--config-settings={k}={v}" for k, v in settings.items()], env
+
+
 @pytest.fixture(scope="module")
-def installed_venv(tmp_path_factory):
+def installed_venv(tmp_path_factory, build_dir):
     if not Path(SYSTEM_PYTHON).exists():
         pytest.skip(f"{SYSTEM_PYTHON} not found")
     venv = tmp_path_factory.mktemp("venv") / "env"
     made = run([SYSTEM_PYTHON, "-m", "venv", "--system-site-packages", str(venv)], timeout=300)
     assert made.returncode == 0, made.stderr
     python = venv / "bin" / "python"
+    options, env = wheel_build_options(build_dir)
     try:
-        pip = run([str(python), "-m", "pip", "install", "--quiet", str(REPO)],
-                  timeout=INSTALL_TIMEOUT, cwd=str(venv.parent))
+        pip = run([str(python), "-m", "pip", "install", "--quiet", *options, str(REPO)],
+                  timeout=INSTALL_TIMEOUT, extra_env=env, cwd=str(venv.parent))
     except subprocess.TimeoutExpired:
         pytest.fail(f"pip install . took longer than {INSTALL_TIMEOUT} s")
     if pip.returncode != 0 and any(e in pip.stderr for e in NETWORK_ERRORS):
