@@ -116,12 +116,12 @@ py::dict layout_dict(const N::Layout& l)
     return d;
 }
 
-}  // namespace
+using NodeClass = py::class_<N::Node, std::shared_ptr<N::Node>>;
 
-void declare_nodes(py::module_& parent)
+// Name, parameters (as JSON text) and connections.
+void declare_node_state(NodeClass& node)
 {
-    py::module_ m = parent.def_submodule("_nodes", "The compiled nodes (use idmatte.nodes).");
-    py::class_<N::Node, std::shared_ptr<N::Node>>(m, "Node", "A node handle (internal).")
+    node
         .def_property_readonly("type", [](const N::Node& n) { return std::string(n.type()); })
         .def_property("name", &N::Node::name,
                       [](N::Node& n, std::string name) { n.set_name(std::move(name)); })
@@ -141,7 +141,14 @@ void declare_nodes(py::module_& parent)
              })
         .def("params_json", [](const N::Node& n) { return n.params().dump(); })
         .def("set_input", &N::Node::set_input)
-        .def("input", &N::Node::input)
+        .def("input", &N::Node::input);
+}
+
+// Evaluation in a context (frame, roi, nthreads, variables as JSON): images, layouts,
+// fingerprints, each with the GIL released.
+void declare_node_evaluation(NodeClass& node)
+{
+    node
         .def("fingerprint",
              [](const N::Node& n) {
                  py::gil_scoped_release release;
@@ -186,7 +193,13 @@ void declare_nodes(py::module_& parent)
                         attributes[py::str(p.name().string())] = py::str(p.get_string());
                 return py::make_tuple(window_tuple(data), window_tuple(r.image->roi_full()),
                                       spec.channelnames, attributes);
-            })
+            });
+}
+
+// What only a CryptoSource or a Keyer answers: picks, layers, manifests, paths.
+void declare_crypto_methods(NodeClass& node)
+{
+    node
         .def("pick", [](N::Node& n, int x, int y, int frame) { return edit(n, x, y, true, frame); })
         .def("unpick",
              [](N::Node& n, int x, int y, int frame) { return edit(n, x, y, false, frame); })
@@ -227,18 +240,10 @@ void declare_nodes(py::module_& parent)
                 throw py::type_error("resolved_path: not a CryptoSource");
             return src->resolved_path(frame);
         });
+}
 
-    m.def("make", [](const std::string& type, std::string name) {
-        return N::make_node(type, std::move(name));
-    });
-    m.def("types", &N::node_types);
-    // Context's roi check, the one evaluate() makes: four integers (numpy's too), else a
-    // TypeError that says what was passed.
-    m.def("window", [](py::handle roi) -> py::object {
-        const OIIO::ROI r = window_argument(roi, "roi");
-        return r.defined() ? py::object(window_tuple(r)) : py::object(py::none());
-    });
-
+void declare_graph(py::module_& m)
+{
     py::class_<N::Graph>(m, "Graph", "A graph handle (internal).")
         .def(py::init<>())
         .def_static("load",
@@ -281,6 +286,16 @@ void declare_nodes(py::module_& parent)
                  py::gil_scoped_release release;
                  g.write(p, name, N::Context(frame, {}, nthreads));
              })
+        .def("check_write",
+             [](const N::Graph& g, py::handle path, const std::string& name, int frame) {
+                 const std::string p = path_argument(path, "path");
+                 N::Layout l;
+                 {
+                     py::gil_scoped_release release;
+                     l = g.check_write(p, name, N::Context(frame));
+                 }
+                 return layout_dict(l);
+             })
         .def("export_looks",
              [](const N::Graph& g, py::handle path, int frame) {
                  const std::string p = path_argument(path, "path");
@@ -291,7 +306,11 @@ void declare_nodes(py::module_& parent)
             py::gil_scoped_release release;
             return g.looks(N::Context(frame)).dump();
         });
+}
 
+// The shared result cache (result_cache.h).
+void declare_result_cache(py::module_& m)
+{
     m.def("cache_stats", [] {
         const auto& cache = N::ResultCache::shared();
         const N::ResultCache::Stats s = cache->stats();
@@ -307,4 +326,27 @@ void declare_nodes(py::module_& parent)
     });
     m.def("set_cache_limit", [](size_t max_bytes) { N::ResultCache::shared()->set_max_bytes(max_bytes); });
     m.def("clear_cache", [] { N::ResultCache::shared()->clear(); });
+}
+
+}  // namespace
+
+void declare_nodes(py::module_& parent)
+{
+    py::module_ m = parent.def_submodule("_nodes", "The compiled nodes (use idmatte.nodes).");
+    NodeClass node(m, "Node", "A node handle (internal).");
+    declare_node_state(node);
+    declare_node_evaluation(node);
+    declare_crypto_methods(node);
+    m.def("make", [](const std::string& type, std::string name) {
+        return N::make_node(type, std::move(name));
+    });
+    m.def("types", &N::node_types);
+    // Context's roi check, the one evaluate() makes: four integers (numpy's too), else a
+    // TypeError that says what was passed.
+    m.def("window", [](py::handle roi) -> py::object {
+        const OIIO::ROI r = window_argument(roi, "roi");
+        return r.defined() ? py::object(window_tuple(r)) : py::object(py::none());
+    });
+    declare_graph(m);
+    declare_result_cache(m);
 }

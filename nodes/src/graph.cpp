@@ -399,12 +399,21 @@ OIIO::ImageBuf Graph::output_image(std::string_view name, const Context& ctx) co
     return image;
 }
 
-void Graph::write(const std::string& path, std::string_view name, const Context& ctx,
-                  WriteImageOptions options) const
+Layout Graph::check_write(const std::string& path, std::string_view name, const Context& ctx,
+                          WriteImageOptions options) const
 {
     for (std::string& s : sources(name, ctx))
         options.protect.push_back(std::move(s));
-    check_output(path, ImageRole::Colour, options);  // before any pixel is computed
+    check_output(path, ImageRole::Colour, options);
+    const Layout layout = node(name.empty() ? m_output : name)->layout(ctx);
+    check_output_channels(path, int(layout.channels.size()));
+    return layout;
+}
+
+void Graph::write(const std::string& path, std::string_view name, const Context& ctx,
+                  const WriteImageOptions& options) const
+{
+    check_write(path, name, ctx, options);  // before any pixel is computed
     write_image(output_image(name, ctx), path, options);
 }
 

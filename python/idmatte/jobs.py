@@ -315,6 +315,22 @@ def _graph_outputs(graph, out_pattern, node):
     return out
 
 
+def _check_graph_outputs(handle, outputs, frame_list):
+    """Each output checked on the first frame from the node's layout, before any pixel is
+    computed (Graph::check_write: a format that cannot hold the channels, a source as an
+    output); a missing or damaged source is left to that frame to report."""
+    if not frame_list:
+        return
+    frame = frame_list[0]
+    for out, name in outputs:
+        try:
+            handle.check_write(out.at(frame), name, frame)
+        except (_idmatte.UsageError, _idmatte.OutputError) as e:
+            raise _idmatte.UsageError(str(e)) from None
+        except _idmatte.Error:
+            pass
+
+
 def graph_sequence(graph, frames, out_pattern, client=None, *, node=None, max_workers=None,
                    progress=None, skip_existing=False):
     """Evaluate a node graph over a sequence and write each frame, as ``idmatte --graph
@@ -331,7 +347,9 @@ def graph_sequence(graph, frames, out_pattern, client=None, *, node=None, max_wo
         (default: the graph's output); or a mapping {out_pattern: node name}.
     Each output is written atomically (Graph.write: with the ``idmatte/graph`` provenance
     header) and never over a source file. Returns a SequenceReport (one FrameResult per frame
-    and output); bad usage raises before any frame runs.
+    and output). Bad usage raises before any frame runs, and so does an output the node's
+    layout on the first frame shows cannot be written (more channels than its format holds):
+    nothing is computed for it.
     """
     from . import nodes
 
@@ -354,6 +372,7 @@ def graph_sequence(graph, frames, out_pattern, client=None, *, node=None, max_wo
                 "(####, %04d or @@@@)")
         if out.text == inputs.text:
             raise _idmatte.UsageError(f"{out.text}: the output pattern is the input pattern")
+    _check_graph_outputs(graph._g, outputs, frame_list)
     handle = graph._g
     if client is not None:  # what crosses to another process: text and absolute paths
         handle = (handle.to_json(), os.path.abspath(handle.base_dir or "."))

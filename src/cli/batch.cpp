@@ -338,6 +338,8 @@ int run_batch(const CommandLine& cl)
                                               : std::vector<int>();
     size_t first_missing = frames.size();  // --strict: where the frame list is cut
     const std::vector<int> to_run = frames_to_run(frames, missing, o.strict, first_missing);
+    if (!to_run.empty())
+        check_graph_outputs(cl, to_run.front());  // from the layout: nothing computed yet
 
     Reporter reporter(o, to_run.size(), batch);
     size_t missing_reported = 0;  // frames reported missing, counted as failed

@@ -227,6 +227,11 @@ void install_signal_handlers();
 
 void plan_graph(PlanState& ps, Step& step);
 void run_graph(FrameState& st, const Step& step);
+/// Each -o of a --graph checked against the layout of the graph's output for `frame` (the
+/// first frame to run), before any pixel is computed (nodes::Graph::check_write): a format
+/// that cannot hold its channels, an output that is one of its sources. Throws Error (Usage).
+/// A source that is missing or damaged on that frame is left to the frame to report.
+void check_graph_outputs(const CommandLine& cl, int frame);
 /// --set NODE.PARAM=VALUE: recorded on the --graph step before it, applied on every frame.
 void plan_set(PlanState& ps, Step& step);
 /// --export-looks PATH: after --graph, each CDL MatteGrade as an ASC CDL ColorCorrection in

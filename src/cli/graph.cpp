@@ -55,6 +55,29 @@ void run_export_looks(FrameState& st, const Step& step)
     st.written.push_back(nodes::looks_json_path(path));
 }
 
+void check_graph_outputs(const CommandLine& cl, int frame)
+{
+    const nodes::Context ctx(frame, {}, cl.options.threads);
+    const Step* graph = nullptr;  // the --graph whose result the -o steps that follow write
+    for (const Step& s : cl.chain) {
+        if (s.name == "--graph")
+            graph = &s;
+        else if (s.name != "-o" && s.name != "--set" && s.name != "--export-looks")
+            graph = nullptr;
+        if (!graph || s.name != "-o")
+            continue;
+        WriteImageOptions options;
+        if (auto type = s.mods.find("type"); type != s.mods.end() && type->second != "default")
+            options.type = OIIO::TypeDesc(type->second);
+        try {
+            graph->graph->check_write(s.path.at(frame), {}, ctx, options);
+        } catch (const Error& e) {
+            if (e.kind() == ErrorKind::Usage || e.kind() == ErrorKind::Output)
+                throw Error(ErrorKind::Usage, {}, e.what());  // found while planning: exit 2
+        }
+    }
+}
+
 void run_graph(FrameState& st, const Step& step)
 {
     const nodes::Graph& g = *step.graph;

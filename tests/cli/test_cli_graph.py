@@ -110,3 +110,34 @@ def test_export_looks_for_the_3d_side(run, render_file, tmp_path):
     assert looks["look"]["transform"] == {"type": "look", "name": "warm"}
     p = run("--export-looks", tmp_path / "x.ccc")
     assert p.returncode == 2 and "needs --graph" in p.stderr
+
+
+def test_an_output_the_layout_shows_cannot_be_written_is_refused_before_any_pixel(
+        run, tmp_path):
+    # A Decrypt's channels (one per manifest name: six here) cannot go into a PNG. The
+    # source's header reads but its pixels do not: a run that computed anything would fail on
+    # them; planning with the layout refuses the output first (exit 2), naming the path.
+    scene = {"version": 1, "width": 64, "height": 32, "samples": 4, "seed": 1, "objects": [
+        {"name": f"obj{i}", "z": float(i), "shape": {"type": "rect", "min": [10 * i, 0],
+                                                     "max": [10 * i + 8, 32]}}
+        for i in range(6)]}
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    run("--render", tmp_path / "scene.json", "-o", tmp_path / "render.exr", check=0)
+    data = (tmp_path / "render.exr").read_bytes()
+    (tmp_path / "cut.exr").write_bytes(data[: len(data) // 2])
+    graph = {"version": 1, "nodes": [
+        {"name": "src", "type": "CryptoSource",
+         "params": {"file": "cut.exr", "layer": "CryptoObject"}},
+        {"name": "names", "type": "Decrypt", "inputs": {"source": "src"}}],
+        "output": "names"}
+    (tmp_path / "comp.json").write_text(json.dumps(graph))
+    p = run("--graph", tmp_path / "comp.json", "-o", tmp_path / "names.png")
+    assert p.returncode == 2, p.stderr
+    assert "names.png: a png file holds at most 4 channels (R, G, B, A), the image has 6: " \
+           "use .exr" in p.stderr
+    assert "cannot read pixels" not in p.stderr
+    assert not (tmp_path / "names.png").exists()
+    # The same graph to an EXR passes planning and fails on the pixels: the source is cut.
+    p = run("--graph", tmp_path / "comp.json", "-o", tmp_path / "names.exr")
+    assert p.returncode != 0 and "cut.exr" in p.stderr and "cannot read pixels" in p.stderr
+    assert not (tmp_path / "names.exr").exists()

@@ -99,3 +99,16 @@ def test_bad_usage_raises_before_any_frame_runs(render_sequence, tmp_path):
     with pytest.raises(idmatte.UsageError, match="the output pattern is the input pattern"):
         jobs.graph_sequence(g, "1-2", render_sequence)
     assert os.listdir(tmp_path) == []
+
+
+def test_an_output_the_layout_shows_cannot_be_written_computes_nothing(render_sequence, tmp_path):
+    src = nodes.CryptoSource(file=render_sequence, layer="CryptoObject", name="src")
+    names = nodes.Decrypt(src, name="names")
+    g = nodes.Graph([src, names], output="names")
+    nodes.clear_cache()
+    with pytest.raises(idmatte.UsageError, match=r"m\.0001\.png: a png file holds at most 4 "
+                                                  r"channels \(R, G, B, A\), the image has \d+"):
+        jobs.graph_sequence(g, "1-2", str(tmp_path / "m.####.png"))
+    assert src.compute_count == names.compute_count == 0
+    assert nodes.cache_stats()["entries"] == 0
+    assert os.listdir(tmp_path) == []

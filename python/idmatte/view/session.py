@@ -146,10 +146,21 @@ class Session:
             del self._open_layers[next(iter(self._open_layers))]
         return layer
 
+    def _view_node(self, view):
+        if view == "beauty":
+            return self.source if self.before else self.cdl
+        return {"matte": self.keyer, "keyable": self.keyable, "preview": self.preview}[view]
+
+    def layouts(self):
+        """Each view's windows and channels, from the nodes' layouts: headers only, no pixel
+        is computed (what the page sizes its views by)."""
+        return {view: self._view_node(view).layout() for view in VIEWS}
+
     def state(self):
         with self._lock:
             L = self._layer()
             checked = L.select(self.keyer.params["matte_list"])  # the core's list check
+            layouts = self.layouts()
             return {
                 "version": self.version,
                 "file": os.path.basename(self.path),
@@ -162,9 +173,12 @@ class Session:
                 "diagnostics": list(checked.diagnostics),
                 "grade": self.grade,
                 "before": self.before,
-                "data_window": list(L.data_window),
-                "display_window": list(L.display_window),
+                # The matte's windows: where picks and the cursor readout land.
+                "data_window": list(layouts["matte"]["data_window"]),
+                "display_window": list(layouts["matte"]["display_window"]),
                 "views": list(VIEWS),
+                "layouts": {v: {k: list(x) if isinstance(x, tuple) else x for k, x in lay.items()}
+                            for v, lay in layouts.items()},
             }
 
     def _changed(self):
@@ -246,10 +260,8 @@ class Session:
         if view not in VIEWS:
             raise UsageError(f"view must be one of {', '.join(VIEWS)}")
         with self._lock:
-            if view == "beauty":
-                return self._picture(self.source if self.before else self.cdl, "beauty")[..., :3]
-            node = {"matte": self.keyer, "keyable": self.keyable, "preview": self.preview}[view]
-            return self._picture(node, view)
+            picture = self._picture(self._view_node(view), view)
+            return picture[..., :3] if view == "beauty" else picture
 
     def graded_display_image(self):
         """The graded beauty's picture, uint8 (h, w, 3) (what "save graded" writes)."""

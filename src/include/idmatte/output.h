@@ -132,10 +132,16 @@ enum class ImageRole {
 /// - it is the same file as one of `options.protect`: "is also an input".
 void check_output(const std::string& path, ImageRole role, const WriteImageOptions& options = {});
 
+/// Throws Error of kind Output naming `path` when its format cannot hold `nchannels`
+/// channels: formats without arbitrary channels (PNG, JPEG, ...: OpenImageIO's
+/// supports("nchannels")) hold at most four, R, G, B, A. A layout (the nodes' layout()) is
+/// checked with it before any pixel is computed.
+void check_output_channels(const std::string& path, int nchannels);
+
 /// Write `image` to `path` in the format its extension names, through a TemporaryFile: on any
 /// failure nothing is left behind and an existing file at `path` is untouched. The image's data
 /// and display windows and channel names are written as they are. check_output() (as Colour:
-/// any compression) first. The file gets the permissions any new file gets (0666 less the
+/// any compression) and check_output_channels() first. The file gets the permissions any new file gets (0666 less the
 /// umask).
 void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options = {});

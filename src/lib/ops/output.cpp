@@ -193,10 +193,22 @@ void check_output(const std::string& path, ImageRole role, const WriteImageOptio
                         "is also an input: refusing to overwrite the input file");
 }
 
+void check_output_channels(const std::string& path, int nchannels)
+{
+    if (nchannels <= 4)
+        return;
+    const std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
+    if (out && !out->supports("nchannels"))
+        throw Error(ErrorKind::Output, path,
+                    "a " + std::string(out->format_name()) + " file holds at most 4 channels "
+                        "(R, G, B, A), the image has " + std::to_string(nchannels) + ": use .exr");
+}
+
 void write_image(const OIIO::ImageBuf& image, const std::string& path,
                  const WriteImageOptions& options)
 {
     check_output(path, ImageRole::Colour, options);
+    check_output_channels(path, image.nchannels());
     pvt::write_checked_image(image, path, options);
 }
 

@@ -95,10 +95,16 @@ public:
     /// the shared result with the header attribute `idmatte/graph` (provenance()). Throws
     /// Error with the node's message and kind when it fails.
     OIIO::ImageBuf output_image(std::string_view name, const Context& ctx) const;
-    /// Write output_image(name, ctx) to `path` with write_image (atomic; never over one of
-    /// sources(name, ctx), nor over options.protect). Throws Error naming the path or the node.
+    /// Whether node `name`'s image in `ctx` can be written to `path` with `options`, decided
+    /// from its layout alone (headers are read, no pixel is computed): check_output() as
+    /// Colour, never over one of sources(name, ctx) or options.protect, and the layout's
+    /// channels (check_output_channels). Returns the layout. Throws Error naming the path
+    /// (kind Output) or the node (its layout's failure).
+    Layout check_write(const std::string& path, std::string_view name, const Context& ctx,
+                       WriteImageOptions options = {}) const;
+    /// check_write(), then output_image(name, ctx) written to `path` by write_image (atomic).
     void write(const std::string& path, std::string_view name, const Context& ctx,
-               WriteImageOptions options = {}) const;
+               const WriteImageOptions& options = {}) const;
 
     /// What relative CryptoSource files are relative to (the graph file's folder; empty for a
     /// graph built in memory without one).
