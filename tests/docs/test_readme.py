@@ -159,7 +159,8 @@ def test_nodes_example_runs_and_prints_what_it_says(tmp_path):
 def test_graph_example_runs(tmp_path):
     (_, code), = examples("graph")
     run_here(tmp_path, ["bash", "-euo", "pipefail"], code)
-    for name in ("graded.exr", "bunny2_brighter.png", "warm_bunny2.png"):
+    for name in ("graded.exr", "bunny2_brighter.png", "warm_bunny2.png", "graded.0001.exr",
+                 "graded.0002.exr"):
         assert (tmp_path / name).is_file(), name
     # bunny1 is one stop brighter (exposure 1.0 doubles linear light) and nothing else moved.
     src = oiio.ImageBuf(str(tmp_path / "render.exr")).get_pixels(oiio.FLOAT)[:, :, :4]
