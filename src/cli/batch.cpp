@@ -224,9 +224,9 @@ std::vector<int> frames_to_run(const std::vector<int>& frames, const std::vector
 }
 
 // Runs one frame of the chain (`i`-th of the run) and reports it; false when it failed.
-bool run_one_frame(const CommandLine& cl, Reporter& reporter, int frame, size_t i, bool batch)
+bool run_one_frame(const CommandLine& cl, const Options& o, Reporter& reporter, int frame,
+                   size_t i, bool batch)
 {
-    const Options& o = cl.options;
     FrameRecord rec;
     FrameState st;
     st.options = &o;
@@ -303,6 +303,33 @@ int summarise(const Options& o, const Reporter& reporter, size_t frames, size_t 
 
 }  // namespace
 
+namespace {
+
+// Frames in parallel, one per thread, each frame on its thread alone (its kernels, and
+// OpenEXR's reads and writes, single-threaded). Every thread of the pool is busy with a frame,
+// so a frame's inner loops handed to the pool would only queue behind another frame's work.
+// Each thread takes the next frame when it is done, so uneven frames balance.
+void run_frames_in_parallel(const CommandLine& cl, Reporter& reporter,
+                            const std::vector<int>& to_run, bool batch)
+{
+    OIIO::attribute("exr_threads", -1);
+    Options one_thread = cl.options;
+    one_thread.threads = 1;
+    const int pool = cl.options.threads > 0 ? cl.options.threads
+                                            : OIIO::get_int_attribute("threads");
+    const int threads = int(std::min<size_t>(size_t(std::max(1, pool)), to_run.size()));
+    std::atomic<size_t> next{ 0 };
+    OIIO::parallel_for(
+        int64_t(0), int64_t(threads),
+        [&](int64_t) {
+            for (size_t i = next++; i < to_run.size(); i = next++)
+                run_one_frame(cl, one_thread, reporter, to_run[i], i, batch);
+        },
+        OIIO::paropt(threads, OIIO::paropt::SplitDir::Y, 1));
+}
+
+}  // namespace
+
 int exit_code(ErrorKind kind, bool batch)
 {
     if (kind == ErrorKind::Output || batch)
@@ -349,7 +376,7 @@ int run_batch(const CommandLine& cl)
                              missing_frames_text(sequence->path, missing, frames.size()))
                            .what());
     }
-    const auto run_frame = [&](size_t i) { return run_one_frame(cl, reporter, to_run[i], i, batch); };
+    const auto run_frame = [&](size_t i) { return run_one_frame(cl, o, reporter, to_run[i], i, batch); };
     size_t not_started = 0;  // --strict: frames after the first failure
     if (o.strict) {
         // In order and one at a time (each with the whole pool for its kernels): a frame starts
@@ -371,17 +398,7 @@ int run_batch(const CommandLine& cl)
     } else if (to_run.size() == 1) {
         run_frame(0);  // one frame: the kernels get the whole pool
     } else {
-        // Frames in parallel, each decoded and written on its own thread: OpenEXR's pools
-        // (reads and writes) handing one frame's blocks to other threads would only move work
-        // between the threads that are already busy with the other frames.
-        OIIO::attribute("exr_threads", -1);
-        OIIO::parallel_for_chunked(
-            0, int64_t(to_run.size()), 1,
-            [&](int64_t b, int64_t e) {
-                for (int64_t i = b; i < e; ++i)
-                    run_frame(size_t(i));
-            },
-            OIIO::paropt(o.threads, OIIO::paropt::SplitDir::Y, 1));
+        run_frames_in_parallel(cl, reporter, to_run, batch);
     }
     reporter.end();
 

@@ -245,8 +245,13 @@ std::shared_ptr<const RankImage> crop(const RankImage& ranks, const OIIO::ROI& r
 
 // Threads for OpenEXR's decompression when the caller leaves it to us: OpenImageIO's
 // "exr_threads" (0 means its "threads", -1 none), so one setting governs every EXR read.
+// One thread asked for is the calling thread alone (OpenEXR's 0): a count of 1 would hand
+// every block to the process-wide pool's one worker and wait, and frames decoded in parallel,
+// each with nthreads 1, would all queue on that worker (the CLI's and jobs' frame loops).
 int exr_threads(int nthreads)
 {
+    if (nthreads == 1)
+        return 0;
     if (nthreads > 0)
         return nthreads;
     int n = 0;
