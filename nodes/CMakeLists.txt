@@ -14,6 +14,7 @@ add_library(idmatte_nodes
     src/color.cpp
     src/matte_input.cpp
     src/merge.cpp
+    src/author_nodes.cpp
     src/graph.cpp
     src/looks.cpp
 )

@@ -4,8 +4,10 @@
 #include "py_common.h"
 
 #include <idmatte/author.h>
+#include <idmatte/beauty.h>
 
 #include <cstring>
+#include <map>
 
 using namespace idmatte;
 using namespace idmatte::python;
@@ -45,6 +47,33 @@ void warn_all(const std::vector<std::string>& warnings)
     for (const std::string& w : warnings)
         if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 2) < 0)
             throw py::error_already_set();
+}
+
+// A pack item: a path, or (path, {layer: new name}).
+PackInput pack_input(py::handle item)
+{
+    if (py::isinstance<py::tuple>(item) && py::len(item) == 2) {
+        const py::tuple pair = py::reinterpret_borrow<py::tuple>(item);
+        return PackInput(path_argument(pair[0], "pack"),
+                         py::cast<std::map<std::string, std::string>>(pair[1]));
+    }
+    return PackInput(path_argument(item, "pack"));
+}
+
+// merge_beauty's argument: a File's beauty, an RGBA array at the origin, or None (nothing).
+OIIO::ImageBuf beauty_argument(py::handle obj, const char* what, int nthreads)
+{
+    if (obj.is_none())
+        return {};
+    if (py::isinstance<PyFile>(obj)) {
+        const FileRef file = py::cast<const PyFile&>(obj).file;
+        py::gil_scoped_release release;
+        return read_beauty(*file, {}, nthreads);
+    }
+    const py::array arr = py::array::ensure(obj);
+    const OIIO::ROI origin(0, arr && arr.ndim() >= 2 ? int(arr.shape(1)) : 0, 0,
+                           arr && arr.ndim() >= 2 ? int(arr.shape(0)) : 0);
+    return array_image(obj, origin, origin, 4, what);
 }
 
 std::string list_text(py::handle obj, const char* what)
@@ -156,20 +185,46 @@ idmatte.Error naming both files. GIL released.
         "pack",
         [](py::object paths_obj, py::object out_obj, const std::string& compression,
            int nthreads) {
-            std::vector<std::string> paths;
+            std::vector<PackInput> inputs;
             for (py::handle p : paths_obj)
-                paths.push_back(path_argument(p, "pack"));
+                inputs.push_back(pack_input(p));
             const std::string out = path_argument(out_obj, "pack");
             WriteLayersOptions options;
             options.compression = compression;
             options.nthreads = nthreads;
             py::gil_scoped_release release;
-            pack(paths, out, options);
+            pack(inputs, out, options);
         },
         py::arg("paths"), py::arg("out"), py::kw_only(), py::arg("compression") = "zips",
         py::arg("nthreads") = 0,
         R"doc(Pack the crypto layers of several files, and the first file's beauty, into one EXR.
 
-As write_layers(); two layers of one name raise idmatte.Error naming both files. GIL released.
+Each item of ``paths`` is a path, or a pair (path, {layer: new_name}) renaming layers of that
+file (a full name or unambiguous suffix; the rank channels and the metadata key follow the new
+name). As write_layers(); two layers of one name raise idmatte.Error naming both files (rename
+one). GIL released.
+)doc");
+
+    m.def(
+        "merge_beauty",
+        [](py::object a_obj, py::object b_obj, const std::string& mode, int nthreads) {
+            const MergeMode m = parse_merge_mode(mode, "merge_beauty: mode");
+            const OIIO::ImageBuf a = beauty_argument(a_obj, "merge_beauty: a", nthreads);
+            const OIIO::ImageBuf b = beauty_argument(b_obj, "merge_beauty: b", nthreads);
+            OIIO::ImageBuf out;
+            {
+                py::gil_scoped_release release;
+                out = merge_beauty(a, b, m, {}, nthreads);
+            }
+            return image_to_numpy(std::move(out), false);
+        },
+        py::arg("a"), py::arg("b"), py::kw_only(), py::arg("mode") = "over",
+        py::arg("nthreads") = 0,
+        R"doc(The beauty of a merge: A over B (premultiplied), or A + B for ``mode="plus"``.
+
+``a`` and ``b``: an idmatte.File (its beauty, at its data window) or float32 (h, w, 4)
+premultiplied RGBA starting at pixel (0, 0); one may be None (the other is returned). Returns
+float32 (h, w, 4) over the union of the two data windows (0 where one is missing), the beauty
+to give write_layers() with a merge() of the same files. GIL released.
 )doc");
 }

@@ -226,6 +226,19 @@ void declare_crypto_methods(NodeClass& node)
                      d[py::str(e.name)] = py::str(id_hex(e.id));
                  return d;
              })
+        .def("crypto_layer",
+             [](const N::Node& n, int frame) {
+                 auto* c = dynamic_cast<const N::CryptoNode*>(&n);
+                 if (!c)
+                     throw py::type_error(std::string("crypto_layer: ") + n.type()
+                                          + " is not a crypto node");
+                 LayerRef layer;
+                 {
+                     py::gil_scoped_release release;
+                     layer = c->crypto_layer(N::Context(frame)).layer;
+                 }
+                 return PyLayer { layer, nullptr, py::object() };
+             })
         .def("layer_name",
              [](const N::Node& n) {
                  auto* c = dynamic_cast<const N::CryptoNode*>(&n);

@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The graph: nodes connected by name, checked when built, JSON in and out.
 #include <idmatte/error.h>
+#include <idmatte/nodes/author.h>
 #include <idmatte/nodes/color.h>
 #include <idmatte/nodes/crypto.h>
 #include <idmatte/nodes/graph.h>
@@ -37,6 +38,8 @@ const std::map<std::string, Factory>& factories()
         { "MatteGrade", [](std::string n) { return std::make_shared<MatteGrade>(n); } },
         { "ColorConvert", [](std::string n) { return std::make_shared<ColorConvert>(n); } },
         { "Merge", [](std::string n) { return std::make_shared<Merge>(n); } },
+        { "CryptoMerge", [](std::string n) { return std::make_shared<CryptoMerge>(n); } },
+        { "Encrypt", [](std::string n) { return std::make_shared<Encrypt>(n); } },
     };
     return f;
 }

@@ -195,6 +195,11 @@ def write_layers(
     path: PathLike, layers: Sequence[Layer], beauty: Optional[npt.ArrayLike] = None, *,
     compression: str = "zips", nthreads: int = 0
 ) -> None: ...
+def merge_beauty(
+    a: Union[File, npt.ArrayLike, None], b: Union[File, npt.ArrayLike, None], *,
+    mode: str = "over", nthreads: int = 0
+) -> FloatImage: ...
 def pack(
-    paths: Sequence[PathLike], out: PathLike, *, compression: str = "zips", nthreads: int = 0
+    paths: Sequence[Union[PathLike, tuple[PathLike, dict[str, str]]]], out: PathLike, *,
+    compression: str = "zips", nthreads: int = 0
 ) -> None: ...

@@ -46,8 +46,10 @@ _n = _idmatte._nodes
 __all__ = [
     "ColorConvert",
     "Context",
+    "CryptoMerge",
     "CryptoSource",
     "Decrypt",
+    "Encrypt",
     "Graph",
     "Keyable",
     "Keyer",
@@ -287,7 +289,18 @@ class Node:
         return f"nodes.{self.type}(name={self.name!r}, params={dict(self.params)!r})"
 
 
-class CryptoSource(Node):
+class _CryptoNode(Node):
+    """A node that carries a crypto layer downstream (CryptoSource, Keyer, CryptoMerge,
+    Encrypt)."""
+
+    def crypto_layer(self, context=None):
+        """The crypto layer this node's image comes from in ``context`` (default frame 1), as
+        an idmatte.Layer: every Layer method (matte, decrypt, pick, ...) works on it, and
+        idmatte.write_layers() writes it. GIL released."""
+        return self._h.crypto_layer(_context(context, None, 0).frame)
+
+
+class CryptoSource(_CryptoNode):
     """A file's RGBA beauty and one crypto layer.
 
     Parameters: ``file`` (a path; relative to the graph file in a graph; may hold a ``####``
@@ -318,7 +331,7 @@ class CryptoSource(Node):
         return self._h.resolved_path(int(frame))
 
 
-class Keyer(Node):
+class Keyer(_CryptoNode):
     """A matte from a list of names, with the eyedropper of the reference tools.
 
     Input ``source`` (a CryptoSource). Parameters: ``matte_list`` (list text as Nuke's
@@ -404,7 +417,36 @@ class Merge(Node):
     _type = "Merge"
 
 
-for _cls in (CryptoSource, Keyer, Keyable, Preview, Decrypt, MatteGrade, ColorConvert, Merge):
+class CryptoMerge(_CryptoNode):
+    """Two crypto layers merged per pixel, as idmatte.merge(): inputs ``a`` (the foreground)
+    and ``b`` (the background), crypto nodes. Parameters: ``mode`` (``over``: c_A + (1 -
+    alpha_A) c_B; ``plus``: c_A + c_B, exact for holdout-split renders), ``depth`` (ranks kept;
+    0: the larger input depth), ``drop_a`` / ``drop_b`` (list text: ids removed from that input
+    first, their coverage becoming the null id). Output: the beauty, A over B (A + B for plus);
+    crypto_layer() is the merged layer, which Keyer, Keyable, Preview and Decrypt read."""
+
+    _type = "CryptoMerge"
+
+
+class Encrypt(_CryptoNode):
+    """A matte added to a crypto layer as the id of a name, as Layer.encrypt(): inputs
+    ``source`` (a crypto node) and ``matte`` (any node; its ``channel``, default A, else Y).
+    Parameters: ``name`` (the new id's name; empty: the matte node's name), ``mode`` (over,
+    under or plus), ``channel``. Here ``name=`` is that parameter, as ``--encrypt:name=``
+    is: the node's own name is ``node_name=`` (or the ``.name`` property). A name whose id the
+    manifest gives to another name raises idmatte.UsageError naming both. Output: the
+    source's image; crypto_layer() is the new layer."""
+
+    _type = "Encrypt"
+
+    def __init__(self, *inputs, name=None, node_name=None, **kwargs):
+        super().__init__(*inputs, name=node_name, **kwargs)
+        if name is not None:
+            self.params["name"] = name
+
+
+for _cls in (CryptoSource, Keyer, Keyable, Preview, Decrypt, MatteGrade, ColorConvert, Merge,
+             CryptoMerge, Encrypt):
     _classes[_cls._type] = _cls
 del _cls
 

@@ -149,24 +149,56 @@ void run_encrypt(FrameState& st, const Step& step)
     st.result = std::move(r);
 }
 
+namespace {
+
+// rename=K/LAYER=NAME[,K/LAYER=NAME...]: the layer LAYER of the pack's K-th input (1: the
+// first) is written as NAME. Checked against the `inputs` stacked before the step.
+std::vector<PackInput> pack_inputs(const Step& step, const std::vector<std::string>& inputs)
+{
+    std::vector<PackInput> out(inputs.begin(), inputs.end());
+    auto it = step.mods.find("rename");
+    if (it == step.mods.end())
+        return out;
+    for (const std::string& item : OIIO::Strutil::splits(it->second, ",")) {
+        const size_t slash = item.find('/');
+        const size_t eq = slash == std::string::npos ? slash : item.find('=', slash);
+        int k = 0;
+        OIIO::string_view index(item.data(), slash == std::string::npos ? 0 : slash);
+        const bool ok = eq != std::string::npos && OIIO::Strutil::parse_int(index, k)
+                        && index.empty() && eq > slash + 1 && eq + 1 < item.size();
+        if (!ok)
+            throw Error(ErrorKind::Usage, "--crypto-pack:rename",
+                        quoted_arg(item) + " is not K/LAYER=NAME (K: the input's position, 1 "
+                                           "for the first)");
+        if (k < 1 || size_t(k) > inputs.size())
+            throw Error(ErrorKind::Usage, "--crypto-pack:rename",
+                        quoted_arg(item) + ": there is no input " + std::to_string(k) + " (the "
+                            + std::to_string(inputs.size()) + " inputs are numbered from 1)");
+        out[size_t(k - 1)].rename[item.substr(slash + 1, eq - slash - 1)] = item.substr(eq + 1);
+    }
+    return out;
+}
+
+}  // namespace
+
 void plan_crypto_pack(PlanState& ps, Step& step)
 {
     need_inputs(ps, step, 1);
+    // The grammar and the input numbers are checked now: one placeholder per stacked input.
+    pack_inputs(step, std::vector<std::string>(size_t(ps.stacked)));
     ps.authoring = nullptr;
     ps.kind = ResultKind::Layers;
 }
 
-void run_crypto_pack(FrameState& st, const Step&)
+void run_crypto_pack(FrameState& st, const Step& step)
 {
+    PackContents contents = pack_contents(pack_inputs(step, st.stack), st.options->threads);
+    st.inputs_seen.insert(st.inputs_seen.end(), contents.inputs.begin(), contents.inputs.end());
     Result r;
     r.kind = ResultKind::Layers;
-    for (const std::string& path : st.stack) {
-        const FileRef f = File::open(path);
-        take_inputs(st, { f.get() });
-        if (path == st.stack.front())
-            r.beauty = beauty_of(*f, st.options->threads);
-        r.layers.insert(r.layers.end(), f->layers().begin(), f->layers().end());
-    }
+    r.layers = std::move(contents.layers);
+    r.names = std::move(contents.names);
+    r.beauty = std::move(contents.beauty);
     st.result = std::move(r);
 }
 

@@ -106,6 +106,8 @@ struct Result {
     std::optional<Scene> scene;           ///< Render: parsed, rendered by -o
     std::vector<LayerRef> layers;         ///< Layers: merged, encrypted or packed (author.h)
     OIIO::ImageBuf beauty;                ///< Layers: their beauty, if any
+    std::vector<std::string> names;       ///< Layers: the name each is written under (renames)
+    OIIO::ParamValueList attributes;      ///< Layers: more header attributes (a graph's record)
 };
 
 /// A matte made ahead, in the one pass over the layer, for its step to take.

@@ -139,9 +139,11 @@ std::vector<Command> make_table()
              "Add the last input's matte to the layer of the input before it as a new named id "
              "(Encryptomatte); --layer chooses the layer when the file has several.",
              plan_encrypt, run_encrypt),
-        step("--crypto-pack", nullptr, {},
+        step("--crypto-pack", nullptr,
+             { { "rename", "K/LAYER=NAME[,K/LAYER=NAME...]: write layer LAYER of the K-th input "
+                           "(1: the first) as NAME (its channels and metadata key follow)" } },
              "Every crypto layer of the inputs so far, with the first one's beauty, in one .exr "
-             "(two layers of one name are an error).",
+             "(two layers of one name are an error: rename one).",
              plan_crypto_pack, run_crypto_pack),
         step("--graph", "GRAPH",  {},
              "Evaluate a node graph file (JSON, see the README) for each frame; -o writes its "

@@ -7,6 +7,16 @@
 
 namespace idmatte::cli {
 
+namespace {
+
+// The graph's output node when it makes a crypto layer (CryptoMerge, Encrypt), else null.
+std::shared_ptr<nodes::AuthoringNode> authoring_output(const nodes::Graph& g)
+{
+    return std::dynamic_pointer_cast<nodes::AuthoringNode>(g.find(g.output()));
+}
+
+}  // namespace
+
 void plan_graph(PlanState& ps, Step& step)
 {
     if (ps.layer_before_input)
@@ -20,7 +30,10 @@ void plan_graph(PlanState& ps, Step& step)
     }
     ps.graph = &step;
     ps.has_input = false;
-    ps.kind = ResultKind::Color;
+    // An authoring node's output is its crypto layer and beauty (one EXR); any other node's is
+    // its image.
+    ps.kind = authoring_output(*step.graph) ? ResultKind::Layers : ResultKind::Color;
+    ps.authoring = nullptr;
     ps.keyable = false;
     ps.inputs.push_back(step.arg);
 }
@@ -86,9 +99,18 @@ void run_graph(FrameState& st, const Step& step)
         if (auto src = std::dynamic_pointer_cast<nodes::CryptoSource>(n))
             st.inputs_seen.push_back(src->resolved_path(st.frame));
     Result r;
-    r.kind = ResultKind::Color;
     try {
         r.image = g.output_image({}, ctx);  // with what it was made from, as a matte its list
+        if (const auto author = authoring_output(g)) {
+            // The image of an authoring node is the beauty of its layer: one EXR holds both.
+            r.kind = ResultKind::Layers;
+            r.layers = { author->crypto_layer(ctx).layer };  // made with the image already
+            r.attributes.attribute("idmatte/graph", r.image.spec().get_string_attribute("idmatte/graph"));
+            r.beauty = std::move(r.image);
+            r.image = OIIO::ImageBuf();
+        } else {
+            r.kind = ResultKind::Color;
+        }
     } catch (const Error& e) {
         throw Error(e.kind(), step.arg, e.what());
     }

@@ -137,6 +137,8 @@ std::vector<std::string> write_authored(const Result& r, const std::string& path
         options.compression = settings.compression;
     options.temporary_hooks = registry_hooks();
     options.nthreads = nthreads;
+    options.names = r.names;
+    options.attributes = r.attributes;
     write_layers(path, r.layers, r.beauty, options);
     return { path };
 }

@@ -112,3 +112,117 @@ def test_bad_inputs_are_one_line_exit_2_and_nothing_written(run, split, tmp_path
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], p.stderr
     assert not out.exists()
+
+
+def test_pack_renames_a_layer_channels_and_metadata_key(run, split, tmp_path):
+    from idmatte_reference import layer_key
+    out = tmp_path / "renamed.exr"
+    run(split / "full.exr", split / "no_fg.exr",
+        "--crypto-pack:rename=2/CryptoObject=CryptoObject2,2/CryptoMaterial=Material2,2/CryptoAsset=A2",
+        "-o", out, check=0)
+    pixels, spec = read_image(out)
+    for old, new in (("CryptoObject", "CryptoObject2"), ("CryptoMaterial", "Material2"),
+                     ("CryptoAsset", "A2")):
+        src, got = Layer(split / "no_fg.exr", old), Layer(out, new)
+        assert np.array_equal(got.ids, src.ids) and np.array_equal(got.cov.view(np.uint32),
+                                                                   src.cov.view(np.uint32))
+        assert got.manifest == src.manifest
+        key = layer_key(new)
+        assert spec.getattribute(f"cryptomatte/{key}/name") == new
+        assert f"{new}00.R" in spec.channelnames
+        # the first file's layer keeps its name, channels and key
+        assert np.array_equal(Layer(out, old).ids, Layer(split / "full.exr", old).ids)
+        assert spec.getattribute(f"cryptomatte/{layer_key(old)}/name") == old
+    full, _ = read_image(split / "full.exr")
+    assert np.array_equal(pixels[:, :, :4], full[:, :, :4])
+
+
+@pytest.mark.parametrize("rename, message", [
+    ("2CryptoObject=X", "is not K/LAYER=NAME"),
+    ("3/CryptoObject=X", "there is no input 3"),
+    ("2/CryptoObject=", "is not K/LAYER=NAME"),
+    ("2/Nothing=X", "Nothing"),
+    ("1/CryptoObject=Object1", "two layers are named 'CryptoAsset'"),
+])
+def test_bad_pack_renames_are_one_line_exit_2(run, split, tmp_path, rename, message):
+    out = tmp_path / "out.exr"
+    p = run(split / "full.exr", split / "no_fg.exr", f"--crypto-pack:rename={rename}", "-o", out)
+    assert p.returncode == 2, (p.stdout, p.stderr)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], p.stderr
+    assert not out.exists()
+
+
+@pytest.fixture(scope="module")
+def sequences(run, split, tmp_path_factory):
+    """Frames 1-2: fg.#### alternates the fg-only and the full render, bg.#### is the bg-only
+    render, roto.#### the matte of fg3 in frame 1's and frame 2's own fg render."""
+    d = tmp_path_factory.mktemp("author_seq")
+    for frame, fg in ((1, "no_fg"), (2, "full")):
+        (d / f"fg.{frame:04d}.exr").write_bytes((split / f"{fg}.exr").read_bytes())
+        (d / f"bg.{frame:04d}.exr").write_bytes((split / "no_bg.exr").read_bytes())
+        run(split / "full.exr", "--layer", "CryptoObject", "--matte", "fg1" if frame == 1 else "fg3",
+            "-o", d / f"roto.{frame:04d}.exr", check=0)
+    return d
+
+
+def test_frames_for_cryptomerge_encrypt_and_pack(run, split, sequences, tmp_path):
+    d = sequences
+    run(d / "fg.####.exr", d / "bg.####.exr", "--frames", "1-2", "--cryptomerge:mode=plus",
+        "--layer", "CryptoObject", "-o", tmp_path / "m.####.exr", check=0)
+    run(d / "bg.####.exr", d / "roto.####.exr", "--frames", "1-2", "--encrypt:name=roto:mode=plus",
+        "--layer", "CryptoObject", "-o", tmp_path / "e.####.exr", check=0)
+    run(d / "fg.####.exr", d / "bg.####.exr", "--frames", "1-2",
+        "--crypto-pack:rename=2/CryptoObject=BgObject,2/CryptoMaterial=BgMaterial,"
+        "2/CryptoAsset=BgAsset", "-o", tmp_path / "p.####.exr", check=0)
+    bg = Layer(split / "no_bg.exr", "CryptoObject")
+    for frame, fg_name, roto_name in ((1, "no_fg", "fg1"), (2, "full", "fg3")):
+        fg = Layer(split / f"{fg_name}.exr", "CryptoObject")
+        m = Layer(tmp_path / f"m.{frame:04d}.exr", "CryptoObject")
+        for name in holdout_scene.NAMES:
+            i = [hash_name(name)]
+            assert np.abs(m.matte(i) - (fg.matte(i) + bg.matte(i))).max() <= 1e-6, (frame, name)
+        e = Layer(tmp_path / f"e.{frame:04d}.exr", "CryptoObject")
+        roto, _ = read_image(d / f"roto.{frame:04d}.exr")
+        assert np.abs(e.matte([hash_name("roto")]) - roto[:, :, 0]).max() <= 1e-6, frame
+        p = Layer(tmp_path / f"p.{frame:04d}.exr", "CryptoObject")
+        assert np.array_equal(p.ids, fg.ids), frame
+        assert np.array_equal(Layer(tmp_path / f"p.{frame:04d}.exr", "BgObject").ids, bg.ids)
+
+
+def test_a_graph_whose_output_is_a_crypto_merge_writes_the_layer(run, split, tmp_path):
+    graph = {
+        "version": 1,
+        "nodes": [
+            {"name": "fg", "type": "CryptoSource", "params": {"file": str(split / "no_fg.exr"),
+                                                              "layer": "CryptoObject"}},
+            {"name": "bg", "type": "CryptoSource", "params": {"file": str(split / "no_bg.exr"),
+                                                              "layer": "CryptoObject"}},
+            {"name": "merge", "type": "CryptoMerge", "inputs": {"a": "fg", "b": "bg"},
+             "params": {"mode": "plus"}},
+        ],
+        "output": "merge"}
+    g = tmp_path / "g.json"
+    g.write_text(json.dumps(graph))
+    out = tmp_path / "graph_merge.exr"
+    run("--graph", g, "-o", out, check=0)
+    full, merged = Layer(split / "full.exr", "CryptoObject"), Layer(out, "CryptoObject")
+    assert merged.manifest == full.manifest
+    for name in holdout_scene.NAMES:
+        i = [hash_name(name)]
+        assert np.abs(merged.matte(i) - full.matte(i)).max() <= 1e-6, name
+    pixels, spec = read_image(out)
+    truth, _ = read_image(split / "full.exr")
+    assert np.abs(pixels[:, :, :4] - truth[:, :, :4]).max() <= 1e-6
+    assert json.loads(spec.getattribute("idmatte/graph"))["graph"]["output"] == "merge"
+    # The same graph with the beauty written as PNG is refused: ids need an EXR.
+    p = run("--graph", g, "-o", tmp_path / "m.png")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    # An unconnected input: one line naming the node, exit 2.
+    del graph["nodes"][2]["inputs"]["b"]
+    g.write_text(json.dumps(graph))
+    p = run("--graph", g, "-o", tmp_path / "none.exr")
+    assert p.returncode == 2, p.stderr
+    assert "node 'merge'" in p.stderr and "input 'b'" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "none.exr").exists()

@@ -85,14 +85,15 @@ def test_python_example_runs(tmp_path):
 def test_author_example_runs_and_prints_what_it_says(tmp_path):
     (_, code), = examples("author")
     out = run_here(tmp_path, ["/usr/bin/python3", "-"], code)
-    assert out.splitlines() == ["['car', 'wheel'] 0.8"]
-    assert (tmp_path / "merged.exr").is_file()
+    assert out.splitlines() == ["['car', 'wheel'] 0.8", "0.8"]
+    for name in ("merged.exr", "both.exr"):
+        assert (tmp_path / name).is_file(), name
 
 
 def test_author_cli_example_runs(tmp_path):
     (_, code), = examples("author_cli")
     run_here(tmp_path, ["bash", "-euo", "pipefail"], code)
-    for name in ("merged.exr", "enc.exr", "merged.png"):
+    for name in ("merged.exr", "enc.exr", "merged.png", "packed.exr", "graph_merged.exr"):
         assert (tmp_path / name).is_file(), name
 
 

@@ -171,3 +171,47 @@ def test_bad_inputs_raise_one_clear_error(renders, tmp_path, crypto_exr):
     assert not (tmp_path / "x.exr").exists()
     with pytest.raises(idmatte.OutputError, match="refusing to overwrite the input file"):
         idmatte.write_layers(renders["full"], [layer(renders["full"], "CryptoAsset")])
+
+
+@pytest.mark.parametrize("mode", ["over", "plus"])
+def test_merge_beauty_is_its_formula(renders, mode):
+    fg, bg = idmatte.open(str(renders["no_bg"])), idmatte.open(str(renders["no_fg"]))
+    a, _ = read_image(renders["no_bg"])
+    b, _ = read_image(renders["no_fg"])
+    a, b = a[:, :, :4].astype(np.float64), b[:, :, :4].astype(np.float64)
+    truth = a + b if mode == "plus" else a + (1 - a[:, :, 3:4]) * b
+    got = idmatte.merge_beauty(fg, bg, mode=mode)
+    assert got.shape == truth.shape and np.abs(got - truth).max() <= 1e-6
+    # arrays work too, and a missing beauty gives the other one
+    assert np.abs(idmatte.merge_beauty(fg.beauty(), bg.beauty(), mode=mode) - truth).max() <= 1e-6
+    assert np.array_equal(idmatte.merge_beauty(None, bg, mode=mode), bg.beauty())
+    if mode == "plus":  # the holdout halves add up to the full render's beauty
+        f, _ = read_image(renders["full"])
+        assert np.abs(got - f[:, :, :4]).max() <= 1e-6
+    with pytest.raises(idmatte.UsageError, match="unknown merge mode 'x'"):
+        idmatte.merge_beauty(fg, bg, mode="x")
+
+
+def test_pack_without_a_rename_names_both_files(renders, tmp_path):
+    with pytest.raises(idmatte.UsageError, match="two layers are named 'CryptoAsset': in .*full.exr and in .*no_fg.exr .rename one."):
+        idmatte.pack([renders["full"], renders["no_fg"]], tmp_path / "x.exr")
+    with pytest.raises(idmatte.Error, match="Nothing"):
+        idmatte.pack([renders["full"], (renders["no_fg"], {"Nothing": "X"})], tmp_path / "x.exr")
+    assert not (tmp_path / "x.exr").exists()
+
+
+def test_pack_renames_layers_read_back_independently(renders, tmp_path):
+    from idmatte_reference import layer_key
+    out = tmp_path / "renamed.exr"
+    renames = {"CryptoObject": "ObjectNoFg", "CryptoMaterial": "MaterialNoFg",
+               "CryptoAsset": "AssetNoFg"}
+    idmatte.pack([renders["full"], (renders["no_fg"], renames)], out)
+    _, spec = read_image(out)
+    for old, new in renames.items():
+        ids, cov = read_layer_truth(renders["no_fg"], old)
+        ids2, cov2 = read_layer_truth(out, new)
+        assert (ids == ids2).all() and (cov.view(np.uint32) == cov2.view(np.uint32)).all()
+        assert spec.getattribute(f"cryptomatte/{layer_key(new)}/name") == new
+        assert idmatte.open(str(out)).layer(new).manifest == layer(renders["no_fg"], old).manifest
+        ids3, _ = read_layer_truth(out, old)  # the first file's layer, under its own name
+        assert (ids3 == read_layer_truth(renders["full"], old)[0]).all()

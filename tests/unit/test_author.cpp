@@ -336,6 +336,21 @@ TEST(AuthorWrite, WrittenLayersReadBackExactly)
     EXPECT_FALSE(std::filesystem::exists(dir + "/twice.exr"));
     EXPECT_ERROR_KIND(pack({ dir + "/object.exr" }, dir + "/object.exr"), ErrorKind::Output,
                       dir + "/object.exr");
+
+    // Renamed, the second file's CryptoObject fits: its channels and metadata key follow the
+    // new name, its pixels and manifest are the layer's.
+    pack({ dir + "/object.exr", PackInput(dir + "/m.exr", { { "CryptoObject", "MergedObject" } }) },
+         dir + "/renamed.exr");
+    const FileRef rn = File::open(dir + "/renamed.exr");
+    const LayerRef renamed = rn->layer("MergedObject");
+    EXPECT_EQ(renamed->key(), layer_key("MergedObject"));
+    EXPECT_EQ(renamed->channel_names().front(), "MergedObject00.R");
+    EXPECT_TRUE(idtest::same_planes(*renamed->ranks(), *merged[0]->ranks()));
+    EXPECT_EQ(renamed->manifest(), merged[0]->manifest());
+    EXPECT_EQ(rn->layer("CryptoObject")->key(), layer_key("CryptoObject"));
+    EXPECT_ERROR_WITH(pack({ PackInput(dir + "/m.exr", { { "Nothing", "X" } }) },
+                           dir + "/nothing.exr"),
+                      "Nothing");
 }
 
 TEST(AuthorErrors, BadInputsAreRefusedWithTheirReason)

@@ -27,6 +27,7 @@
 
 #include <OpenImageIO/imagebuf.h>
 
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -98,20 +99,50 @@ LayerRef encrypt(const Layer& layer, std::string_view name, const OIIO::ImageBuf
 struct WriteLayersOptions : WriteImageOptions {
     WriteLayersOptions() { compression = "zips"; }
     std::vector<std::string> inputs;
+    /// The name each layer is written under, in the order of the layers (a missing or empty
+    /// entry: the layer's own name). Its rank channels and its metadata key follow that name.
+    std::vector<std::string> names;
     int nthreads = 0;
 };
 
 /// Write `layers` (and `beauty` as R G B A when it is initialised) into one EXR at `path`:
 /// float32 rank channels `<layer>NN.R G B A`, each layer declared by set_cryptomatte_metadata
-/// with its manifest inline, the largest `idmatte/merge/max_dropped_coverage` of the layers,
-/// over the union of the data windows (pixels outside a layer: id 0, coverage 0). Two layers
-/// of one name, or different display windows, are a Usage error naming both files.
+/// with its manifest inline (under the key the spec derives from the name it is written
+/// under), the largest `idmatte/merge/max_dropped_coverage` of the layers, over the union of
+/// the data windows (pixels outside a layer: id 0, coverage 0). Two layers of one name, or
+/// different display windows, are a Usage error naming both files.
 void write_layers(const std::string& path, const std::vector<LayerRef>& layers,
                   const OIIO::ImageBuf& beauty = {}, const WriteLayersOptions& options = {});
 
-/// Pack the crypto layers of `paths` and the first file's beauty (if it has one) into one
-/// EXR at `out` (write_layers). Two layers of one name are a Usage error naming both files.
-void pack(const std::vector<std::string>& paths, const std::string& out,
+/// A file to pack, and new names for some of its layers.
+struct PackInput {
+    PackInput(std::string path, std::map<std::string, std::string> rename = {})
+        : path(std::move(path)), rename(std::move(rename))
+    {
+    }
+    std::string path;
+    /// Layer (a full name or unambiguous suffix, as File::layer) -> the name it gets in the
+    /// pack. A layer the file does not have is a Usage error naming the file.
+    std::map<std::string, std::string> rename;
+};
+
+/// What pack writes: every crypto layer of the inputs in order, the name each is written
+/// under (options.names of write_layers), the first file's beauty (uninitialised when it has
+/// none) and the files read.
+struct PackContents {
+    std::vector<LayerRef> layers;
+    std::vector<std::string> names;
+    OIIO::ImageBuf beauty;
+    std::vector<std::string> inputs;
+};
+/// Open the inputs of a pack and resolve their renames (headers and the first beauty only).
+/// Throws Error naming the file.
+PackContents pack_contents(const std::vector<PackInput>& inputs, int nthreads = 0);
+
+/// Pack the crypto layers of `inputs` and the first file's beauty (if it has one) into one
+/// EXR at `out` (pack_contents, then write_layers). Two layers of one name are a Usage error
+/// naming both files (rename one: PackInput::rename).
+void pack(const std::vector<PackInput>& inputs, const std::string& out,
           const WriteLayersOptions& options = {});
 
 }  // namespace idmatte

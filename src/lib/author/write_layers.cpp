@@ -22,6 +22,14 @@ using pvt::roi_text;
 
 namespace {
 
+    // The name layer i is written under.
+    const std::string& written_name(const std::vector<LayerRef>& layers,
+                                    const WriteLayersOptions& options, size_t i)
+    {
+        const bool renamed = i < options.names.size() && !options.names[i].empty();
+        return renamed ? options.names[i] : layers[i]->name();
+    }
+
     // The checks before anything is read: an EXR, lossless, no input replaced, one name per
     // layer, one display window.
     void check_layers(const std::string& path, const std::vector<LayerRef>& layers,
@@ -42,10 +50,11 @@ namespace {
         const OIIO::ROI display = layers.front()->display_window();
         for (size_t i = 0; i < layers.size(); ++i) {
             const Layer& layer = *layers[i];
+            const std::string name = written_name(layers, options, i);
             for (size_t j = 0; j < i; ++j)
-                if (layers[j]->name() == layer.name())
+                if (written_name(layers, options, j) == name)
                     throw Error(ErrorKind::Usage, path,
-                                "two layers are named " + in_quotes(layer.name()) + ": in "
+                                "two layers are named " + in_quotes(name) + ": in "
                                     + layers[j]->file_path() + " and in " + layer.file_path()
                                     + " (rename one)");
             if (layer.display_window() != display)
@@ -60,13 +69,19 @@ namespace {
     }
 
     // The header: what made it, every layer's declaration, the largest truncation loss.
-    OIIO::ParamValueList layer_attributes(const std::vector<LayerRef>& layers)
+    OIIO::ParamValueList layer_attributes(const std::vector<LayerRef>& layers,
+                                          const WriteLayersOptions& options)
     {
         OIIO::ParamValueList attributes;
         set_output_metadata(attributes, nullptr);
         float max_dropped = -1.f;
-        for (const LayerRef& layer : layers) {
-            set_cryptomatte_metadata(attributes, *layer);
+        for (size_t i = 0; i < layers.size(); ++i) {
+            const LayerRef& layer = layers[i];
+            const std::string& name = written_name(layers, options, i);
+            if (name == layer->name())
+                set_cryptomatte_metadata(attributes, *layer);
+            else  // the key the spec derives from the new name; the manifest inline
+                set_cryptomatte_metadata(attributes, name, layer->hash(), layer->manifest());
             const OIIO::ParamValue* p = layer->spec().find_attribute(pvt::k_max_dropped_attribute,
                                                                      OIIO::TypeDesc::FLOAT);
             if (p)
@@ -88,10 +103,12 @@ void write_layers(const std::string& path, const std::vector<LayerRef>& layers,
     OIIO::ImageSpec spec(0, 0, 0, OIIO::TypeDesc::FLOAT);
     if (beauty.initialized())
         spec.channelnames = { "R", "G", "B", "A" };
-    for (const LayerRef& layer : layers) {
-        ranks.push_back(layer->ranks(options.nthreads));
-        region = pvt::window_union(region, layer->data_window());
-        for (const std::string& ch : rank_channel_names(layer->name(), layer->depth()))
+    for (size_t i = 0; i < layers.size(); ++i) {
+        const Layer& layer = *layers[i];
+        ranks.push_back(layer.ranks(options.nthreads));
+        region = pvt::window_union(region, layer.data_window());
+        for (const std::string& ch :
+             rank_channel_names(written_name(layers, options, i), layer.depth()))
             spec.channelnames.push_back(ch);
     }
     const OIIO::ROI display = layers.front()->display_window();
@@ -135,27 +152,45 @@ void write_layers(const std::string& path, const std::vector<LayerRef>& layers,
 
     WriteImageOptions write = options;
     write.type = OIIO::TypeDesc::FLOAT;
-    for (const OIIO::ParamValue& p : layer_attributes(layers))
+    for (const OIIO::ParamValue& p : layer_attributes(layers, options))
         write.attributes.add_or_replace(p, false);
     write_image(image, path, write);
 }
 
-void pack(const std::vector<std::string>& paths, const std::string& out,
+PackContents pack_contents(const std::vector<PackInput>& inputs, int nthreads)
+{
+    PackContents out;
+    for (const PackInput& input : inputs) {
+        const FileRef file = File::open(input.path);
+        if (out.inputs.empty() && beauty_subimage(*file) >= 0)
+            out.beauty = read_beauty(*file, {}, nthreads);
+        std::map<std::string, std::string> names;  // full layer name -> new name
+        for (const auto& [layer, name] : input.rename) {
+            if (name.empty())
+                throw Error(ErrorKind::Usage, input.path,
+                            "layer " + in_quotes(layer) + " cannot be renamed to nothing");
+            names[file->layer(layer)->name()] = name;
+        }
+        for (const LayerRef& layer : file->layers()) {
+            auto it = names.find(layer->name());
+            out.layers.push_back(layer);
+            out.names.push_back(it == names.end() ? layer->name() : it->second);
+        }
+        out.inputs.push_back(input.path);
+    }
+    return out;
+}
+
+void pack(const std::vector<PackInput>& inputs, const std::string& out,
           const WriteLayersOptions& options)
 {
-    if (paths.empty())
+    if (inputs.empty())
         throw Error(ErrorKind::Usage, out, "pack needs at least one input file");
-    std::vector<LayerRef> layers;
-    OIIO::ImageBuf beauty;
+    const PackContents contents = pack_contents(inputs, options.nthreads);
     WriteLayersOptions write = options;
-    for (const std::string& path : paths) {
-        const FileRef file = File::open(path);
-        if (path == paths.front() && beauty_subimage(*file) >= 0)
-            beauty = read_beauty(*file, {}, options.nthreads);
-        layers.insert(layers.end(), file->layers().begin(), file->layers().end());
-        write.inputs.push_back(path);
-    }
-    write_layers(out, layers, beauty, write);
+    write.inputs.insert(write.inputs.end(), contents.inputs.begin(), contents.inputs.end());
+    write.names = contents.names;
+    write_layers(out, contents.layers, contents.beauty, write);
 }
 
 }  // namespace idmatte

@@ -214,7 +214,8 @@ private:
 };
 
 /// Make a node of a type graph files name ("CryptoSource", "Keyer", "Keyable", "Preview",
-/// "Decrypt", "MatteGrade", "ColorConvert", "Merge"). Throws Error for an unknown type.
+/// "Decrypt", "MatteGrade", "ColorConvert", "Merge", "CryptoMerge", "Encrypt"). Throws Error
+/// for an unknown type.
 NodeRef make_node(std::string_view type, std::string name = {});
 /// The type names make_node knows, sorted.
 std::vector<std::string> node_types();
