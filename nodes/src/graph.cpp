@@ -1,5 +1,6 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The graph: nodes connected by name, checked when built, JSON in and out.
+#include <idmatte/author.h>
 #include <idmatte/error.h>
 #include <idmatte/nodes/author.h>
 #include <idmatte/nodes/color.h>
@@ -407,9 +408,13 @@ Layout Graph::check_write(const std::string& path, std::string_view name, const 
 {
     for (std::string& s : sources(name, ctx))
         options.protect.push_back(std::move(s));
-    check_output(path, ImageRole::Colour, options);
-    const Layout layout = node(name.empty() ? m_output : name)->layout(ctx);
-    check_output_channels(path, int(layout.channels.size()));
+    const NodeRef target = node(name.empty() ? m_output : name);
+    // An authoring node's file is its crypto layer (ids: float EXR only) with its image as beauty.
+    const bool authoring = std::dynamic_pointer_cast<AuthoringNode>(target) != nullptr;
+    check_output(path, authoring ? ImageRole::Ids : ImageRole::Colour, options);
+    const Layout layout = target->layout(ctx);
+    if (!authoring)
+        check_output_channels(path, int(layout.channels.size()));
     return layout;
 }
 
@@ -417,7 +422,20 @@ void Graph::write(const std::string& path, std::string_view name, const Context&
                   const WriteImageOptions& options) const
 {
     check_write(path, name, ctx, options);  // before any pixel is computed
-    write_image(output_image(name, ctx), path, options);
+    OIIO::ImageBuf image = output_image(name, ctx);
+    const auto author = std::dynamic_pointer_cast<AuthoringNode>(node(name.empty() ? m_output : name));
+    if (!author) {
+        write_image(image, path, options);
+        return;
+    }
+    // An authoring node's image is the beauty of its layer: one EXR holds both (write_layers).
+    WriteLayersOptions layers;
+    static_cast<WriteImageOptions&>(layers) = options;
+    if (options.compression.empty())
+        layers.compression = WriteLayersOptions().compression;
+    layers.nthreads = ctx.nthreads;
+    layers.attributes.attribute("idmatte/graph", image.spec().get_string_attribute("idmatte/graph"));
+    write_layers(path, { author->crypto_layer(ctx).layer }, image, layers);
 }
 
 OIIO::ImageBuf Graph::evaluate(std::string_view name, const Context& ctx) const

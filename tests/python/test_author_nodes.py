@@ -223,3 +223,20 @@ def test_graph_output_written_with_o_reads_back_as_the_node_layer(renders, tmp_p
     truth = nodes.Graph.load(path)["enc"].evaluate()
     assert np.array_equal(pixels[:, :, :4], truth)
     assert spec.getattribute("idmatte/merge/max_dropped_coverage") is not None
+
+
+def test_graph_sequence_writes_an_authoring_output_as_a_crypto_exr(renders, tmp_path):
+    from idmatte import jobs
+    for frame, key in ((1, "no_fg"), (2, "full")):
+        (tmp_path / f"a.{frame:04d}.exr").write_bytes(renders[key].read_bytes())
+    g = nodes.Graph([
+        nodes.CryptoSource(file=str(tmp_path / "a.####.exr"), layer="CryptoObject", name="a"),
+        nodes.CryptoSource(file=str(renders["no_bg"]), layer="CryptoObject", name="b")])
+    merge = g.add(nodes.CryptoMerge(g["a"], g["b"], mode="plus", name="merge"))
+    g.output = "merge"
+    report = jobs.graph_sequence(g, [1, 2], str(tmp_path / "m.####.exr"))
+    assert [r.status for r in report] == ["written", "written"], list(report)
+    for frame in (1, 2):
+        ids, cov = read_layer_truth(tmp_path / f"m.{frame:04d}.exr", "CryptoObject")
+        mids, mcov = merge.crypto_layer(nodes.Context(frame=frame)).ranks()
+        assert np.array_equal(ids, mids) and np.array_equal(cov.view(np.uint32), mcov.view(np.uint32))

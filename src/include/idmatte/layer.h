@@ -76,6 +76,14 @@ public:
     /// next to `buf.name()` when that names a file. Throws Error when `buf` declares no such
     /// layer or its pixels cannot be read.
     static LayerRef from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name = {});
+    /// A layer whose ranks are already in memory (what merge_layers and encrypt make):
+    /// `spec` declares it as from_imagebuf's buffer would (the `cryptomatte/<key>/*` metadata,
+    /// the rank channel names and the windows; its pixels are not read) and `ranks` are its
+    /// pixels over spec's data window at its depth, shared, not copied. `source` names where
+    /// it comes from in messages (its file_path()). Throws Error (Usage) when `spec` declares
+    /// no such layer or the ranks do not match it.
+    static LayerRef from_ranks(std::string source, const OIIO::ImageSpec& spec,
+                               std::shared_ptr<const RankImage> ranks, std::string_view name = {});
 
     const std::string& name() const { return m_info.name; }
     const std::string& key() const { return m_info.key; }

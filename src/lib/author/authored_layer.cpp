@@ -17,7 +17,7 @@
 
 namespace idmatte::pvt {
 
-float PixelPairs::finish(float* out, int depth)
+float PixelPairs::finish(uint32_t* ids, float* coverage, int depth)
 {
     if (m_any) {
         // The null id is what the ids leave: held-out, dropped and occluded coverage included.
@@ -32,8 +32,8 @@ float PixelPairs::finish(float* out, int depth)
     const size_t kept = std::min(m_pairs.size(), size_t(depth));
     for (size_t r = 0; r < size_t(depth); ++r) {
         const bool here = r < kept;
-        out[2 * r] = id_to_float(here ? m_pairs[r].first : 0u);  // bit copy
-        out[2 * r + 1] = here ? float(m_pairs[r].second) : 0.f;
+        ids[r] = here ? m_pairs[r].first : 0u;
+        coverage[r] = here ? float(m_pairs[r].second) : 0.f;
     }
     return kept < m_pairs.size() ? float(std::fabs(m_pairs[kept].second)) : 0.f;
 }
@@ -42,9 +42,10 @@ LayerRef make_layer(const AuthoredLayer& layer,
                     const std::function<void(int x, int y, PixelPairs& pairs)>& pixel,
                     std::vector<std::string>* warnings, int nthreads)
 {
-    const OIIO::ROI& r = layer.region;
-    const int nch = 2 * layer.depth;
-    OIIO::ImageSpec spec(r.width(), r.height(), nch, OIIO::TypeDesc::FLOAT);
+    OIIO::ROI r = layer.region;
+    r.zbegin = 0, r.zend = 1, r.chbegin = 0, r.chend = 1;
+    const size_t depth = size_t(layer.depth);
+    OIIO::ImageSpec spec(r.width(), r.height(), 2 * layer.depth, OIIO::TypeDesc::FLOAT);
     spec.x = r.xbegin;
     spec.y = r.ybegin;
     spec.full_x = layer.display.xbegin;
@@ -54,9 +55,11 @@ LayerRef make_layer(const AuthoredLayer& layer,
     spec.channelnames = rank_channel_names(layer.name, layer.depth);
     spec.alpha_channel = -1;
     set_cryptomatte_metadata(spec.extra_attribs, layer.name, layer.hash, layer.manifest);
-    std::vector<float> pixels;
+    Plane<uint32_t> ids;
+    Plane<float> coverage;
     try {
-        pixels.resize(size_t(r.npixels()) * size_t(nch));
+        ids.resize(size_t(r.npixels()) * depth);
+        coverage.resize(ids.size());
     } catch (const std::bad_alloc&) {
         throw Error(ErrorKind::Resource, layer.source, "data window " + roi_text(r) + " is too large to hold");
     }
@@ -70,11 +73,13 @@ LayerRef make_layer(const AuthoredLayer& layer,
             first.run([&] {
                 PixelPairs pairs;
                 float row_largest = 0.f;
-                float* out = pixels.data() + size_t(y - r.ybegin) * size_t(r.width()) * nch;
-                for (int x = r.xbegin; x < r.xend; ++x, out += nch) {
+                const size_t row = size_t(y - r.ybegin) * size_t(r.width()) * depth;
+                uint32_t* id = ids.data() + row;
+                float* cov = coverage.data() + row;
+                for (int x = r.xbegin; x < r.xend; ++x, id += depth, cov += depth) {
                     pairs.clear();
                     pixel(x, y, pairs);
-                    row_largest = std::max(row_largest, pairs.finish(out, layer.depth));
+                    row_largest = std::max(row_largest, pairs.finish(id, cov, layer.depth));
                 }
                 uint32_t bits = float_to_id(row_largest), seen = largest.load();
                 while (bits > seen && !largest.compare_exchange_weak(seen, bits)) {}
@@ -92,8 +97,10 @@ LayerRef make_layer(const AuthoredLayer& layer,
                       layer.depth, double(max_dropped));
         warnings->push_back(layer.source + ": layer " + in_quotes(layer.name) + text);
     }
-    const OIIO::ImageBuf buf(layer.source, spec, pixels.data());
-    return Layer::from_imagebuf(buf, layer.name);
+    auto ranks = std::make_shared<const RankImage>(r, layer.display, layer.depth, std::move(ids),
+                                                   std::move(coverage),
+                                                   layer.source + ": layer " + in_quotes(layer.name));
+    return Layer::from_ranks(layer.source, spec, std::move(ranks), layer.name);
 }
 
 OIIO::ROI window_union(const OIIO::ROI& a, const OIIO::ROI& b)

@@ -55,9 +55,9 @@ public:
         for (auto& p : m_pairs)
             p.second *= f;
     }
-    // Write `depth` ranks (ids as float bits, then coverage) interleaved at `out`; returns the
-    // largest |coverage| truncation discarded.
-    float finish(float* out, int depth);
+    // Write `depth` ranks, ids at `ids` and coverages at `coverage`; returns the largest
+    // |coverage| truncation discarded.
+    float finish(uint32_t* ids, float* coverage, int depth);
 
 private:
     std::vector<std::pair<uint32_t, double>> m_pairs;
@@ -78,7 +78,8 @@ struct AuthoredLayer {
 
 // Fill `layer.region` row by row: `pixel(x, y, pairs)` gathers one pixel's pairs (pairs are
 // cleared before each call). Records the largest truncation loss in the header (and warns
-// through `warnings` above 1e-3) and returns the layer, read back by Layer::from_imagebuf.
+// through `warnings` above 1e-3) and returns the layer (Layer::from_ranks: the ranks are made
+// in their planes, never copied).
 LayerRef make_layer(const AuthoredLayer& layer,
                     const std::function<void(int x, int y, PixelPairs& pairs)>& pixel,
                     std::vector<std::string>* warnings, int nthreads);

@@ -380,6 +380,29 @@ LayerRef Layer::from_imagebuf(const OIIO::ImageBuf& buf, std::string_view name)
     return layer;
 }
 
+LayerRef Layer::from_ranks(std::string source, const OIIO::ImageSpec& spec,
+                           std::shared_ptr<const RankImage> ranks, std::string_view name)
+{
+    std::vector<std::string> warnings;
+    const std::vector<LayerRef> layers = pvt::discover_layers(source, { spec }, {}, warnings);
+    LayerInfo info = pvt::find_one_layer(layers, name, source)->info();
+    info.sidecar.clear();  // made in memory: its manifest is inline
+    auto layer = std::make_shared<Layer>(std::move(source), spec, std::move(info));
+    if (!layer->m_problem.empty())
+        throw Error(ErrorKind::Usage, layer->context(), layer->m_problem);
+    const OIIO::ROI dw = layer->data_window();
+    if (!ranks || ranks->depth() != layer->depth() || ranks->roi().xbegin != dw.xbegin
+        || ranks->roi().xend != dw.xend || ranks->roi().ybegin != dw.ybegin
+        || ranks->roi().yend != dw.yend)
+        throw Error(ErrorKind::Usage, layer->context(),
+                    "the ranks do not cover the layer's data window " + roi_text(dw) + " at depth "
+                        + std::to_string(layer->depth()));
+    layer->m_header_warnings.insert(layer->m_header_warnings.begin(), warnings.begin(),
+                                    warnings.end());
+    layer->m_memory_ranks = std::move(ranks);
+    return layer;
+}
+
 std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) const
 {
     const std::string ctx = context();

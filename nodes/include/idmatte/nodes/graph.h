@@ -97,12 +97,16 @@ public:
     OIIO::ImageBuf output_image(std::string_view name, const Context& ctx) const;
     /// Whether node `name`'s image in `ctx` can be written to `path` with `options`, decided
     /// from its layout alone (headers are read, no pixel is computed): check_output() as
-    /// Colour, never over one of sources(name, ctx) or options.protect, and the layout's
-    /// channels (check_output_channels). Returns the layout. Throws Error naming the path
-    /// (kind Output) or the node (its layout's failure).
+    /// Colour (as Ids for an authoring node, whose file is its crypto layer), never over one of
+    /// sources(name, ctx) or options.protect, and the layout's channels (check_output_channels).
+    /// Returns the layout. Throws Error naming the path (kind Output) or the node (its layout's
+    /// failure).
     Layout check_write(const std::string& path, std::string_view name, const Context& ctx,
                        WriteImageOptions options = {}) const;
-    /// check_write(), then output_image(name, ctx) written to `path` by write_image (atomic).
+    /// check_write(), then output_image(name, ctx) written to `path` by write_image (atomic);
+    /// an authoring node (CryptoMerge, Encrypt) writes its crypto layer with that image as its
+    /// beauty (write_layers: an EXR, float32 ids, lossless). Throws Error naming the path or
+    /// the node.
     void write(const std::string& path, std::string_view name, const Context& ctx,
                const WriteImageOptions& options = {}) const;
 
