@@ -6,7 +6,9 @@
    evaluated over a 256x256 region and over the whole frame, each from cold caches (the node
    result cache and the core's ranks cache cleared before every run, so the file is read and
    the ranks decoded each time: only what the region needs for the region). Goal: the region
-   costs <= 1/10 of the whole frame. Also printed: the same with the ranks cache warm.
+   costs <= 1/10 of the whole frame. Also printed: the same with the ranks cache warm. Run on
+   the sampler's scanline file (one row per block: the region's rows are decompressed whole,
+   every channel) and on the same file tiled 64x64 (only the region's tiles).
 2. Graph sequence: `idmatte --graph comp.json --frames 1-24 -o out.####.exr` at --threads 1
    and 2; the frame loop's time from the batch's summary line (no process start-up). Goal:
    2 threads >= 1.8x over 1.
@@ -59,10 +61,24 @@ def median_ms(fn, repeat, before=None):
     return statistics.median(times)
 
 
-def region_bench(work, repeat):
-    path = work / "uhd.exr"
+def uhd_files(work):
+    """The UHD render as the sampler writes it (scanlines, zips: one row per block), and the
+    same pixels and header tiled 64x64 (zip), as renderers that write tiles do."""
+    path, tiled = work / "uhd.exr", work / "uhd_tiled.exr"
     if not path.exists():
         idmatte.render(scene(3840, 2160), str(path))
+    if not tiled.exists():
+        import OpenImageIO as oiio
+
+        buf = oiio.ImageBuf(str(path))
+        buf.set_write_tiles(64, 64)
+        buf.specmod().attribute("compression", "zip")
+        if not buf.write(str(tiled)):
+            sys.exit(f"cannot write {tiled}: {buf.geterror()}")
+    return {"scanline": path, "tiled": tiled}
+
+
+def region_bench(path, repeat):
     src = nodes.CryptoSource(file=str(path), layer="CryptoObject", name="src")
     key = nodes.Keyer(src, name="key", matte_list="char1:*")
     grade = nodes.MatteGrade(src, key, name="grade",
@@ -131,19 +147,29 @@ def main():
     work = Path(args.workdir)
     work.mkdir(parents=True, exist_ok=True)
 
-    r = region_bench(work, args.repeat)
-    print(f"UHD CryptoSource -> Keyer -> MatteGrade -> ColorConvert, medians of {args.repeat}")
-    print(f"  cold caches:  whole {r['whole_cold_ms']:8.1f} ms   256x256 {r['region_cold_ms']:7.1f} ms"
-          f"   ratio {r['region_cold_ms'] / r['whole_cold_ms']:.3f}  (goal <= 0.100)")
-    print(f"  ranks cached: whole {r['whole_warm_ranks_ms']:8.1f} ms   256x256 "
-          f"{r['region_warm_ranks_ms']:7.1f} ms   ratio "
-          f"{r['region_warm_ranks_ms'] / r['whole_warm_ranks_ms']:.3f}")
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    results = {}
+    for layout, path in uhd_files(work).items():
+        r = region_bench(path, args.repeat)
+        results[layout] = r
+        print(f"UHD CryptoSource -> Keyer -> MatteGrade -> ColorConvert, {layout} file, "
+              f"medians of {args.repeat}")
+        print(f"  cold caches:  whole {r['whole_cold_ms']:8.1f} ms   256x256 "
+              f"{r['region_cold_ms']:7.1f} ms   ratio {r['region_cold_ms'] / r['whole_cold_ms']:.3f}"
+              "  (goal <= 0.100)")
+        print(f"  ranks cached: whole {r['whole_warm_ranks_ms']:8.1f} ms   256x256 "
+              f"{r['region_warm_ranks_ms']:7.1f} ms   ratio "
+              f"{r['region_warm_ranks_ms'] / r['whole_warm_ranks_ms']:.3f}")
+    # A scanline block holds whole rows of every channel: a region of 256 of the 2160 rows
+    # decompresses 256/2160 = 0.119 of the file whatever its width, a floor for that ratio.
+    print("  (scanline floor: the region's rows, 256/2160 = 0.119 of the decompression)")
     s = sequence_bench(work, args.frames, max(1, args.repeat // 2), args.binary)
     print(f"--graph over {args.frames} frames of 960x540 (frame loop, best of runs): "
           f"1 thread {s['loop_1_thread_s']:.2f} s, 2 threads {s['loop_2_threads_s']:.2f} s, "
           f"speed-up {s['loop_1_thread_s'] / s['loop_2_threads_s']:.2f}x  (goal >= 1.8x)")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
     if args.json:
-        Path(args.json).write_text(json.dumps({**r, **s}, indent=1))
+        Path(args.json).write_text(json.dumps({**results, **s}, indent=1))
 
 
 if __name__ == "__main__":
