@@ -204,6 +204,15 @@ def extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=No
     outputs = _outputs(mattes, out_pattern)
     inputs = _idmatte.PathPattern(_check_pattern(pattern, "pattern"))
     frame_list = _frame_list(frames, inputs)
+    _check_outputs(outputs, inputs, frame_list)
+    jobs = [(f, inputs.at(f), [(o.at(f), m) for o, m in outputs]) for f in frame_list]
+    work = functools.partial(_extract, layer=layer, skip_existing=skip_existing)
+    return _run_frames(work, jobs, client, max_workers, progress)
+
+
+def _check_outputs(outputs, inputs, frame_list):
+    """Usage errors of output patterns, before any frame runs: one file for several frames, or
+    an output pattern that is the input's."""
     for out, _ in outputs:
         if len(frame_list) > 1 and not out.has_frame:
             raise _idmatte.UsageError(
@@ -211,9 +220,6 @@ def extract_sequence(pattern, frames, layer, mattes, out_pattern=None, client=No
                 "(####, %04d or @@@@)")
         if out.text == inputs.text:
             raise _idmatte.UsageError(f"{out.text}: the output pattern is the input pattern")
-    jobs = [(f, inputs.at(f), [(o.at(f), m) for o, m in outputs]) for f in frame_list]
-    work = functools.partial(_extract, layer=layer, skip_existing=skip_existing)
-    return _run_frames(work, jobs, client, max_workers, progress)
 
 
 def _run_frames(work, jobs, client, max_workers, progress):
@@ -365,13 +371,7 @@ def graph_sequence(graph, frames, out_pattern, client=None, *, node=None, max_wo
                                   "file has a frame token such as ####)")
     inputs = _idmatte.PathPattern(os.path.abspath(graph.frame_pattern))
     frame_list = _frame_list(frames, inputs)
-    for out, _ in outputs:
-        if len(frame_list) > 1 and not out.has_frame:
-            raise _idmatte.UsageError(
-                f"{out.text}: every frame would write this one file: add a frame token "
-                "(####, %04d or @@@@)")
-        if out.text == inputs.text:
-            raise _idmatte.UsageError(f"{out.text}: the output pattern is the input pattern")
+    _check_outputs(outputs, inputs, frame_list)
     _check_graph_outputs(graph._g, outputs, frame_list)
     handle = graph._g
     if client is not None:  # what crosses to another process: text and absolute paths
