@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace idmatte::nodes {
 
@@ -19,15 +20,40 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The ColorCorrection of a CDL transform: id = the node's name, description = its list.
+// OCIO's CDL writer (2.1, Debian 12's) escapes a Description twice (a list `"a"` came out as
+// `&amp;quot;a&amp;quot;`, which every XML reader gives back as `&quot;a&quot;`). So each
+// description is written as a placeholder that needs no escaping, and the placeholder is then
+// replaced by the list escaped once.
+std::string description_placeholder(size_t i)
+{
+    return "idmatte-description-" + std::to_string(i) + "-";
+}
+
+std::string xml_escaped(const std::string& text)
+{
+    std::string out;
+    for (char c : text) {
+        switch (c) {
+        case '&': out += "&amp;"; break;
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '"': out += "&quot;"; break;
+        case '\'': out += "&apos;"; break;
+        default: out += c;
+        }
+    }
+    return out;
+}
+
+// The ColorCorrection of a CDL transform: id = the node's name, description = a placeholder.
 OCIO::TransformRcPtr color_correction(const Value& transform, const std::string& id,
-                                      const std::string& list)
+                                      const std::string& description)
 {
     const OCIO::ConstTransformRcPtr t = make_transform(transform, OCIO::Config::CreateRaw());
     OCIO::CDLTransformRcPtr cdl
         = OCIO::DynamicPtrCast<OCIO::CDLTransform>(t->createEditableCopy());
     cdl->getFormatMetadata().addAttribute("id", id.c_str());
-    cdl->getFormatMetadata().addChildElement("Description", list.c_str());
+    cdl->getFormatMetadata().addChildElement("Description", description.c_str());
     return cdl;
 }
 
@@ -72,10 +98,13 @@ void Graph::export_looks(const std::string& path, const Context& ctx) const
 {
     const Value looks = this->looks(ctx);
     OCIO::GroupTransformRcPtr group = OCIO::GroupTransform::Create();
+    std::vector<std::string> lists;
     for (auto it = looks.begin(); it != looks.end(); ++it)
-        if (it.value()["transform"]["type"] == "cdl")
+        if (it.value()["transform"]["type"] == "cdl") {
             group->appendTransform(color_correction(it.value()["transform"], it.key(),
-                                                    it.value()["list"].get<std::string>()));
+                                                    description_placeholder(lists.size())));
+            lists.push_back(it.value()["list"].get<std::string>());
+        }
     std::ostringstream ccc;
     try {
         if (group->getNumTransforms() == 0)  // OCIO's writer wants one: an empty collection
@@ -86,7 +115,15 @@ void Graph::export_looks(const std::string& path, const Context& ctx) const
     } catch (const OCIO::Exception& e) {
         throw Error(ErrorKind::Output, path, std::string("cannot write the CDL: ") + e.what());
     }
-    write_text(path, ccc.str());
+    std::string text = ccc.str();
+    for (size_t i = 0; i < lists.size(); ++i) {
+        const std::string placeholder = description_placeholder(i);
+        const size_t at = text.find(placeholder);
+        if (at == std::string::npos)
+            throw Error(ErrorKind::Output, path, "OCIO's CDL writer lost a description");
+        text.replace(at, placeholder.size(), xml_escaped(lists[i]));
+    }
+    write_text(path, text);
     write_text(looks_json_path(path), looks.dump(2) + "\n");
 }
 

@@ -79,13 +79,14 @@ def test_graph_matte_grade_without_matte_is_a_usage_error(run, render_file, tmp_
 
 def test_export_looks_for_the_3d_side(run, render_file, tmp_path):
     # Each CDL grade as an ASC CDL ColorCorrection named after its node, its list in the
-    # description; looks.json names what each list selects (the file's own manifest).
+    # description (escaped once: OCIO's writer alone escaped the quotes twice); looks.json
+    # names what each list selects (the file's own manifest).
     shutil.copy(render_file, tmp_path / "render.exr")
     graph = {"version": 1, "nodes": [
         {"name": "src", "type": "CryptoSource",
          "params": {"file": "render.exr", "layer": "CryptoObject"}},
         {"name": "key", "type": "Keyer", "inputs": {"source": "src"},
-         "params": {"matte_list": "b*"}},
+         "params": {"matte_list": 'b*, "comma, inside"'}},
         {"name": "warm", "type": "MatteGrade", "inputs": {"image": "src", "matte": "key"},
          "params": {"transform": {"type": "cdl", "slope": [1.25, 1, 0.75], "sat": 0.5}}},
         {"name": "look", "type": "MatteGrade", "inputs": {"image": "warm", "matte": "key"},
@@ -99,14 +100,15 @@ def test_export_looks_for_the_3d_side(run, render_file, tmp_path):
     root = ET.parse(tmp_path / "looks.ccc").getroot()
     ccs = root.findall("cdl:ColorCorrection", ns)
     assert [c.get("id") for c in ccs] == ["warm"]
-    assert ccs[0].find("cdl:Description", ns).text == "b*"
+    assert ccs[0].find("cdl:Description", ns).text == 'b*, "comma, inside"'
     slope = [float(v) for v in ccs[0].find("cdl:SOPNode/cdl:Slope", ns).text.split()]
     assert slope == [1.25, 1.0, 0.75]
     assert float(ccs[0].find("cdl:SatNode/cdl:Saturation", ns).text) == 0.5
     looks = json.loads((tmp_path / "looks.json").read_text())
     manifest = Layer(render_file, "CryptoObject").manifest
-    assert looks["warm"]["list"] == "b*" and looks["warm"]["keyer"] == "key"
-    assert looks["warm"]["names"] == [n for n in manifest if n.startswith("b")] == ["body"]
+    assert looks["warm"]["list"] == 'b*, "comma, inside"' and looks["warm"]["keyer"] == "key"
+    assert sorted(looks["warm"]["names"]) == sorted(
+        n for n in manifest if n.startswith("b") or n == "comma, inside") == ["body", "comma, inside"]
     assert looks["look"]["transform"] == {"type": "look", "name": "warm"}
     p = run("--export-looks", tmp_path / "x.ccc")
     assert p.returncode == 2 and "needs --graph" in p.stderr
