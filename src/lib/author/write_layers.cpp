@@ -1,9 +1,10 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // write_layers and pack: several layers (and a beauty) into one Cryptomatte EXR through the one
-// metadata writer and the atomic write_image.
+// metadata writer and the core's atomic image writer.
 #include "authored_layer_pvt.h"
 
 #include "../file/exr_input_pvt.h"
+#include "../ops/output_pvt.h"
 
 #include <idmatte/author.h>
 #include <idmatte/beauty.h>
@@ -40,8 +41,8 @@ namespace {
         exact_exr_compression(options.compression, path);
         if (layers.empty())
             throw Error(ErrorKind::Usage, path, "no layer to write");
-        // The files the layers came from are inputs too: check_output refuses them (and
-        // write_image checks again).
+        // The files the layers came from are inputs too: check_output refuses them, once (the
+        // write below trusts this check).
         WriteImageOptions checked = options;
         checked.protect.insert(checked.protect.end(), options.inputs.begin(), options.inputs.end());
         for (const LayerRef& layer : layers)
@@ -154,7 +155,7 @@ void write_layers(const std::string& path, const std::vector<LayerRef>& layers,
     write.type = OIIO::TypeDesc::FLOAT;
     for (const OIIO::ParamValue& p : layer_attributes(layers, options))
         write.attributes.add_or_replace(p, false);
-    write_image(image, path, write);
+    pvt::write_checked_image(image, path, write);  // checked as Ids by check_layers
 }
 
 PackContents pack_contents(const std::vector<PackInput>& inputs, int nthreads)
