@@ -288,9 +288,26 @@ Descriptor open_checked(const std::string& path, const FileIdentity& identity)
     return file;
 }
 
-// Run `f` (the rank decoder), turning what OpenEXR throws into an Error naming the layer. A
-// std::bad_alloc passes through: the caller knows what it was allocating.
-template<class F> auto decoding(const std::string& context, F f) -> decltype(f())
+// Why the rank decoder failed on `path`: a file cut short says where its offset table points
+// past the end (OpenEXR itself says only "Unable to query scanline information"), anything
+// else keeps OpenEXR's words.
+std::string decode_failure(const std::string& path, const char* what)
+{
+    std::string cut;
+    try {
+        cut = pvt::truncation_problem(path, pvt::refuse_header_sizes_past_the_end(path));
+    } catch (const std::exception&) {
+        // the header cannot be walked either: OpenEXR's words are all there is
+    }
+    const std::string prefix = "truncated: ";
+    if (cut.compare(0, prefix.size(), prefix) == 0)
+        return cut.substr(prefix.size());
+    return what;
+}
+
+// Run `f` (the rank decoder of `path`), turning what OpenEXR throws into an Error naming the
+// layer. A std::bad_alloc passes through: the caller knows what it was allocating.
+template<class F> auto decoding(const std::string& context, const std::string& path, F f) -> decltype(f())
 {
     try {
         return f();
@@ -299,8 +316,8 @@ template<class F> auto decoding(const std::string& context, F f) -> decltype(f()
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
-        throw Error(ErrorKind::Format, context,
-                    std::string("cannot read pixels: the file is truncated or corrupt (") + e.what() + ")");
+        throw Error(ErrorKind::Format, context, "cannot read pixels: the file is truncated or corrupt ("
+                                                    + decode_failure(path, e.what()) + ")");
     }
 }
 
@@ -440,7 +457,7 @@ std::shared_ptr<const RankImage> Layer::decode(OIIO::ROI roi, int nthreads) cons
     region.ystride = region.xstride * size_t(roi.width());
     try {
         const auto decoder = open_decoder(file.fd, nthreads);
-        decoding(ctx, [&] { decoder->decode(region); });
+        decoding(ctx, m_path, [&] { decoder->decode(region); });
     } catch (const std::bad_alloc&) {
         throw too_large();
     }
@@ -457,7 +474,7 @@ std::unique_ptr<pvt::RankDecoder> Layer::open_decoder(int fd, int nthreads) cons
         source.ranks.push_back({ m_spec.channelnames[size_t(r.id)],
                                  m_spec.channelnames[size_t(r.coverage)] });
     source.nthreads = exr_threads(nthreads);
-    return decoding(context(), [&] { return std::make_unique<pvt::RankDecoder>(fd, source); });
+    return decoding(context(), m_path, [&] { return std::make_unique<pvt::RankDecoder>(fd, source); });
 }
 
 std::shared_ptr<const RankImage> Layer::ranks(int nthreads) const
@@ -561,7 +578,7 @@ void Layer::stream_ranks(const std::function<void(const RankImage& band)>& visit
     for (int y = dw.ybegin; y < dw.yend; y += band_rows) {
         region.ybegin = y, region.yend = std::min(dw.yend, y + band_rows);
         pvt::RankBand::move_to(*band, region.ybegin, region.yend);
-        decoding(ctx, [&] { decoder->decode(region); });
+        decoding(ctx, m_path, [&] { decoder->decode(region); });
         visit(*band);
     }
 }
