@@ -11,7 +11,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import BUILD, PYTHONPATH, Truth, to_8bit
+from conftest import BUILD, PYTHONPATH, Server, Truth, to_8bit
 
 import idmatte
 import idmatte_reference as ref
@@ -222,7 +222,8 @@ def test_idmatte_view_from_the_command_and_ctrl_c(start_server, demo_exr):
     assert r.returncode == 0 and "--save-dir" in r.stdout and "--frames" in r.stdout
 
 
-def test_ctrl_c_stops_even_when_sigint_was_ignored_and_sigterm_stops(start_server, demo_exr):
+def test_ctrl_c_stops_even_when_sigint_was_ignored_and_sigterm_stops(start_server, demo_exr,
+                                                                    tmp_path):
     """A background job of a non-interactive shell starts with SIGINT ignored (and Python then
     raises no KeyboardInterrupt): the server still stops on Ctrl-C, and on SIGTERM."""
     ignoring = ["/bin/sh", "-c", 'trap "" INT; exec "$0" "$@"', sys.executable, "-m",
@@ -235,6 +236,16 @@ def test_ctrl_c_stops_even_when_sigint_was_ignored_and_sigterm_stops(start_serve
     server.proc.send_signal(signal.SIGTERM)
     code, out = server.stop()
     assert code == 0 and "stopped" in out, (code, out)
+    # A second signal while it stops (a `kill`, then a Ctrl-C) is still a clean stop: sent
+    # right after "stopped" is printed, it killed the shutting-down interpreter (exit -2).
+    server = Server([demo_exr], tmp_path)  # not start_server's: this test reads its output
+    server.proc.send_signal(signal.SIGTERM)
+    lines = [server.proc.stdout.readline()]
+    while lines[-1] and "stopped" not in lines[-1]:
+        lines.append(server.proc.stdout.readline())
+    assert "stopped" in lines[-1], lines
+    server.proc.send_signal(signal.SIGINT)
+    assert server.proc.wait(timeout=20) == 0
 
 
 def test_save_writes_only_into_save_dir(server, demo_exr):

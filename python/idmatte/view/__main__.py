@@ -52,9 +52,16 @@ def main(argv=None):
 
     # Ctrl-C stops the server even when it was started with SIGINT ignored (a background job
     # of a non-interactive shell inherits that, and Python then raises no KeyboardInterrupt);
-    # SIGTERM (a process manager, `kill`) stops it the same way.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    # SIGTERM (a process manager, `kill`) stops it the same way. The first signal starts the
+    # stop and later ones are ignored: a second KeyboardInterrupt raised while asyncio shuts
+    # down (a `kill` then a Ctrl-C) escaped, and Python then died of SIGINT (exit -2).
+    def stop(signum, frame):
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
     try:
         asyncio.run(serve(app, args.port, ready))
     except KeyboardInterrupt:
