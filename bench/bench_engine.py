@@ -161,8 +161,9 @@ def main():
               f"{r['region_warm_ranks_ms']:7.1f} ms   ratio "
               f"{r['region_warm_ranks_ms'] / r['whole_warm_ranks_ms']:.3f}")
     # A scanline block holds whole rows of every channel: a region of 256 of the 2160 rows
-    # decompresses 256/2160 = 0.119 of the file whatever its width, a floor for that ratio.
-    print("  (scanline floor: the region's rows, 256/2160 = 0.119 of the decompression)")
+    # decompresses 256/2160 = 0.119 of the file whatever its width: a floor for the reading,
+    # not for the ratio (the whole frame also pays its grade and display conversion per pixel).
+    print("  (scanline file: the region's rows are 256/2160 = 0.119 of the decompression)")
     s = sequence_bench(work, args.frames, max(1, args.repeat // 2), args.binary)
     print(f"--graph over {args.frames} frames of 960x540 (frame loop, best of runs): "
           f"1 thread {s['loop_1_thread_s']:.2f} s, 2 threads {s['loop_2_threads_s']:.2f} s, "
