@@ -215,11 +215,13 @@ void run_pick(FrameState& st, const Step& step)
 {
     LayerRef layer = st.layer();
     const PickMode mode = parse_pick_mode(step.text_value);
+    const auto ranks = layer->ranks();  // a decoding error stays as the layer gives it
     PickRecord picked;
     try {
-        picked = pick_record(*layer->ranks(), layer->manifest(), layer->hash(), step.x, step.y,
-                             mode, st.entries, step.bottom_origin);
+        picked = pick_record(*ranks, layer->manifest(), layer->hash(), step.x, step.y, mode,
+                             st.entries, step.bottom_origin);
     } catch (const Error& e) {
+        // The pick's own refusal (a position outside the image) names the option.
         throw Error(e.kind(), e.context(), "--" + e.message() + (step.bottom_origin ? " (:origin=bottom)" : ""));
     }
     const std::vector<std::string> before = st.entries;

@@ -96,6 +96,11 @@ def test_matte_of_a_truncated_file_says_truncated_or_corrupt(run, psyop, tmp_pat
     assert str(f) in errors[0] and "truncated or corrupt" in errors[0], errors[0]
     assert "Unable to query" not in p.stderr
     assert not out.exists()
+    # A pick reads the same ranks: the same error, not dressed as the option's own
+    # ("--cannot read pixels ... (:origin=bottom)").
+    p = run(f, "--pick:origin=bottom", "3,3")
+    assert p.returncode == 2 and "truncated or corrupt" in p.stderr, p.stderr
+    assert "--cannot" not in p.stderr and "origin=bottom" not in p.stderr, p.stderr
 
 
 # ---------------------------------------------------------------------------------------------
