@@ -115,13 +115,18 @@ void Graph::export_looks(const std::string& path, const Context& ctx) const
     } catch (const OCIO::Exception& e) {
         throw Error(ErrorKind::Output, path, std::string("cannot write the CDL: ") + e.what());
     }
+    // Placeholders in the order written, each looked for as a whole element after the one
+    // before: a node id or a list that holds placeholder-like text is never mistaken for one.
     std::string text = ccc.str();
+    size_t from = 0;
     for (size_t i = 0; i < lists.size(); ++i) {
-        const std::string placeholder = description_placeholder(i);
-        const size_t at = text.find(placeholder);
+        const std::string element = "<Description>" + description_placeholder(i) + "</Description>";
+        const size_t at = text.find(element, from);
         if (at == std::string::npos)
             throw Error(ErrorKind::Output, path, "OCIO's CDL writer lost a description");
-        text.replace(at, placeholder.size(), xml_escaped(lists[i]));
+        const std::string written = "<Description>" + xml_escaped(lists[i]) + "</Description>";
+        text.replace(at, element.size(), written);
+        from = at + written.size();
     }
     write_text(path, text);
     write_text(looks_json_path(path), looks.dump(2) + "\n");
