@@ -419,13 +419,18 @@ Layout Graph::check_write(const std::string& path, std::string_view name, const 
 }
 
 void Graph::write(const std::string& path, std::string_view name, const Context& ctx,
-                  const WriteImageOptions& options) const
+                  const OutputOptions& options) const
 {
     check_write(path, name, ctx, options);  // before any pixel is computed
     OIIO::ImageBuf image = output_image(name, ctx);
     const auto author = std::dynamic_pointer_cast<AuthoringNode>(node(name.empty() ? m_output : name));
     if (!author) {
-        write_image(image, path, options);
+        // The CLI's writer of graph outputs: the same header, and the display transform for a
+        // display-referred file (PNG, TIFF, JPEG), so a script's frames equal `idmatte --graph`'s.
+        OutputOptions colour = options;
+        if (colour.nthreads == 0)
+            colour.nthreads = ctx.nthreads;
+        write_unlayered_colour(image, path, colour);
         return;
     }
     // An authoring node's image is the beauty of its layer: one EXR holds both (write_layers).

@@ -179,14 +179,7 @@ std::vector<std::string> write_result(const Result& r, const std::string& path,
                 written = r.ids ? write_keyable(r.image, *r.layer, path, options)
                                 : write_colour(r.image, *r.layer, path, options);
             } else {
-                // A graph's output: colour of no single layer, premultiplied when it has alpha
-                // (the nodes keep the beauty's premultiplication).
-                set_output_metadata(options.attributes, nullptr);
-                written = write_output(r.image,
-                                       r.image.spec().alpha_channel >= 0
-                                           ? ImageRole::PremultipliedColour
-                                           : ImageRole::Colour,
-                                       path, options);
+                written = write_unlayered_colour(r.image, path, options);  // a graph's output
             }
             break;
         default:

@@ -112,3 +112,34 @@ def test_an_output_the_layout_shows_cannot_be_written_computes_nothing(render_se
     assert src.compute_count == names.compute_count == 0
     assert nodes.cache_stats()["entries"] == 0
     assert os.listdir(tmp_path) == []
+
+
+def test_a_png_frame_is_the_one_the_cli_writes(render_sequence, tmp_path, build_dir):
+    # One writer of graph outputs: a script's PNG frames go through the display transform, with
+    # the CLI's header, as `idmatte --graph` writes them (Graph.write wrote the linear floats
+    # straight into the 8-bit file, without the transform).
+    import subprocess
+
+    import OpenImageIO as oiio
+
+    graph_path = tmp_path / "comp.json"
+    graph_path.write_text(json.dumps(comp(render_sequence).to_dict()))
+    report = jobs.graph_sequence(str(graph_path), [1], str(tmp_path / "py.####.png"))
+    assert [r.status for r in report] == ["written"], [r.message for r in report]
+    p = subprocess.run([str(build_dir / "bin" / "idmatte"), "--graph", str(graph_path),
+                        "--frames", "1", "-o", str(tmp_path / "cli.####.png")],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    py, cli = oiio.ImageBuf(str(tmp_path / "py.0001.png")), oiio.ImageBuf(str(tmp_path / "cli.0001.png"))
+    np.testing.assert_array_equal(py.get_pixels(oiio.UINT8), cli.get_pixels(oiio.UINT8))
+    assert py.spec().get_string_attribute("Software") == cli.spec().get_string_attribute("Software") != ""
+    # ... and that is display colour (sRGB of the unpremultiplied colour), not the linear
+    # values clipped: the grade's mid-tones (its blue, 0.5 in linear) are brighter.
+    nodes.clear_cache()
+    rgba = comp(render_sequence).evaluate(nodes.Context(frame=1))
+    shown = py.get_pixels(oiio.FLOAT)
+    solid = rgba[..., 3] > 0.9
+    linear = rgba[..., :3][solid] / rgba[..., 3:][solid]
+    display = shown[..., :3][solid] / np.maximum(shown[..., 3:][solid], 1e-6)
+    mid = (linear > 0.05) & (linear < 0.6)
+    assert mid.any() and (display[mid] > linear[mid] + 0.05).all()

@@ -63,6 +63,13 @@ bool write_matte(const OIIO::ImageBuf& matte, const Layer& layer, std::string_vi
 bool write_colour(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
                   const OutputOptions& options = {});
 
+/// Write a colour image of no single layer (a node graph's output, whoever runs the graph):
+/// set_output_metadata without a layer, then write_output as premultiplied colour when the
+/// image has an alpha channel (the nodes keep the beauty's premultiplication), else as colour.
+/// Returns write_output's answer.
+bool write_unlayered_colour(const OIIO::ImageBuf& image, const std::string& path,
+                            const OutputOptions& options = {});
+
 /// Write a keyable image of `layer` (keyable()): as write_colour, but as ImageRole::Ids, since
 /// its B channel holds id bits: only a float, losslessly compressed EXR.
 bool write_keyable(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,

@@ -111,6 +111,20 @@ bool write_colour(const OIIO::ImageBuf& image, const Layer& layer, const std::st
     return write_output(image, ImageRole::Colour, path, with_header(options, layer, output_header(layer)));
 }
 
+bool write_unlayered_colour(const OIIO::ImageBuf& image, const std::string& path,
+                            const OutputOptions& options)
+{
+    OutputOptions with = options;
+    OIIO::ParamValueList header;
+    set_output_metadata(header, nullptr);
+    for (const OIIO::ParamValue& p : options.attributes)  // the caller's attributes win
+        header.add_or_replace(p, false);
+    with.attributes = std::move(header);
+    const ImageRole role = image.spec().alpha_channel >= 0 ? ImageRole::PremultipliedColour
+                                                           : ImageRole::Colour;
+    return write_output(image, role, path, with);
+}
+
 bool write_keyable(const OIIO::ImageBuf& image, const Layer& layer, const std::string& path,
                    const OutputOptions& options)
 {

@@ -16,6 +16,7 @@
 
 #include <idmatte/nodes/node.h>
 #include <idmatte/output.h>
+#include <idmatte/write.h>
 
 #include <string>
 #include <vector>
@@ -103,12 +104,13 @@ public:
     /// failure).
     Layout check_write(const std::string& path, std::string_view name, const Context& ctx,
                        WriteImageOptions options = {}) const;
-    /// check_write(), then output_image(name, ctx) written to `path` by write_image (atomic);
-    /// an authoring node (CryptoMerge, Encrypt) writes its crypto layer with that image as its
-    /// beauty (write_layers: an EXR, float32 ids, lossless). Throws Error naming the path or
-    /// the node.
+    /// check_write(), then output_image(name, ctx) written to `path` as `idmatte --graph -o`
+    /// writes it: write_unlayered_colour (write.h: atomic, the display transform for PNG, TIFF
+    /// and JPEG, premultiplied colour when it has alpha); an authoring node (CryptoMerge,
+    /// Encrypt) writes its crypto layer with that image as its beauty (write_layers: an EXR,
+    /// float32 ids, lossless). Throws Error naming the path or the node.
     void write(const std::string& path, std::string_view name, const Context& ctx,
-               const WriteImageOptions& options = {}) const;
+               const OutputOptions& options = {}) const;
 
     /// What relative CryptoSource files are relative to (the graph file's folder; empty for a
     /// graph built in memory without one).
