@@ -109,16 +109,22 @@ void declare_io(py::module_& m)
     layer_cls.def(
         "save_matte",
         [](const PyLayer& l, py::object items, py::object path_obj, const std::string& compression,
-           int nthreads) {
+           int nthreads, bool strict) {
             ListArg arg = list_argument(items, "save_matte");
             const std::string path = path_argument(path_obj, "save_matte");
             require_exr(path);
+            CheckedList checked;
+            {
+                py::gil_scoped_release release;
+                checked = arg.check(*l.layer);
+            }
+            report_diagnostics(*l.layer, checked, strict);  // as matte(): before the work
             py::gil_scoped_release release;
-            write_matte(arg.matte(*l.layer, nthreads), *l.layer, format_list(arg.entries), path,
-                        exr_options(compression, nthreads));
+            write_matte(idmatte::matte(*l.layer, checked.selection, nthreads), *l.layer,
+                        format_list(arg.entries), path, exr_options(compression, nthreads));
         },
         py::arg("items"), py::arg("path"), py::kw_only(), py::arg("compression") = "zip",
-        py::arg("nthreads") = 0,
+        py::arg("nthreads") = 0, py::arg("strict") = false,
         R"doc(Write the matte of a list as an EXR, as the CLI's --matte ... -o does.
 
 One float channel "A", the layer's data and display windows, and in the header the list it was
@@ -126,7 +132,9 @@ made from (``idmatte/matte_list``, list text), the layer (``idmatte/layer``) and
 (``idmatte/source``), the same header the CLI writes, and no DateTime stamp, so the same input
 and list always give the same bytes. Written to a temporary name in the same folder and renamed
 when complete: a failure leaves nothing behind, and the input file is never overwritten.
-``items`` as for matte(). ``compression`` is lossless (zip, zip:1 to zip:9, zips, piz, rle,
+``items`` as for matte(), and so are its warnings: a list naming what the layer lacks emits an
+idmatte.UnmatchedWarning, and ``strict=True`` raises idmatte.UsageError (nothing written).
+``compression`` is lossless (zip, zip:1 to zip:9, zips, piz, rle,
 none): a lossy one is an Error, as for the CLI. GIL released.
 )doc");
 }

@@ -36,6 +36,20 @@ def test_a_typo_warns_with_the_closest_name(demo_render):
     assert issubclass(idmatte.UnmatchedWarning, UserWarning)
 
 
+def test_save_matte_warns_and_strict_writes_nothing(demo_render, tmp_path):
+    # The farm's path (jobs.extract_sequence saves with save_matte) warns as matte() does.
+    L = idmatte.open(demo_render).layer("CryptoObject")
+    with pytest.warns(idmatte.UnmatchedWarning, match="did you mean 'bunny1:body'"):
+        L.save_matte("bunny1:bdy", tmp_path / "typo.exr")
+    assert (tmp_path / "typo.exr").exists()
+    with pytest.raises(idmatte.UsageError, match="did you mean 'bunny1:body'"):
+        L.save_matte("bunny1:bdy", tmp_path / "strict.exr", strict=True)
+    assert not (tmp_path / "strict.exr").exists()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        L.save_matte("bunny1:body", tmp_path / "good.exr")
+
+
 def test_a_good_list_does_not_warn(demo_render):
     L = idmatte.open(demo_render).layer("CryptoObject")
     with warnings.catch_warnings():
