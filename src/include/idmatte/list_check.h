@@ -4,8 +4,9 @@
 /// @file list_check.h
 /// A matte list checked against a layer: resolved once, with what is doubtful about it told in
 /// words. Every front end reports the same diagnostics its own way: the CLI prints warnings
-/// (errors with --strict), Python emits idmatte.UnmatchedWarning (an error with strict=True),
-/// the nodes and the viewer show them beside the list. A typo must never pass as a black matte.
+/// (errors with --strict), Python's Layer.matte emits idmatte.UnmatchedWarning (an error with
+/// strict=True), the viewer shows them beside the list. The nodes do not report them (a Keyer
+/// of a typo is black, as a host's own keyer would be).
 
 #include <idmatte/layer.h>
 #include <idmatte/matte_list.h>
