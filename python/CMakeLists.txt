@@ -21,6 +21,7 @@ pybind11_add_module(idmatte_python MODULE
     py_selection.cpp
     py_layer.cpp
     py_file.cpp
+    py_manifest.cpp
     py_decrypt.cpp
     py_io.cpp
     py_picture.cpp

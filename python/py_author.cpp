@@ -103,7 +103,7 @@ void declare_author(py::module_& m)
                 merged = merge_layers(*a.layer, *b.layer, options, {}, nthreads);
             }
             warn_all(warnings);
-            return PyLayer { merged, nullptr, py::object() };
+            return PyLayer { merged, nullptr };
         },
         py::arg("a"), py::arg("b"), py::kw_only(), py::arg("mode") = "over",
         py::arg("drop_a") = py::none(), py::arg("drop_b") = py::none(),
@@ -138,7 +138,7 @@ write_layers(). Different display windows or hashes raise idmatte.Error. GIL rel
                 encrypted = encrypt(*l.layer, name, matte, options, {}, nthreads);
             }
             warn_all(warnings);
-            return PyLayer { encrypted, nullptr, py::object() };
+            return PyLayer { encrypted, nullptr };
         },
         py::arg("name"), py::arg("matte"), py::kw_only(), py::arg("mode") = "over",
         py::arg("depth") = py::none(), py::arg("nthreads") = 0,

@@ -19,6 +19,8 @@ void declare_cache(py::module_& m)
             d["decodes"] = s.decodes;
             d["hits"] = s.hits;
             d["evictions"] = s.evictions;
+            d["manifest_parses"] = s.manifest_parses;
+            d["manifest_hits"] = s.manifest_hits;
             d["bytes"] = cache->bytes();
             d["max_bytes"] = cache->max_bytes();
             // The node result cache beside it (idmatte.nodes.cache_stats()).
@@ -27,14 +29,16 @@ void declare_cache(py::module_& m)
         },
         R"doc(The shared cache of decoded ranks and opened files, as a dict.
 
-``decodes`` (values made: rank decodes and file opens), ``hits`` (requests served from the
-cache), ``evictions`` (entries dropped to stay under the limit), ``bytes`` (held now) and
+``decodes`` (values made: rank decodes and file opens), ``hits`` (requests
+served from the cache), ``evictions`` (entries dropped to stay under the limit),
+``manifest_parses`` and ``manifest_hits`` (manifests parsed, and served parsed: keyed by their
+bytes, so the frames of a shot parse one manifest once), ``bytes`` (held now) and
 ``max_bytes`` (the limit). The cache is shared with every other user of idmatte in the
 process; a file re-rendered on disk is decoded again, never mixed with the old one.
 ``results`` is the node result cache beside it (idmatte.nodes.cache_stats()).
 
 >>> sorted(idmatte.cache_stats())
-['bytes', 'decodes', 'evictions', 'hits', 'max_bytes', 'results']
+['bytes', 'decodes', 'evictions', 'hits', 'manifest_hits', 'manifest_parses', 'max_bytes', 'results']
 )doc");
     m.def(
         "set_cache_limit",

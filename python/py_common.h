@@ -36,7 +36,6 @@ struct PyFile {
 struct PyLayer {
     LayerRef layer;
     FileRef file;
-    py::object manifest_cache;  // dict name -> id hex, built on first use
 };
 
 /// A list resolved against one layer once (Layer.select), reusable by matte, preview and pick.
@@ -125,6 +124,9 @@ void require_exr(const std::string& path);
 /// protect the layer's own file).
 OutputOptions exr_options(const std::string& compression, int nthreads);
 
+/// Layer.manifest: an idmatte.Manifest over the layer's parsed manifest (py_manifest.cpp).
+pybind11::object manifest_mapping(const PyLayer& layer);
+
 }  // namespace idmatte::python
 
 // One per area, called by the module definition (py_module.cpp).
@@ -141,3 +143,4 @@ void declare_render(pybind11::module_& m);
 void declare_nodes(pybind11::module_& m);
 void declare_sequence(pybind11::module_& m);
 void declare_author(pybind11::module_& m);
+void declare_manifest(pybind11::module_& m);  // after declare_file: adds Layer.tree

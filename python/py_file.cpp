@@ -33,7 +33,7 @@ first needed. Immutable and safe to share between threads.
         .def(
             "layer",
             [](const PyFile& f, const std::string& name) {
-                return PyLayer { f.file->layer(name), f.file, py::object() };
+                return PyLayer { f.file->layer(name), f.file };
             },
             py::arg("name") = "",
             R"doc(The layer of that name: an exact name, or an unambiguous suffix after a '.'
@@ -47,7 +47,7 @@ Raises idmatte.Error listing the layers there are when none or several match.
                 LayerRef layer = f.file->find_layer(name);
                 if (!layer)
                     return py::none();
-                return py::cast(PyLayer { layer, f.file, py::object() });
+                return py::cast(PyLayer { layer, f.file });
             },
             py::arg("name") = "",
             "Like layer(), but returns None instead of raising when none or several match.")

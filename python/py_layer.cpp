@@ -16,20 +16,6 @@ const char* const k_windows_doc
       "OpenImageIO's ROI: width = xend - xbegin. Arrays cover the data window: pixel (x, y) of\n"
       "the image is array[y - ybegin, x - xbegin].";
 
-py::dict manifest_dict(const Manifest& manifest)
-{
-    py::dict d;
-    for (const Manifest::Entry& e : manifest.entries())
-        d[py::str(e.name)] = py::str(id_hex(e.id));
-    return d;
-}
-
-const Manifest& manifest_nogil(const Layer& layer)
-{
-    py::gil_scoped_release release;
-    return layer.manifest();
-}
-
 // The rank pixels of a layer as two zero-copy read-only views of the RankImage's planes: ids
 // (h, w, depth) uint32 and coverage (h, w, depth) float32.
 py::tuple rank_views(std::shared_ptr<const RankImage> ranks)
@@ -106,17 +92,15 @@ void declare_layer_manifest(py::class_<PyLayer>& cls)
             },
             "Where the manifest comes from: \"inline\", \"sidecar\" or \"none\".")
         .def_property_readonly(
-            "manifest",
-            [](PyLayer& l) {
-                if (!l.manifest_cache)
-                    l.manifest_cache = manifest_dict(manifest_nogil(*l.layer));
-                return l.manifest_cache.attr("copy")();  // callers may edit theirs
-            },
-            R"doc(The manifest as a dict {name: id_hex} ("%08x" of the id bits, exponent fix applied).
+            "manifest", [](const PyLayer& l) { return manifest_mapping(l); },
+            R"doc(The manifest: a read-only mapping {name: id_hex} ("%08x" of the id bits, exponent
+fix applied), an idmatte.Manifest.
 
-Parsed on first use (GIL released). A missing or broken manifest gives an empty or partial dict
-and warnings (see ``warnings``): extraction by name does not need it, names are hashed. Raises
-idmatte.Error only for a sidecar path that could reach outside the file's folder.
+Parsed on first use (GIL released), and lazily: ``len``, ``in``, lookup and iteration (by name)
+make no Python object per name until one is asked for, so 250,000 names cost nothing up front;
+``dict(L.manifest)`` makes a dict. A missing or broken manifest gives an empty or partial
+mapping and warnings (see ``warnings``): extraction by name does not need it, names are hashed.
+Raises idmatte.Error only for a sidecar path that could reach outside the file's folder.
 )doc")
         .def_property_readonly(
             "warnings",
@@ -434,7 +418,7 @@ void declare_layer_sources(py::class_<PyLayer>& cls)
                                   string_sequence(stored, "from_imagebuf: stored types"),
                                   attributes);
             py::gil_scoped_release release;
-            return PyLayer { layer_from_pixels(buf, name, manifest), nullptr, py::object() };
+            return PyLayer { layer_from_pixels(buf, name, manifest), nullptr };
         },
         "Layer.from_imagebuf from the buffer's parts (internal; see Layer.from_imagebuf).");
 }

@@ -83,6 +83,7 @@ PYBIND11_MODULE(_idmatte, m)
     declare_selection(m);
     declare_layer(m);
     declare_file(m);
+    declare_manifest(m);
     declare_decrypt(m);
     declare_io(m);
     declare_picture(m);

@@ -237,7 +237,7 @@ void declare_crypto_methods(NodeClass& node)
                      py::gil_scoped_release release;
                      layer = c->crypto_layer(N::Context(frame)).layer;
                  }
-                 return PyLayer { layer, nullptr, py::object() };
+                 return PyLayer { layer, nullptr };
              })
         .def("layer_name",
              [](const N::Node& n) {

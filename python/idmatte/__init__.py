@@ -12,7 +12,8 @@ Example::
     f = idmatte.open("render.exr")        # lazy: reads headers only
     f.layers                              # ['CryptoAsset', 'CryptoMaterial', 'CryptoObject']
     L = f.layer("CryptoObject")           # exact name or unambiguous suffix
-    L.manifest                            # {name: id_hex}
+    L.manifest                            # {name: id_hex} (a lazy read-only Mapping)
+    L.tree(depth=2)                       # the names as a tree, split on "/" and ":"
     m = L.matte(["bunny1:*", "ground"])   # numpy float32 (height, width), the data window
     m = L.matte('bunny*, "comma, inside"')  # Nuke-style list text works too
     L.pick(120, 45)                       # {'id': ..., 'name': ..., 'coverage': ..., ...}
@@ -94,6 +95,7 @@ __all__ = [
     "FormatError",
     "InputError",
     "Layer",
+    "Manifest",
     "Mattes",
     "OutputError",
     "PathPattern",
@@ -134,6 +136,38 @@ __all__ = [
     "write_exr",
     "write_layers",
 ]
+
+
+class Manifest(_Mapping):
+    """A layer's manifest (Layer.manifest): a read-only Mapping {name: id_hex}.
+
+    Lazy: ``len``, ``in`` and lookup ask the parsed C++ manifest and iteration (in name order)
+    makes one string per name as it goes, so a 250,000-name manifest costs no Python objects up
+    front. Equal to a dict with the same items; ``dict(manifest)`` copies it.
+    """
+
+    __slots__ = ("_view",)
+
+    def __init__(self, view):
+        self._view = view
+
+    def __getitem__(self, name):
+        found = self._view.find(name) if isinstance(name, str) else None
+        if found is None:
+            raise KeyError(name)
+        return found
+
+    def __contains__(self, name):
+        return isinstance(name, str) and self._view.find(name) is not None
+
+    def __len__(self):
+        return len(self._view)
+
+    def __iter__(self):
+        return iter(self._view)
+
+    def __repr__(self):
+        return "<idmatte.Manifest of %d names>" % len(self)
 
 
 def _layer_decrypt(self, *, nthreads=0):

@@ -75,7 +75,9 @@ std::vector<Command> make_table()
         step("--info", nullptr,
              { { "format", "text (default) or json (schema: see --help)" },
                { "check", "1: validate against the format rules, list every problem, exit 1 if any" },
-               { "names", "1: list every manifest name with its id, per layer (also with -v)" } },
+               { "names", "1: list every manifest name with its id, per layer (also with -v)" },
+               { "tree", "1: the names as a tree (split on / and :) with a count per node" },
+               { "tree-depth", "N: only N levels of the tree" } },
              "Describe the current input: parts, windows, layers, depth, manifests, warnings. "
              "Before the inputs (idmatte --info a.exr b.exr, as oiiotool), it describes each.",
              plan_info, run_info),

@@ -36,7 +36,8 @@ other data are written as they are.
 --info:format=json prints one object: {"file", "subimages": [{"index", "name", "nchannels",
 "tiled", "data_window", "display_window"}], "layers": [{"name", "key", "subimage", "hash",
 "conversion", "depth", "channels", "id_channel_type", "manifest": {"source" (inline, sidecar or
-none), "path", "names", "ids", with :names=1 or -v "entries": {name: id_hex}}, "data_window", "display_window", "warnings"}], "warnings", and
+none), "path", "names", "ids", with :names=1 or -v "entries": {name: id_hex}, with :tree=1 "tree":
+{"count", "children": {name: {"path", "count", "is_name", "children"}}}}, "data_window", "display_window", "warnings"}], "warnings", and
 with :check=1 "problems"}. Windows are {"x", "y", "width", "height"}; absent values are null.
 
 Exit codes: 0 ok (warnings may be printed); 1 some frames failed (the rest were written), an

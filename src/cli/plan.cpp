@@ -83,12 +83,27 @@ void plan_input(PlanState& ps, Step& step)
     ps.inputs.push_back(step.arg);
 }
 
+int tree_depth_modifier(const Step& step)
+{
+    auto it = step.mods.find("tree-depth");
+    if (it == step.mods.end())
+        return -1;
+    int depth = 0;
+    OIIO::string_view text = it->second;
+    if (!OIIO::Strutil::parse_int(text, depth) || !text.empty() || depth < 1)
+        throw Error(ErrorKind::Usage, step.name + ":tree-depth",
+                    "expected a whole number of levels, 1 or more, not '" + it->second + "'");
+    return depth;
+}
+
 void plan_info(PlanState& ps, Step& step)
 {
     need_layer_input(ps, step);
     step.text_value = word_modifier(step, "format", "text", { "text", "json" });
     step.int_value = flag_modifier(step, "check", 0);
     flag_modifier(step, "names", 0);
+    flag_modifier(step, "tree", 0);
+    tree_depth_modifier(step);
 }
 
 void plan_layer(PlanState& ps, Step& step)

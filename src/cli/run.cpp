@@ -143,6 +143,8 @@ void run_info(FrameState& st, const Step& step)
     options.check = step.int_value != 0;
     // -v adds detail, as oiiotool --info -v does: the names.
     options.names = flag_modifier(step, "names", 0) != 0 || st.options->verbosity > 1;
+    options.tree = flag_modifier(step, "tree", 0) != 0;
+    options.tree_depth = tree_depth_modifier(step);
     options.nthreads = st.options->threads;
     const FileInfo info = describe(st.open_file(), options);
     if (!info.problems.empty())

@@ -15,6 +15,8 @@ int flag_modifier(const Step& step, const char* name, int fallback);
 /// A modifier that is one of `allowed` words; `fallback` when absent. Usage error otherwise.
 std::string word_modifier(const Step& step, const char* name, const char* fallback,
                           std::initializer_list<const char*> allowed);
+/// --info:tree-depth=N, the levels of the names tree (N >= 1); -1 (all) when absent.
+int tree_depth_modifier(const Step& step);
 /// An argument as messages show it: in single quotes.
 std::string quoted_arg(const std::string& text);
 

@@ -11,6 +11,7 @@ add_library(idmatte
     layer/cache.cpp
     layer/layer.cpp
     layer/manifest.cpp
+    layer/name_tree.cpp
     layer/rank_image.cpp
     # selection: names -> ids (hashes, the list grammar, wildcard patterns)
     selection/hash.cpp

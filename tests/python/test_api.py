@@ -186,11 +186,17 @@ def test_layer_metadata_matches_truth(psyop_dir):
         assert isinstance(L.warnings, list)
 
 
-def test_manifest_is_a_copy(psyop_dir):
+def test_manifest_cannot_be_edited_through_the_layer(psyop_dir):
+    # Layer.manifest is a read-only mapping over the layer's parsed manifest (issue 22: no
+    # dict of 250,000 names up front); a caller who wants to edit takes dict() of it.
     L = idmatte.open(str(psyop_dir / "special_chars.exr")).layer("special_chars")
     m = L.manifest
-    m.clear()
-    assert len(L.manifest) > 0
+    assert not hasattr(m, "clear")
+    with pytest.raises(TypeError):
+        m["new name"] = "00000000"
+    mine = dict(m)
+    mine.clear()
+    assert len(L.manifest) == len(m) > 0
 
 
 def test_ranks_views_match_raw_channels(psyop_dir):

@@ -90,8 +90,10 @@ def test_re_rendered_file_gives_the_new_matte(tmp_path):
 
 def test_cache_stats_and_limit():
     stats = idmatte.cache_stats()
-    # The ranks cache's own counters, and the node result cache reported beside them.
-    assert set(stats) == {"decodes", "hits", "evictions", "bytes", "max_bytes", "results"}
+    # The ranks cache's own counters (manifests counted apart), and the node result cache
+    # reported beside them.
+    assert set(stats) == {"decodes", "hits", "evictions", "manifest_parses", "manifest_hits",
+                          "bytes", "max_bytes", "results"}
     assert stats["results"] == nodes.cache_stats()
     saved = stats["max_bytes"]
     try:

@@ -7,7 +7,8 @@ plain Python, numpy and OpenImageIO's Python module.
 
 Ids from names   murmur3_32, djb2, fix_exponent, hash_name, id_hex, layer_key, manifest_json,
                  bits_to_float; murmur3_32_fixed / fix_exponent_array (numpy, many names of one
-                 length), city_name / city_manifest_json (production-scale manifests) (FORMAT.md's test vectors: tests/python/test_fixtures.py)
+                 length), city_name / city_manifest_json (production-scale manifests),
+                 names_tree (names split on / and : with counts) (FORMAT.md's test vectors: tests/python/test_fixtures.py)
 Reading          read_image, crypto_attributes, layer_attributes, read_manifest, rank_channels,
                  read_layer_truth, matte_of_ids, TruthLayer / truth_layers (every layer of a file)
 Writing          CryptoLayer + crypto_part + write_exr (multi-part, several layers per part),
@@ -179,6 +180,30 @@ def city_manifest_json(count: int, extra=()) -> str:
 
 def bits_to_float(bits: int) -> float:
     return struct.unpack("<f", struct.pack("<I", bits))[0]
+
+
+def names_tree(names, depth=None):
+    """The names as a tree: {"count", "children": {part: {"path", "count", "is_name",
+    "children"}}}. Each name is split on '/' and ':' (empty parts skipped); a node's path is the
+    name up to it (the smallest in byte order when names spell it differently), its count the
+    names at or under it, is_name whether a name ends there. `depth` limits the levels."""
+    root = {"count": 0, "children": {}}
+    for name in names:
+        root["count"] += 1
+        node, level = root, 0
+        for m in re.finditer(r"[^/:]+", name):
+            if depth is not None and level == depth:
+                break
+            path = name[:m.end()]
+            child = node["children"].setdefault(
+                m.group(), {"path": path, "count": 0, "is_name": False, "children": {}})
+            if path.encode() < child["path"].encode():
+                child["path"] = path
+            child["count"] += 1
+            if not re.search(r"[^/:]", name[m.end():]):
+                child["is_name"] = True
+            node, level = child, level + 1
+    return root
 
 
 # ----------------------------------------------------------------------------------------------

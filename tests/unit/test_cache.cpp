@@ -205,3 +205,52 @@ TEST(Cache, RoiRequestsShareTheWholeDecode)
     EXPECT_ERROR_WITH(layer->ranks(OIIO::ROI(100, 110, 0, 5)), path, "CryptoObject",
                       "does not overlap");
 }
+
+TEST(Cache, ManifestsAreSharedByContentNeverByPath)
+{
+    const std::string dir = temp_dir();
+    const Scene shot = scene(16, 8, { rect("shared_hero", 0, 0, 8, 8), rect("shared_prop", 8, 0, 16, 8) });
+    const RenderResult truth = render(shot);
+    write_render(truth, shot, dir + "/f1.exr");
+    write_render(truth, shot, dir + "/f2.exr");  // the next frame: the same manifest
+    const auto& cache = Cache::shared();
+    const auto before = cache->stats();
+    const FileRef f1 = File::open(dir + "/f1.exr"), f2 = File::open(dir + "/f2.exr");
+    const Manifest& m1 = f1->layer("CryptoObject")->manifest();
+    const Manifest& m2 = f2->layer("CryptoObject")->manifest();
+    // (write_render may have read its file back: the parse can predate `before`.)
+    EXPECT_LE(cache->stats().manifest_parses, before.manifest_parses + 1);
+    EXPECT_GE(cache->stats().manifest_hits, before.manifest_hits + 1);
+    EXPECT_EQ(&m1.entries(), &m2.entries());  // one parse, shared
+    EXPECT_TRUE(m1 == m2);
+    EXPECT_EQ(m2.find_id("shared_hero"), std::optional<uint32_t>(hash_name("shared_hero")));
+
+    // f1 re-rendered with an object renamed: its manifest is parsed again, and says so.
+    const Scene renamed = scene(16, 8, { rect("shared_hero", 0, 0, 8, 8), rect("shared_prop_v2", 8, 0, 16, 8) });
+    write_render(render(renamed), renamed, dir + "/f1.exr");
+    const FileRef again = File::open(dir + "/f1.exr");
+    const Manifest& m3 = again->layer("CryptoObject")->manifest();
+    EXPECT_NE(&m3.entries(), &m1.entries());
+    EXPECT_TRUE(m3.find_id("shared_prop_v2").has_value());
+    EXPECT_FALSE(m3.find_id("shared_prop").has_value());
+    EXPECT_TRUE(m2.find_id("shared_prop").has_value());  // what f2 said is unchanged
+}
+
+TEST(Cache, ManifestOfAnotherTextIsNeverServed)
+{
+    const auto cache = Cache::create(size_t(64) << 20);
+    const auto a = cache->manifest(R"({"a":"13851a76"})");
+    const auto b = cache->manifest(R"({"a":"13851a76"})");
+    const auto c = cache->manifest(R"({"b":"13851a76"})");
+    EXPECT_EQ(a, b);
+    EXPECT_NE(a, c);
+    EXPECT_TRUE(c->manifest.find_id("b").has_value());
+    EXPECT_EQ(cache->stats().manifest_parses, 2u);
+    EXPECT_EQ(cache->stats().manifest_hits, 1u);
+    // Counted apart: a manifest is neither a rank decode nor a file open.
+    EXPECT_EQ(cache->stats().decodes, 0u);
+    EXPECT_EQ(cache->stats().hits, 0u);
+    EXPECT_ERROR_WITH((void)cache->manifest("[1]"), "manifest", "array");
+    cache->set_max_bytes(0);  // bounded: evicted like everything else
+    EXPECT_EQ(cache->bytes(), 0u);
+}

@@ -10,10 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include <sys/stat.h>
 
@@ -317,4 +320,128 @@ TEST(Manifest, ReadFileRefusesWhatIsNotARegularFile)
     EXPECT_ERROR_KIND(idmatte::Manifest::read_file(dir), idmatte::ErrorKind::Input, dir);
     EXPECT_ERROR_KIND(idmatte::Manifest::read_file(dir + "/none.json"), idmatte::ErrorKind::Input,
                       dir + "/none.json");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The lazy manifest (plain JSON: a flat list in text order, sorted on first use) against the
+// eager one (Manifest(entries): sorted at once) and against the same names behind JSON escapes
+// (the general parser).
+
+namespace {
+
+// A plain manifest with repeated names (the first id must win) and two names sharing one id.
+struct PlainCase {
+    std::string text;
+    Entries in_text_order;
+};
+
+PlainCase plain_case(int n)
+{
+    PlainCase c;
+    c.text = "{";
+    const auto add = [&c](const std::string& name, uint32_t id) {
+        if (c.text.size() > 1)
+            c.text += ", ";
+        c.text += "\"" + name + "\" : \"" + id_hex(id) + "\"";
+        c.in_text_order.push_back({ name, fix_exponent(id) });
+    };
+    std::mt19937 rng(22);
+    for (int i = 0; i < n; ++i) {
+        const std::string name = "/city/block_" + std::to_string(rng() % 50) + "/prop_"
+                                 + std::to_string(i) + "/geo";
+        add(name, hash_name(name));
+    }
+    add(c.in_text_order[3].name, 0x12345678u);  // a repeat: its first id stays
+    add("collides_a", 0x0badcafeu);
+    add("collides_b", 0x0badcafeu);
+    add("denormal", 0x00000007u);  // stored without the exponent fix
+    c.text += "}";
+    return c;
+}
+
+void expect_same_answers(const Manifest& lazy, const Manifest& eager, const Entries& names)
+{
+    for (const Manifest::Entry& e : names) {
+        EXPECT_EQ(lazy.find_id(e.name), eager.find_id(e.name)) << e.name;
+        const std::string* a = lazy.find_name(e.id);
+        const std::string* b = eager.find_name(e.id);
+        ASSERT_EQ(a == nullptr, b == nullptr);
+        if (a)
+            EXPECT_EQ(*a, *b);
+    }
+    EXPECT_FALSE(lazy.find_id("/city/nowhere").has_value());
+    std::vector<std::pair<std::string, uint32_t>> visited_lazy, visited_eager;
+    lazy.for_each([&](std::string_view n, uint32_t id) { visited_lazy.emplace_back(n, id); });
+    eager.for_each([&](std::string_view n, uint32_t id) { visited_eager.emplace_back(n, id); });
+    std::sort(visited_lazy.begin(), visited_lazy.end());
+    std::sort(visited_eager.begin(), visited_eager.end());
+    EXPECT_EQ(visited_lazy, visited_eager);
+    EXPECT_EQ(lazy.size(), eager.size());
+    EXPECT_EQ(lazy.empty(), eager.empty());
+    EXPECT_TRUE(lazy.entries() == eager.entries());  // iteration order: by name
+    EXPECT_EQ(lazy.collisions(), eager.collisions());
+    EXPECT_TRUE(lazy == eager);
+    EXPECT_EQ(lazy.to_json(), eager.to_json());
+}
+
+}  // namespace
+
+TEST(LazyManifest, SameAnswersAsTheEagerOne)
+{
+    const PlainCase c = plain_case(3000);
+    std::vector<std::string> warnings;
+    // Lookups first: they must not need the sorted form, and must agree before and after it.
+    const Manifest lazy = parse_ok(c.text, &warnings);
+    const std::string repeated = c.in_text_order[3].name;
+    EXPECT_EQ(lazy.find_id(repeated), std::optional<uint32_t>(hash_name(repeated)));
+    EXPECT_EQ(lazy.find_id("denormal"), std::optional<uint32_t>(0x00800007u));
+    const Manifest eager(c.in_text_order);
+    expect_same_answers(lazy, eager, c.in_text_order);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("lists 1 name(s) more than once"), std::string::npos) << warnings[0];
+    ASSERT_EQ(lazy.collisions().size(), 1u);
+    EXPECT_EQ(lazy.collisions()[0], (std::vector<std::string>{ "collides_a", "collides_b" }));
+
+    // The same names spelled with escapes go through the general parser: same answers.
+    std::string escaped = c.text;
+    for (size_t at = escaped.find("/city"); at != std::string::npos; at = escaped.find("/city", at + 3))
+        escaped.replace(at, 1, "\\/");
+    const Manifest general = parse_ok(escaped);
+    expect_same_answers(general, eager, c.in_text_order);
+}
+
+TEST(LazyManifest, FirstUseFromManyThreadsSortsOnce)
+{
+    const PlainCase c = plain_case(20000);
+    const Manifest eager(c.in_text_order);
+    for (int round = 0; round < 3; ++round) {
+        const Manifest lazy = parse_ok(c.text);
+        std::vector<std::thread> threads;
+        std::atomic<int> wrong{ 0 };
+        for (int t = 0; t < 4; ++t)
+            threads.emplace_back([&, t] {
+                const bool ok = t % 2 ? lazy.entries() == eager.entries()
+                                      : lazy.find_name(c.in_text_order[100].id) != nullptr
+                                            && lazy.size() == eager.size();
+                wrong += !ok;
+            });
+        for (auto& th : threads)
+            th.join();
+        EXPECT_EQ(wrong.load(), 0);
+    }
+}
+
+TEST(LazyManifest, PlainEdgeCases)
+{
+    EXPECT_TRUE(parse_ok("{}").empty());
+    EXPECT_TRUE(parse_ok(" { } ").empty());
+    EXPECT_EQ(parse_ok("{\"a\":\"13851a76\"}").find_id("a"), std::optional<uint32_t>(0x13851a76u));
+    // Trailing garbage, a missing brace, a short id: not plain, and the general parser's
+    // answers (and warnings) stay what they were.
+    std::vector<std::string> w;
+    EXPECT_EQ(parse_ok("{\"a\":\"13851a76\"} x", &w).find_id("a"), std::optional<uint32_t>(0x13851a76u));
+    EXPECT_FALSE(w.empty());
+    w.clear();
+    EXPECT_FALSE(parse_ok("{\"a\":\"13851a7\", \"b\":\"13851a76\"}", &w).find_id("a").has_value());
+    EXPECT_TRUE(any_contains(w, "not 8 hex digits"));
 }

@@ -2,8 +2,8 @@
 #pragma once
 
 /// @file cache.h
-/// One bounded cache of what is expensive to make again: opened files (their headers and, once
-/// parsed, their manifests) and decoded ranks. Like OpenImageIO's shared ImageCache, one
+/// One bounded cache of what is expensive to make again: opened files (their headers), parsed
+/// manifests and decoded ranks. Like OpenImageIO's shared ImageCache, one
 /// process-wide instance (Cache::shared()) serves every front end, so the CLI, Python and the
 /// nodes never decode one layer twice while it fits.
 ///
@@ -13,6 +13,9 @@
 /// - Keyed by file identity (path, size, modification and change time, inode, device; see
 ///   FileIdentity) plus the layer and region: a file re-rendered at the same path is a new key,
 ///   decoded again and never mixed with the old one, whose entries are dropped when it is seen.
+/// - Manifests are keyed by their bytes (a hash, then the bytes compared), never by path: the
+///   frames of a shot carry one manifest and share one parse; a re-rendered frame whose
+///   manifest changed is parsed again.
 /// - Concurrent requests for one key make it once: the others wait for the first and share its
 ///   result (or its error).
 /// - Thread-safe. The LRU, the byte limit and the waiting are LruCache's (lru_cache.h), which
@@ -25,6 +28,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace idmatte {
 
@@ -52,6 +56,16 @@ public:
     /// decodes or waits for a decode; counts a hit when found).
     std::shared_ptr<const RankImage> find_ranks(const std::string& key);
 
+    /// A parsed manifest and the warnings of its parse (each starting ": manifest", for the
+    /// caller to prefix with its context).
+    struct ParsedManifest {
+        Manifest manifest;
+        std::vector<std::string> warnings;
+    };
+    /// Manifest::parse(json) through the cache: the same result for the same bytes, parsed
+    /// once. Throws Error as Manifest::parse does (nothing is cached then).
+    std::shared_ptr<const ParsedManifest> manifest(const std::string& json);
+
     /// The limit in bytes; lowering it evicts at once.
     void set_max_bytes(size_t max_bytes);
     size_t max_bytes() const;
@@ -62,6 +76,8 @@ public:
         uint64_t decodes = 0;    ///< values made (rank decodes and file opens)
         uint64_t hits = 0;       ///< requests served from the cache (or by waiting for a maker)
         uint64_t evictions = 0;  ///< entries dropped to stay under the limit
+        uint64_t manifest_parses = 0;  ///< manifests parsed (not in decodes)
+        uint64_t manifest_hits = 0;    ///< manifests served parsed (not in hits)
     };
     Stats stats() const;
     /// Drop every entry (values in use stay valid) and reset the stats.

@@ -8,6 +8,7 @@
 /// returns it as a dict.
 
 #include <idmatte/file.h>
+#include <idmatte/name_tree.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -43,6 +44,8 @@ struct LayerSummary {
     std::vector<std::string> warnings;  ///< Layer::warnings()
     /// With DescribeOptions::names: every manifest name and its id, in manifest order.
     std::vector<Manifest::Entry> entries;
+    /// With DescribeOptions::tree: the names as a tree (name_tree.h).
+    NameTree tree;
 };
 
 struct FileInfo {
@@ -52,6 +55,7 @@ struct FileInfo {
     std::vector<std::string> warnings;  ///< File::warnings()
     bool checked = false;               ///< described with DescribeOptions::check
     bool named = false;                 ///< described with DescribeOptions::names
+    bool treed = false;                 ///< described with DescribeOptions::tree
     /// With check: the file's warnings, then every layer's validate() problems.
     std::vector<std::string> problems;
 };
@@ -62,6 +66,9 @@ struct DescribeOptions {
     /// List every manifest name with its id (LayerSummary::entries): how a user finds the
     /// names to put in a list.
     bool names = false;
+    /// The names as a tree (LayerSummary::tree), `tree_depth` levels deep (< 0: all).
+    bool tree = false;
+    int tree_depth = -1;
     int nthreads = 0;
 };
 
@@ -71,14 +78,17 @@ FileInfo describe(const File& file, const DescribeOptions& options = {});
 
 /// Lines for people: a summary line, one per part, a few per layer, warnings, and with a check
 /// the problems and a verdict ("check: OK" or "check: N problem(s)"). Named: under each layer's
-/// manifest line, one line per name: its id in hex, two spaces, the name. Ends with a newline.
+/// manifest line, one line per name: its id in hex, two spaces, the name. Treed: a "tree:"
+/// line, then one line per node, indented two spaces a level: its name and "(count)".
+/// Ends with a newline.
 std::string to_text(const FileInfo& info);
 
 /// One JSON object: {"file", "subimages": [{"index", "name", "nchannels", "tiled",
 /// "data_window", "display_window"}], "layers": [{"name", "key", "subimage", "hash",
 /// "conversion", "depth", "channels", "id_channel_type", "manifest": {"source", "path",
 /// "names", "ids"}, "data_window", "display_window", "warnings"}], "warnings", and when checked
-/// "problems"}; when named each manifest also holds "entries": {name: id_hex}. Windows are {"x", "y", "width", "height"}; absent values are null. `indent` < 0
+/// "problems"}; when named each manifest also holds "entries": {name: id_hex}; when treed
+/// "tree": {"count", "children": {name: {"path", "count", "is_name", "children": {...}}}}. Windows are {"x", "y", "width", "height"}; absent values are null. `indent` < 0
 /// writes one line. Bytes that are not UTF-8 are replaced (U+FFFD).
 std::string to_json(const FileInfo& info, int indent = 2);
 

@@ -65,13 +65,39 @@ bool parse_rank_channel(std::string_view channel, std::string_view layer, int& g
     return component >= 0;
 }
 
+// Sets the field of a cryptomatte/<key>/<field> attribute; other fields are ignored.
+void set_layer_field(LayerInfo& info, const std::string& field, std::string value)
+{
+    if (field == "name")
+        info.name = std::move(value);
+    else if (field == "hash")
+        info.hash_name = std::move(value);
+    else if (field == "conversion")
+        info.conversion = std::move(value);
+    else if (field == "manifest")
+        info.inline_manifest = std::move(value);
+    else if (field == "manif_file")
+        info.sidecar = std::move(value);
+}
+
 // The layers one part's cryptomatte/<key>/<field> attributes declare, by key (their rank
-// channels not yet resolved).
+// channels not yet resolved). The part's attributes in `bulk` (read past OIIO: the manifests,
+// which OIIO's spec does not hold) are taken as if they were in the spec; they are moved from.
 std::map<std::string, LayerInfo> declared_layers(const std::string& path,
                                                  const OIIO::ImageSpec& spec, int subimage,
+                                                 std::vector<BulkString>& bulk,
                                                  std::vector<std::string>& warnings)
 {
     std::map<std::string, LayerInfo> by_key;
+    const auto take = [&](std::string_view attr, std::string value) {
+        std::string key, field;
+        if (!split_crypto_attribute(attr, key, field))
+            return;
+        LayerInfo& info = by_key[key];
+        info.key = key;
+        info.subimage = subimage;
+        set_layer_field(info, field, std::move(value));
+    };
     for (const OIIO::ParamValue& p : spec.extra_attribs) {
         std::string key, field;
         if (!split_crypto_attribute(p.name().string(), key, field))
@@ -81,21 +107,11 @@ std::map<std::string, LayerInfo> declared_layers(const std::string& path,
                                + " is not a string; ignored");
             continue;
         }
-        LayerInfo& info = by_key[key];
-        info.key = key;
-        info.subimage = subimage;
-        const std::string value = p.get_string();
-        if (field == "name")
-            info.name = value;
-        else if (field == "hash")
-            info.hash_name = value;
-        else if (field == "conversion")
-            info.conversion = value;
-        else if (field == "manifest")
-            info.inline_manifest = value;
-        else if (field == "manif_file")
-            info.sidecar = value;
+        take(p.name().string(), p.get_string());
     }
+    for (BulkString& b : bulk)
+        if (b.part == subimage)
+            take(b.name, std::move(b.value));
     return by_key;
 }
 
@@ -149,13 +165,14 @@ bool has_rank_like_channels(const OIIO::ImageSpec& spec)
 std::vector<LayerRef> discover_layers(const std::string& path,
                                       const std::vector<OIIO::ImageSpec>& specs,
                                       const FileIdentity& identity,
-                                      std::vector<std::string>& warnings)
+                                      std::vector<std::string>& warnings,
+                                      std::vector<BulkString> bulk)
 {
     std::vector<LayerInfo> infos;
     bool rank_like_channels = false;
     for (int s = 0; s < int(specs.size()); ++s) {
         const OIIO::ImageSpec& spec = specs[size_t(s)];
-        for (auto& [key, info] : declared_layers(path, spec, s, warnings)) {
+        for (auto& [key, info] : declared_layers(path, spec, s, bulk, warnings)) {
             if (info.name.empty()) {
                 warnings.push_back(path + ": metadata cryptomatte/" + key
                                    + " has no name; ignored");

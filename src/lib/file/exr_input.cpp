@@ -1,15 +1,14 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-// Opening EXR files: the OpenEXR-only reader and the up-front checks of what OpenEXR 3.1's header
-// reader would trip over (allocations a header declares, undefined channel types).
+// Opening EXR files: one walk of the headers (the up-front checks of what OpenEXR 3.1's header
+// reader would trip over, and the manifests read in bulk), then the OpenEXR-only reader; the
+// offset tables checked for a copy cut short.
 #include "exr_input_pvt.h"
 
 #include <idmatte/error.h>
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfMultiPartInputFile.h>
 #include <OpenEXR/openexr.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -26,21 +25,6 @@ std::string roi_text(const OIIO::ROI& r)
            + std::to_string(r.ybegin) + "," + std::to_string(r.yend) + ")";
 }
 
-
-std::unique_ptr<OIIO::ImageInput> open_exr(const std::string& path, std::string& error)
-{
-    auto in = OIIO::ImageInput::create("openexr");
-    if (!in) {
-        error = OIIO::geterror();
-        return nullptr;
-    }
-    OIIO::ImageSpec spec;
-    if (!in->open(path, spec)) {
-        error = in->geterror();
-        return nullptr;
-    }
-    return in;
-}
 
 namespace {
 
@@ -92,6 +76,13 @@ public:
         return true;
     }
 
+    /// `n` bytes at `pos`, in one read.
+    bool string_at(uint64_t pos, uint64_t n, std::string& value)
+    {
+        value.resize(size_t(n));
+        return read(pos, value.data(), n);
+    }
+
 private:
     bool read(uint64_t pos, void* dst, uint64_t n)
     {
@@ -104,19 +95,83 @@ private:
     uint64_t m_size = 0;
 };
 
-// OpenEXR 3.1 allocates a string, opaque or manifest attribute at the size the header declares
-// (up to 2 GiB), and a preview at the width x height it declares, before reading a byte of it:
-// a 1.5 KB file can cost gigabytes. Walk the headers with OpenEXR's rules and refuse a value
-// that would run past the end of the file. Anything else malformed is left for OpenEXR.
+// Steps `pos` over a channel list (each channel: name, then type, pLinear, 3 reserved, x and
+// y sampling) and throws Error for a pixel type OpenEXR does not define: OpenImageIO 2.4 aborts
+// on those (an assertion in TypeDesc_from_ImfPixelType). False when the list is cut short.
+bool walk_channel_list(const std::string& path, HeaderBytes& bytes, int part, uint64_t& pos)
+{
+    std::string channel;
+    for (;;) {
+        if (!bytes.name_at(pos, channel))
+            return false;
+        pos += channel.size() + 1;
+        if (channel.empty())
+            return true;
+        int32_t pixel_type;
+        if (bytes.int_at(pos, pixel_type) && (pixel_type < 0 || pixel_type > 2))
+            throw Error(ErrorKind::Format, path,
+                        "part " + std::to_string(part) + ", channel " + in_quotes(channel)
+                            + " has undefined pixel type " + std::to_string(pixel_type)
+                            + " (the file is corrupt)");
+        pos += 16;
+    }
+}
+
+// The type name the reader is shown instead of "string" for the attributes idmatte reads
+// itself: as long as "string" (nothing after it moves), and a type no OpenEXR defines, so
+// OpenEXR 3.1 reads the value as an opaque blob, in one read, and OpenImageIO skips it.
+constexpr std::string_view hidden_type = "hidden";
+
+// A manifest attribute: "cryptomatte/<key>/manifest", maybe behind the "exr/" some writers add.
+bool is_manifest_attribute(std::string_view name)
+{
+    if (name.substr(0, 4) == "exr/")
+        name.remove_prefix(4);
+    const size_t slash = name.rfind('/');
+    return name.substr(0, 12) == "cryptomatte/" && slash > 12
+           && name.substr(slash) == "/manifest";
+}
+
+// A file read through its proxy with the type names at `hidden` replaced by hidden_type.
+class HiddenTypesFile final : public OIIO::Filesystem::IOFile {
+public:
+    HiddenTypesFile(const std::string& path, std::vector<uint64_t> hidden)
+        : IOFile(path, Read), m_hidden(std::move(hidden))
+    {
+    }
+    size_t read(void* buf, size_t size) override
+    {
+        const size_t n = pread(buf, size, m_pos);
+        m_pos += int64_t(n);
+        return n;
+    }
+    size_t pread(void* buf, size_t size, int64_t offset) override
+    {
+        const size_t n = IOFile::pread(buf, size, offset);
+        const uint64_t begin = uint64_t(offset), end = begin + n;
+        for (uint64_t at : m_hidden)
+            for (uint64_t i = std::max(at, begin); i < std::min(at + hidden_type.size(), end); ++i)
+                static_cast<char*>(buf)[i - begin] = hidden_type[i - at];
+        return n;
+    }
+
+private:
+    std::vector<uint64_t> m_hidden;
+};
+
 }  // namespace
 
-uint64_t refuse_header_sizes_past_the_end(const std::string& path)
+// Walks the headers with OpenEXR 3.1's rules: it allocates a string, opaque or manifest
+// attribute at the size the header declares (up to 2 GiB), and a preview at the width x height
+// it declares, before reading a byte of it, so a value past the end of the file is refused here.
+ExrHeaderScan scan_exr_headers(const std::string& path, bool read_manifests)
 {
+    ExrHeaderScan scan;
     HeaderBytes bytes(path);
     const uint64_t size = bytes.size();
     int32_t magic, version;
     if (!bytes.int_at(0, magic) || magic != 20000630 || !bytes.int_at(4, version))
-        return 0;  // not OpenEXR: OpenEXR says so
+        return scan;  // not OpenEXR: OpenEXR says so
     const bool multipart = (version & 0x1000) != 0;
     const auto past_the_end = [&](const std::string& attr, const std::string& type, uint64_t need,
                                   uint64_t at) {
@@ -127,34 +182,31 @@ uint64_t refuse_header_sizes_past_the_end(const std::string& path)
     };
     uint64_t pos = 8;
     std::string name, type;
-    for (;;) {  // each part's header
-        if (multipart && bytes.name_at(pos, name) && name.empty())
-            return pos + 1;  // the empty header that ends the list
+    for (int part = 0;; ++part) {  // each part's header
+        if (multipart && bytes.name_at(pos, name) && name.empty()) {
+            scan.table = pos + 1;  // past the empty header that ends the list
+            return scan;
+        }
         for (;;) {  // each attribute
             if (!bytes.name_at(pos, name))
-                return 0;
+                return scan;
             pos += name.size() + 1;
             if (name.empty())
                 break;
             int32_t declared;
             if (!bytes.name_at(pos, type) || !bytes.int_at(pos + type.size() + 1, declared) || declared < 0)
-                return 0;
+                return scan;
+            const uint64_t type_at = pos;
             pos += type.size() + 1 + 4;
             if (auto fixed = fixed_value_sizes().find(type); fixed != fixed_value_sizes().end()) {
                 pos += fixed->second;
             } else if (type == "chlist") {
-                for (;;) {  // channel name, then type, pLinear, 3 reserved, x and y sampling
-                    if (!bytes.name_at(pos, name))
-                        return 0;
-                    pos += name.size() + 1;
-                    if (name.empty())
-                        break;
-                    pos += 16;
-                }
+                if (!walk_channel_list(path, bytes, part, pos))
+                    return scan;
             } else if (type == "preview") {
                 int32_t w, h;
                 if (!bytes.int_at(pos, w) || !bytes.int_at(pos + 4, h) || w < 0 || h < 0)
-                    return 0;
+                    return scan;
                 const uint64_t pixels = uint64_t(w) * uint64_t(h) * 4;
                 if (pos + 8 + pixels > size)
                     past_the_end(name, type, pixels + 8, pos);
@@ -162,12 +214,49 @@ uint64_t refuse_header_sizes_past_the_end(const std::string& path)
             } else {
                 if (pos + uint64_t(declared) > size)
                     past_the_end(name, type, uint64_t(declared), pos);
+                if (type == "string" && is_manifest_attribute(name)) {
+                    BulkString manifest{ part, name, {} };
+                    if (read_manifests && !bytes.string_at(pos, uint64_t(declared), manifest.value))
+                        return scan;
+                    scan.manifests.push_back(std::move(manifest));
+                    scan.hidden_types.push_back(type_at);
+                }
                 pos += uint64_t(declared);
             }
         }
-        if (!multipart)
-            return pos;
+        if (!multipart) {
+            scan.table = pos;
+            return scan;
+        }
     }
+}
+
+ExrReader open_exr(const std::string& path, const ExrHeaderScan& scan, std::string& error)
+{
+    ExrReader reader;
+    reader.in = OIIO::ImageInput::create("openexr");
+    if (!reader.in) {
+        error = OIIO::geterror();
+        return {};
+    }
+    reader.proxy = std::make_unique<HiddenTypesFile>(path, scan.hidden_types);
+    if (!reader.proxy->opened()) {
+        error = "cannot open the file";
+        return {};
+    }
+    OIIO::ImageSpec config, spec;
+    OIIO::Filesystem::IOProxy* proxy = reader.proxy.get();
+    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+    if (!reader.in->open(path, spec, config)) {
+        error = reader.in->geterror();
+        return {};
+    }
+    return reader;
+}
+
+ExrReader open_exr(const std::string& path, std::string& error)
+{
+    return open_exr(path, scan_exr_headers(path, false), error);
 }
 
 namespace {
@@ -227,36 +316,6 @@ std::string truncation_problem(const std::string& path, uint64_t table)
     }
     exr_finish(&ctx);
     return chunks.empty() ? std::string() : offset_table_problem(path, table, chunks);
-}
-
-// OpenImageIO 2.4 aborts (an assertion in TypeDesc_from_ImfPixelType) on a channel whose pixel
-// type OpenEXR's multi-part reader lets through but does not define. Read the headers with
-// OpenEXR first and refuse such a file with a message; any other problem is left for OIIO to
-// report as it always has.
-void refuse_undefined_channel_types(const std::string& path)
-{
-    std::string bad;
-    try {
-        Imf::MultiPartInputFile in(path.c_str());
-        for (int part = 0; part < in.parts() && bad.empty(); ++part)
-            for (auto it = in.header(part).channels().begin();
-                 it != in.header(part).channels().end(); ++it) {
-                // Copied as bits: loading an enum outside its values is itself undefined.
-                static_assert(sizeof(Imf::PixelType) == sizeof(int), "PixelType is an int");
-                int t;
-                std::memcpy(&t, &it.channel().type, sizeof t);
-                if (t != Imf::UINT && t != Imf::HALF && t != Imf::FLOAT) {
-                    bad = "part " + std::to_string(part) + ", channel " + in_quotes(it.name())
-                          + " has undefined pixel type " + std::to_string(int(t))
-                          + " (the file is corrupt)";
-                    break;
-                }
-            }
-    } catch (const std::exception&) {
-        return;  // OIIO's open reports it
-    }
-    if (!bad.empty())
-        throw Error(ErrorKind::Format, path, bad);
 }
 
 }  // namespace idmatte::pvt

@@ -17,8 +17,6 @@ namespace idmatte {
 
 using pvt::in_quotes;
 using pvt::open_exr;
-using pvt::refuse_header_sizes_past_the_end;
-using pvt::refuse_undefined_channel_types;
 
 // --------------------------------------------------------------------------------------------
 // File
@@ -33,14 +31,16 @@ FileRef File::open(const std::string& path)
     file->m_path = path;
     // The identity is taken before and after the headers are read: when they differ, the file
     // was being replaced meanwhile and the headers may belong to either version, so read again.
+    // The manifests are read by the header walk, in one read each, and hidden from OIIO's reader
+    // (exr_input_pvt.h says why).
+    pvt::ExrHeaderScan scan;
     for (int attempt = 0;; ++attempt) {
         file->m_identity = FileIdentity::of(path);
         file->m_specs.clear();
         file->m_warnings.clear();
-        const uint64_t table = refuse_header_sizes_past_the_end(path);
-        refuse_undefined_channel_types(path);
+        scan = pvt::scan_exr_headers(path, true);
         std::string err;
-        auto in = open_exr(path, err);
+        auto in = open_exr(path, scan, err);
         if (!in)
             throw Error(::access(path.c_str(), R_OK) == 0 ? ErrorKind::Format : ErrorKind::Input, path, "cannot open: "
                                   + (err.empty() ? std::string("not an OpenEXR file") : err));
@@ -49,7 +49,7 @@ FileRef File::open(const std::string& path)
         in->geterror();  // seeking past the last subimage sets an error we expect
         if (file->m_specs.empty())
             throw Error(ErrorKind::Format, path, "cannot read the header");
-        if (std::string cut = pvt::truncation_problem(path, table); !cut.empty())
+        if (std::string cut = pvt::truncation_problem(path, scan.table); !cut.empty())
             file->m_warnings.push_back(path + ": " + cut);
         if (FileIdentity::of(path) == file->m_identity)
             break;
@@ -57,7 +57,8 @@ FileRef File::open(const std::string& path)
             throw Error(ErrorKind::Input, path, "keeps changing while its headers are read; try again");
     }
 
-    file->m_layers = pvt::discover_layers(path, file->m_specs, file->m_identity, file->m_warnings);
+    file->m_layers = pvt::discover_layers(path, file->m_specs, file->m_identity, file->m_warnings,
+                                           std::move(scan.manifests));
     return file;
 }
 

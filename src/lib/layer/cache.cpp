@@ -7,6 +7,7 @@
 #include <idmatte/error.h>
 #include <idmatte/lru_cache.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <mutex>
 #include <unordered_map>
@@ -15,12 +16,12 @@ namespace idmatte {
 
 namespace {
 
-// Headers are small; a parsed manifest costs a few times its JSON text.
+// Headers are small, but hold the manifests' JSON text; parsed manifests are counted apart.
 size_t estimated_bytes(const File& file)
 {
     size_t bytes = 4096 * file.specs().size();
     for (const LayerRef& l : file.layers())
-        bytes += 256 + 3 * l->info().inline_manifest.size();
+        bytes += 256 + l->info().inline_manifest.size();
     return bytes;
 }
 
@@ -44,6 +45,9 @@ struct Cache::Impl {
     LruCache<std::shared_ptr<const void>> values;
     std::mutex mutex;  // guards file_of_path
     std::unordered_map<std::string, std::string> file_of_path;  // path -> fingerprint last seen
+    // Manifests share `values` (one byte limit) but are counted apart from decodes and hits;
+    // stats() subtracts them from the LruCache's counts.
+    std::atomic<uint64_t> manifest_parses{ 0 }, manifest_hits{ 0 };
 };
 
 Cache::Cache(size_t max_bytes) : m_impl(std::make_unique<Impl>(max_bytes)) {}
@@ -100,6 +104,38 @@ Cache::ranks(const std::string& file, const std::string& key,
     return std::static_pointer_cast<const RankImage>(value);
 }
 
+namespace {
+// A manifest cached under its key: its bytes, to tell two texts of one hash apart.
+struct CachedManifest : Cache::ParsedManifest {
+    std::shared_ptr<const std::string> json;  // shared with a plain manifest
+};
+}  // namespace
+
+std::shared_ptr<const Cache::ParsedManifest> Cache::manifest(const std::string& json)
+{
+    const auto parse = [&json] {
+        auto m = std::make_shared<CachedManifest>();
+        m->json = std::make_shared<const std::string>(json);
+        m->manifest = Manifest::parse(m->json, "", &m->warnings);
+        return m;
+    };
+    // Keyed by content, never by path: a re-rendered frame with another manifest is another key.
+    const std::string key = "manifest\n" + std::to_string(json.size()) + "\n"
+                            + std::to_string(std::hash<std::string>()(json));
+    bool parsed = false;
+    auto value = m_impl->values.get(key, [&] {
+        std::shared_ptr<const CachedManifest> m = parse();
+        parsed = true;
+        // The text, its flat index, and the sorted entries once they are asked for.
+        return LruCache<std::shared_ptr<const void>>::Made{ std::move(m), 3 * json.size() + 256 };
+    });
+    ++(parsed ? m_impl->manifest_parses : m_impl->manifest_hits);
+    auto cached = std::static_pointer_cast<const CachedManifest>(value);
+    if (*cached->json != json)
+        return parse();  // another text of the same hash and size: parsed, not cached
+    return cached;
+}
+
 std::shared_ptr<const RankImage> Cache::find_ranks(const std::string& key)
 {
     return std::static_pointer_cast<const RankImage>(m_impl->values.find("ranks\n" + key));
@@ -113,10 +149,13 @@ size_t Cache::bytes() const { return m_impl->values.bytes(); }
 
 Cache::Stats Cache::stats() const
 {
-    const auto s = m_impl->values.stats();
+    // The manifest counts first: they are bumped after the LruCache's, so never exceed them.
     Stats out;
-    out.decodes = s.made;
-    out.hits = s.hits;
+    out.manifest_parses = m_impl->manifest_parses;
+    out.manifest_hits = m_impl->manifest_hits;
+    const auto s = m_impl->values.stats();
+    out.decodes = s.made - out.manifest_parses;
+    out.hits = s.hits - out.manifest_hits;
     out.evictions = s.evictions;
     return out;
 }
@@ -124,6 +163,8 @@ Cache::Stats Cache::stats() const
 void Cache::clear()
 {
     m_impl->values.clear();
+    m_impl->manifest_parses = 0;
+    m_impl->manifest_hits = 0;
     std::lock_guard<std::mutex> lock(m_impl->mutex);
     m_impl->file_of_path.clear();
 }

@@ -178,10 +178,14 @@ void Layer::load_manifest() const
             return;
         }
     } else if (!m_info.inline_manifest.empty()) {
+        // Through the cache, by content: the frames of a sequence share one parse.
         try {
-            m_manifest = Manifest::parse(m_info.inline_manifest, ctx, &m_manifest_warnings);
+            auto parsed = Cache::shared()->manifest(m_info.inline_manifest);
+            m_manifest = parsed->manifest;
+            for (const std::string& w : parsed->warnings)
+                m_manifest_warnings.push_back(ctx + w);
         } catch (const Error& e) {
-            m_manifest_warnings.push_back(std::string(e.what()) + "; names are still hashed");
+            m_manifest_warnings.push_back(ctx + ": " + e.message() + "; names are still hashed");
         }
     } else {
         return;
@@ -295,7 +299,7 @@ std::string decode_failure(const std::string& path, const char* what)
 {
     std::string cut;
     try {
-        cut = pvt::truncation_problem(path, pvt::refuse_header_sizes_past_the_end(path));
+        cut = pvt::truncation_problem(path, pvt::scan_exr_headers(path, false).table);
     } catch (const std::exception&) {
         // the header cannot be walked either: OpenEXR's words are all there is
     }

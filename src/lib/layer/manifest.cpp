@@ -6,6 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <climits>
+#include <cstdint>
+#include <mutex>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,29 +18,155 @@
 
 namespace idmatte {
 
-Manifest::Manifest(std::vector<Entry> entries)
+// The sorted form, built once: eagerly from entries, or on first use from a plain manifest.
+struct Manifest::Sorted {
+    std::once_flag once;
+    std::atomic<bool> ready{ false };
+    std::vector<Entry> by_name;    // sorted by name, unique names
+    std::vector<uint32_t> by_id;   // indices into by_name, sorted by (id, name)
+
+    void build(std::vector<Entry> entries)
+    {
+        // Stable sort keeps the first occurrence of a name first, then unique() drops the rest.
+        std::stable_sort(entries.begin(), entries.end(),
+                         [](const Entry& a, const Entry& b) { return a.name < b.name; });
+        entries.erase(std::unique(entries.begin(), entries.end(),
+                                  [](const Entry& a, const Entry& b) { return a.name == b.name; }),
+                      entries.end());
+        by_name = std::move(entries);
+        by_id.resize(by_name.size());
+        std::iota(by_id.begin(), by_id.end(), 0u);
+        std::sort(by_id.begin(), by_id.end(), [this](uint32_t a, uint32_t b) {
+            return by_name[a].id != by_name[b].id ? by_name[a].id < by_name[b].id : a < b;
+        });
+        ready.store(true);
+    }
+};
+
+// A plain manifest: its JSON, its distinct names in text order (the first id of each), a hash
+// table of indices + 1 into them (0: an empty slot), and its collisions.
+struct Manifest::Plain {
+    std::shared_ptr<const std::string> text;
+    std::vector<PlainEntry> entries;
+    std::vector<uint32_t> slots;
+    std::vector<std::vector<std::string>> collisions;
+
+    std::string_view name(const PlainEntry& e) const
+    {
+        return std::string_view(*text).substr(size_t(e.offset), e.length);
+    }
+    size_t index(std::vector<PlainEntry> in_text_order);
+};
+
+Manifest::Manifest() : m_sorted(std::make_shared<Sorted>())
 {
-    // Stable sort keeps the first occurrence of a name first, then unique() drops the rest.
-    std::stable_sort(entries.begin(), entries.end(),
-                     [](const Entry& a, const Entry& b) { return a.name < b.name; });
-    entries.erase(std::unique(entries.begin(), entries.end(),
-                              [](const Entry& a, const Entry& b) { return a.name == b.name; }),
-                  entries.end());
-    m_by_name = std::move(entries);
-    m_by_id.resize(m_by_name.size());
-    std::iota(m_by_id.begin(), m_by_id.end(), 0u);
-    std::sort(m_by_id.begin(), m_by_id.end(), [this](uint32_t a, uint32_t b) {
-        return m_by_name[a].id != m_by_name[b].id ? m_by_name[a].id < m_by_name[b].id : a < b;
+    std::call_once(m_sorted->once, [this] { m_sorted->build({}); });
+}
+
+Manifest::Manifest(std::vector<Entry> entries) : m_sorted(std::make_shared<Sorted>())
+{
+    std::call_once(m_sorted->once, [&] { m_sorted->build(std::move(entries)); });
+}
+
+const Manifest::Sorted& Manifest::sorted() const
+{
+    std::call_once(m_sorted->once, [this] {
+        std::vector<Entry> entries;
+        if (m_plain) {
+            entries.reserve(m_plain->entries.size());
+            for (const PlainEntry& e : m_plain->entries)
+                entries.push_back({ std::string(m_plain->name(e)), e.id });
+        }
+        m_sorted->build(std::move(entries));
     });
+    return *m_sorted;
+}
+
+size_t Manifest::size() const { return m_plain ? m_plain->entries.size() : sorted().by_name.size(); }
+
+bool Manifest::empty() const { return m_plain ? m_plain->entries.empty() : sorted().by_name.empty(); }
+
+const std::vector<Manifest::Entry>& Manifest::entries() const { return sorted().by_name; }
+
+const Manifest::PlainEntry* Manifest::find_plain(std::string_view name) const
+{
+    const size_t mask = m_plain->slots.size() - 1;
+    for (size_t slot = std::hash<std::string_view>()(name) & mask;; slot = (slot + 1) & mask) {
+        const uint32_t index = m_plain->slots[slot];
+        if (index == 0)
+            return nullptr;
+        const PlainEntry& e = m_plain->entries[index - 1];
+        if (e.length == name.size() && m_plain->name(e) == name)
+            return &e;
+    }
+}
+
+// Keeps the first of each name (as parsing always did) in a hash table at most half full, then
+// finds the ids two names share by sorting (id, index) pairs: no name is copied or sorted.
+// Returns how many names were repeats.
+size_t Manifest::Plain::index(std::vector<PlainEntry> in_text_order)
+{
+    size_t size = 16;
+    while (size < 2 * in_text_order.size())
+        size *= 2;
+    slots.assign(size, 0);
+    entries.reserve(in_text_order.size());
+    size_t repeats = 0;
+    for (const PlainEntry& e : in_text_order) {
+        const std::string_view n = name(e);
+        size_t slot = std::hash<std::string_view>()(n) & (size - 1);
+        while (slots[slot] != 0 && name(entries[slots[slot] - 1]) != n)
+            slot = (slot + 1) & (size - 1);
+        if (slots[slot] != 0) {
+            ++repeats;
+            continue;
+        }
+        entries.push_back(e);
+        slots[slot] = uint32_t(entries.size());
+    }
+    std::vector<uint64_t> by_id(entries.size());
+    for (size_t i = 0; i < entries.size(); ++i)
+        by_id[i] = uint64_t(entries[i].id) << 32 | i;
+    std::sort(by_id.begin(), by_id.end());
+    for (size_t i = 0; i < by_id.size();) {
+        size_t j = i + 1;
+        while (j < by_id.size() && by_id[j] >> 32 == by_id[i] >> 32)
+            ++j;
+        if (j - i > 1) {
+            std::vector<std::string> names;
+            for (size_t k = i; k < j; ++k)
+                names.emplace_back(name(entries[uint32_t(by_id[k])]));
+            std::sort(names.begin(), names.end());
+            collisions.push_back(std::move(names));
+        }
+        i = j;
+    }
+    return repeats;
 }
 
 std::optional<uint32_t> Manifest::find_id(std::string_view name) const
 {
-    auto it = std::lower_bound(m_by_name.begin(), m_by_name.end(), name,
+    if (m_plain) {
+        const PlainEntry* e = find_plain(name);
+        return e ? std::optional<uint32_t>(e->id) : std::nullopt;
+    }
+    const std::vector<Entry>& by_name = sorted().by_name;
+    auto it = std::lower_bound(by_name.begin(), by_name.end(), name,
                                [](const Entry& e, std::string_view n) { return e.name < n; });
-    if (it != m_by_name.end() && it->name == name)
+    if (it != by_name.end() && it->name == name)
         return it->id;
     return std::nullopt;
+}
+
+void Manifest::for_each(const std::function<void(std::string_view, uint32_t)>& visit) const
+{
+    if (m_plain) {
+        for (const PlainEntry& e : m_plain->entries)
+            visit(m_plain->name(e), e.id);
+        return;
+    }
+    for (const Entry& e : entries())
+        visit(e.name, e.id);
 }
 
 Manifest Manifest::read_file(const std::string& path, std::vector<std::string>* warnings)
@@ -57,24 +187,28 @@ Manifest Manifest::read_file(const std::string& path, std::vector<std::string>* 
 
 const std::string* Manifest::find_name(uint32_t id) const
 {
-    auto it = std::lower_bound(m_by_id.begin(), m_by_id.end(), id,
-                               [this](uint32_t idx, uint32_t v) { return m_by_name[idx].id < v; });
-    if (it != m_by_id.end() && m_by_name[*it].id == id)
-        return &m_by_name[*it].name;
+    const Sorted& s = sorted();
+    auto it = std::lower_bound(s.by_id.begin(), s.by_id.end(), id,
+                               [&s](uint32_t idx, uint32_t v) { return s.by_name[idx].id < v; });
+    if (it != s.by_id.end() && s.by_name[*it].id == id)
+        return &s.by_name[*it].name;
     return nullptr;
 }
 
 std::vector<std::vector<std::string>> Manifest::collisions() const
 {
+    if (m_plain)
+        return m_plain->collisions;
     std::vector<std::vector<std::string>> groups;
-    for (size_t i = 0; i < m_by_id.size();) {
+    const Sorted& s = sorted();
+    for (size_t i = 0; i < s.by_id.size();) {
         size_t j = i + 1;
-        while (j < m_by_id.size() && m_by_name[m_by_id[j]].id == m_by_name[m_by_id[i]].id)
+        while (j < s.by_id.size() && s.by_name[s.by_id[j]].id == s.by_name[s.by_id[i]].id)
             ++j;
         if (j - i > 1) {
             std::vector<std::string> names;
             for (size_t k = i; k < j; ++k)
-                names.push_back(m_by_name[m_by_id[k]].name);
+                names.push_back(s.by_name[s.by_id[k]].name);
             groups.push_back(std::move(names));
         }
         i = j;
@@ -88,7 +222,7 @@ std::string Manifest::to_json() const
     // tolerant parser recovers such names from real files) or would replace their bytes: a name
     // must survive byte for byte, because its bytes are what was hashed.
     std::string out = "{";
-    for (const Entry& e : m_by_name) {
+    for (const Entry& e : entries()) {
         if (out.size() > 1)
             out += ',';
         out += '"';
@@ -314,11 +448,83 @@ std::vector<Manifest::Entry> scan_tolerant(std::string_view text)
     return entries;
 }
 
+size_t skip_space(std::string_view text, size_t pos)
+{
+    while (pos < text.size() && is_space(text[pos]))
+        ++pos;
+    return pos;
+}
+
+// A name plain JSON spells byte for byte: printable ASCII, no quote, no backslash.
+bool is_plain_name(std::string_view name)
+{
+    for (char c : name)
+        if (c < 0x20 || c > 0x7e || c == '\\')
+            return false;
+    return true;
+}
+
 }  // namespace
+
+// One pass over text of the form { "name" : "xxxxxxxx" , ... }, names plain (is_plain_name):
+// it is valid JSON whose strict parse gives exactly these names and ids, in this order.
+std::optional<Manifest> Manifest::parse_plain(const std::shared_ptr<const std::string>& text,
+                                              std::string_view context,
+                                              std::vector<std::string>* warnings)
+{
+    const std::string_view json(*text);
+    Manifest m;
+    std::vector<PlainEntry> plain;
+    size_t pos = skip_space(json, 0);
+    if (pos == json.size() || json[pos] != '{')
+        return std::nullopt;
+    pos = skip_space(json, pos + 1);
+    bool more = pos < json.size() && json[pos] == '"';
+    while (more) {
+        const size_t name_begin = pos + 1;
+        const size_t name_end = json.find('"', name_begin);
+        if (name_end == std::string_view::npos || name_end - name_begin > UINT32_MAX
+            || !is_plain_name(json.substr(name_begin, name_end - name_begin)))
+            return std::nullopt;
+        pos = skip_space(json, name_end + 1);
+        if (pos == json.size() || json[pos] != ':')
+            return std::nullopt;
+        pos = skip_space(json, pos + 1);
+        uint32_t bits;
+        if (pos + 10 > json.size() || json[pos] != '"' || json[pos + 9] != '"'
+            || !parse_id_hex(json.substr(pos + 1, 8), bits))
+            return std::nullopt;
+        plain.push_back({ name_begin, uint32_t(name_end - name_begin), fix_exponent(bits) });
+        pos = skip_space(json, pos + 10);
+        more = pos < json.size() && json[pos] == ',';
+        if (more)
+            pos = skip_space(json, pos + 1);
+    }
+    if (pos == json.size() || json[pos] != '}' || skip_space(json, pos + 1) != json.size())
+        return std::nullopt;
+    auto index = std::make_shared<Plain>();
+    index->text = text;
+    const size_t repeats = index->index(std::move(plain));
+    m.m_plain = std::move(index);
+    m.m_sorted = std::make_shared<Sorted>();
+    if (repeats && warnings)
+        warnings->push_back(std::string(context) + ": manifest lists " + std::to_string(repeats)
+                            + " name(s) more than once; the first id of each is kept");
+    return m;
+}
 
 Manifest Manifest::parse(std::string_view json, std::string_view context,
                          std::vector<std::string>* warnings)
 {
+    return parse(std::make_shared<const std::string>(json), context, warnings);
+}
+
+Manifest Manifest::parse(std::shared_ptr<const std::string> text, std::string_view context,
+                         std::vector<std::string>* warnings)
+{
+    if (std::optional<Manifest> plain = parse_plain(text, context, warnings))
+        return std::move(*plain);
+    const std::string_view json(*text);
     const std::string ctx(context);
     std::vector<std::string> strict_warnings;
     ManifestSax sax(ctx, &strict_warnings);

@@ -9,7 +9,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <set>
 #include <sstream>
 
 namespace idmatte {
@@ -39,9 +38,42 @@ std::string window_text(const OIIO::ROI& r)
                                       r.ybegin);
 }
 
+// Appends key -> value to an object whose keys are known to be distinct (a manifest's sorted
+// entries, a tree node's children): ordered_json's operator[] looks for the key among those
+// before it, one by one, which made the JSON listing of 250,000 names take minutes.
+void append_distinct(json& object, std::string key, json value)
+{
+    object.get_ref<json::object_t&>().emplace_back(std::move(key), std::move(value));
+}
+
 json or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
 
-LayerSummary summarize(const Layer& l, bool names)
+void tree_text(std::ostringstream& t, const NameTree& node, int level)
+{
+    for (const NameTree& child : node.children) {
+        t << std::string(size_t(6 + 2 * level), ' ') << one_line(child.name) << " ("
+          << child.count << ")\n";
+        tree_text(t, child, level + 1);
+    }
+}
+
+json tree_json(const NameTree& node)
+{
+    json children = json::object();
+    for (const NameTree& child : node.children) {
+        json c = tree_json(child);
+        c["path"] = child.path;
+        c["is_name"] = child.is_name;
+        append_distinct(children, child.name, std::move(c));
+    }
+    // Not an initializer list: its elements are copied, and so every subtree once per level.
+    json out = json::object();
+    append_distinct(out, "count", node.count);
+    append_distinct(out, "children", std::move(children));
+    return out;
+}
+
+LayerSummary summarize(const Layer& l, const DescribeOptions& options)
 {
     LayerSummary s;
     const LayerInfo& info = l.info();
@@ -58,12 +90,15 @@ LayerSummary summarize(const Layer& l, bool names)
     try {
         const Manifest& manifest = l.manifest();
         s.manifest_names = manifest.size();
-        std::set<uint32_t> ids;
-        for (const Manifest::Entry& e : manifest.entries())
-            ids.insert(e.id);
-        s.manifest_ids = ids.size();
-        if (names)
+        // Distinct ids: names minus the names that share an id with another (collisions).
+        size_t shared = 0;
+        for (const auto& group : manifest.collisions())
+            shared += group.size() - 1;
+        s.manifest_ids = manifest.size() - shared;
+        if (options.names)
             s.entries = manifest.entries();
+        if (options.tree)
+            s.tree = name_tree(manifest, options.tree_depth);
     } catch (const Error&) {
         // The reason is among the layer's warnings.
     }
@@ -88,10 +123,11 @@ FileInfo describe(const File& file, const DescribeOptions& options)
     info.warnings = file.warnings();
     info.checked = options.check;
     info.named = options.names;
+    info.treed = options.tree;
     if (options.check)
         info.problems = info.warnings;
     for (const LayerRef& l : file.layers()) {
-        info.layers.push_back(summarize(*l, options.names));
+        info.layers.push_back(summarize(*l, options));
         if (options.check) {
             const std::vector<std::string> found = validate(*l, options.nthreads);
             info.problems.insert(info.problems.end(), found.begin(), found.end());
@@ -121,6 +157,10 @@ std::string to_text(const FileInfo& info)
         t << ", " << l.manifest_names << " names, " << l.manifest_ids << " ids\n";
         for (const Manifest::Entry& e : l.entries)
             t << "      " << id_hex(e.id) << "  " << one_line(e.name) << "\n";
+        if (info.treed) {
+            t << "    tree: " << l.tree.count << " names\n";
+            tree_text(t, l.tree, 0);
+        }
         for (const std::string& w : l.warnings)
             t << "    warning: " << w << "\n";
     }
@@ -163,14 +203,17 @@ std::string to_json(const FileInfo& info, int indent)
                            { "ids", l.manifest_ids } };
         if (info.named) {
             json entries = json::object();
+            entries.get_ref<json::object_t&>().reserve(l.entries.size());
             for (const Manifest::Entry& e : l.entries)
-                entries[e.name] = id_hex(e.id);
-            lj["manifest"]["entries"] = entries;
+                append_distinct(entries, e.name, id_hex(e.id));
+            lj["manifest"]["entries"] = std::move(entries);
         }
+        if (info.treed)
+            lj["manifest"]["tree"] = tree_json(l.tree);
         lj["data_window"] = window_json(l.data_window);
         lj["display_window"] = window_json(l.display_window);
         lj["warnings"] = l.warnings;
-        layers.push_back(lj);
+        layers.push_back(std::move(lj));
     }
     j["layers"] = layers;
     j["warnings"] = info.warnings;

@@ -21,9 +21,10 @@ Selection Selection::resolve(const std::vector<std::string>& entries, const Mani
             ids.push_back(raw);
         } else if (const Pattern pattern(entry); pattern.has_wildcards()) {
             const size_t before = ids.size();
-            for (const Manifest::Entry& e : manifest.entries())
-                if (pattern.matches(e.name))
-                    ids.push_back(e.id);
+            manifest.for_each([&](std::string_view name, uint32_t id) {
+                if (pattern.matches(name))
+                    ids.push_back(id);
+            });
             if (ids.size() == before && unmatched)
                 unmatched->push_back(entry);
         } else {
