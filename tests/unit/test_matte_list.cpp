@@ -9,6 +9,9 @@
 
 #include "test_util.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <random>
 
 using namespace idmatte;
@@ -502,4 +505,72 @@ TEST(Suggest, ClosestNameForTypos)
     many.push_back("sphere");
     EXPECT_EQ(closest_name("sphere_typo", many), "");  // 5 edits on 11: too far to guess
     EXPECT_EQ(closest_name("spehre", many), "sphere");
+}
+
+namespace {
+// The textbook optimal string alignment distance, case-insensitive, with no cut-offs: the
+// truth ClosestName's bounds and early exits must agree with.
+size_t plain_osa(const std::string& a, const std::string& b)
+{
+    const auto f = [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); };
+    std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+    for (size_t i = 0; i <= a.size(); ++i)
+        d[i][0] = i;
+    for (size_t j = 0; j <= b.size(); ++j)
+        d[0][j] = j;
+    for (size_t i = 1; i <= a.size(); ++i)
+        for (size_t j = 1; j <= b.size(); ++j) {
+            d[i][j] = std::min({ d[i - 1][j] + 1, d[i][j - 1] + 1,
+                                 d[i - 1][j - 1] + (f(a[i - 1]) == f(b[j - 1]) ? 0 : 1) });
+            if (i > 1 && j > 1 && f(a[i - 1]) == f(b[j - 2]) && f(a[i - 2]) == f(b[j - 1]))
+                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        }
+    return d[a.size()][b.size()];
+}
+
+// The closest of `names` within a third of the longer length, ties to the smallest name.
+std::string plain_closest(const std::string& word, const Strings& names)
+{
+    std::string best;
+    size_t best_d = 0;
+    for (const std::string& n : names) {
+        if (n == word)
+            return {};
+        const size_t d = plain_osa(word, n);
+        if (d > std::max<size_t>(1, std::max(word.size(), n.size()) / 3))
+            continue;
+        if (best.empty() || d < best_d || (d == best_d && n < best))
+            best = n, best_d = d;
+    }
+    return best;
+}
+}  // namespace
+
+TEST(Suggest, ClosestNameOverStreamedNamesAgreesWithThePlainDistance)
+{
+    // City names (issue 22): thousands of names one or two edits apart, offered in a shuffled
+    // order; the answer must be the plain distance's, ties to the smallest name.
+    Strings names;
+    for (int b = 0; b < 40; ++b)
+        for (int p = 0; p < 50; ++p) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "/city/block_%04d/prop_%03d/geo", b, p);
+            names.push_back(buf);
+        }
+    names.push_back("bunny1:body");
+    names.push_back("Bunny1:Body");  // case-folded equal to the one above: distance 0
+    std::mt19937 rng(22);
+    std::shuffle(names.begin(), names.end(), rng);
+    const Strings words = { "/city/block_0003/prop_017/gep", "/city/block_0003/prop_017/geo",
+                            "/city/blok_0012/prop_040/geo", "/city/block_00*/prop_01?/gep",
+                            "/city/block_9999/prop_999/xyz", "bunny1:bdoy", "BUNNY1:BODY",
+                            "/city/block_0039/prop_049/ge", "x" };
+    for (const std::string& w : words) {
+        ClosestName c(w);
+        for (const std::string& n : names)
+            c.offer(n);
+        EXPECT_EQ(c.best(), plain_closest(w, names)) << w;
+    }
+    ClosestName none("anything");
+    EXPECT_EQ(none.best(), "");
 }

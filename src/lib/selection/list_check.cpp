@@ -15,15 +15,23 @@ CheckedList check_list(const Layer& layer, const std::vector<std::string>& entri
         out.diagnostics.push_back("the list is empty: the matte is black");
     if (out.unmatched.empty())
         return out;
-    std::vector<std::string> names;
-    for (const Manifest::Entry& e : layer.manifest().entries())
-        names.push_back(e.name);
-    for (const std::string& u : out.unmatched) {
+    // One pass over the names for every unmatched entry, without copying or sorting them: a
+    // city's manifest has hundreds of thousands (suggest.h's ClosestName).
+    std::vector<ClosestName> closest;
+    for (const std::string& u : out.unmatched)
+        closest.emplace_back(has_wildcards(u) ? u : unescape_entry(u));
+    layer.manifest().for_each([&](std::string_view name, uint32_t) {
+        for (ClosestName& c : closest)
+            c.offer(name);
+    });
+    for (size_t i = 0; i < out.unmatched.size(); ++i) {
+        const std::string& u = out.unmatched[i];
+        const std::string best = closest[i].best();
+        const std::string hint = best.empty() ? "" : " (did you mean '" + one_line(best) + "'?)";
         if (has_wildcards(u))
-            out.diagnostics.push_back("pattern '" + u + "' matches no name" + did_you_mean(u, names));
+            out.diagnostics.push_back("pattern '" + u + "' matches no name" + hint);
         else
-            out.diagnostics.push_back("'" + u + "' is not in the manifest"
-                                      + did_you_mean(unescape_entry(u), names)
+            out.diagnostics.push_back("'" + u + "' is not in the manifest" + hint
                                       + " (matched by its hash)");
     }
     return out;
