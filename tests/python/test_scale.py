@@ -109,3 +109,37 @@ def test_scale_million_names_open_key_and_list(tmp_path, build_dir):
     assert dict((n, h) for h, n in listed)["/city/block_0999/prop_999/geo"] == \
         ref.id_hex("/city/block_0999/prop_999/geo")
     assert time.monotonic() - start < 20
+
+
+# VmHWM, not getrusage's ru_maxrss: Linux keeps that across exec, so a child forked from this
+# big test process would report the parent's peak.
+PEAK_CHILD = r"""
+import sys
+import idmatte
+L = idmatte.open(sys.argv[1]).layer("CryptoObject")
+assert L.matte(["/city/block_000[0-9]/*"]).max() > 0
+assert len(L.manifest) == int(sys.argv[2])
+print([l.split()[1] for l in open("/proc/self/status") if l.startswith("VmHWM:")][0])  # KiB
+"""
+
+
+@pytest.mark.slow
+def test_scale_million_name_manifest_peak_memory_at_most_three_times_its_json(tmp_path):
+    """Issue 22: the manifest's peak memory <= 3x its JSON. Measured as the peak RSS of a fresh
+    process that opens, keys by wildcard and counts the names of the 1,000,000-name file, less
+    the same process on the same pixels with a 256-name manifest."""
+    start = time.monotonic()
+    small = inputs.write_input(tmp_path / "small.exr", (320, 180), 256, city=256)
+    big = inputs.write_input(tmp_path / "million.exr", (320, 180), 256, city=1_000_000)
+    json_bytes = len(inputs.manifest_text(256, 1_000_000).encode())
+    peak = {}
+    for path, names in ((small, 256), (big, 1_000_000)):
+        r = subprocess.run([sys.executable, "-c", PEAK_CHILD, str(path), str(names)],
+                           check=True, capture_output=True, text=True, timeout=60)
+        peak[names] = int(r.stdout.split()[-1]) * 1024
+    cost = peak[1_000_000] - peak[256]
+    print(f"manifest JSON {json_bytes / 1e6:.1f} MB; peak RSS {peak[256] / 1e6:.0f} MB "
+          f"(256 names) vs {peak[1_000_000] / 1e6:.0f} MB (1,000,000): the manifest costs "
+          f"{cost / 1e6:.0f} MB = {cost / json_bytes:.2f}x its JSON")
+    assert cost <= 3 * json_bytes
+    assert time.monotonic() - start < 20

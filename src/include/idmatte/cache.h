@@ -65,6 +65,9 @@ public:
     /// Manifest::parse(json) through the cache: the same result for the same bytes, parsed
     /// once. Throws Error as Manifest::parse does (nothing is cached then).
     std::shared_ptr<const ParsedManifest> manifest(const std::string& json);
+    /// The same, indexing `json` itself on a miss instead of a copy of it (a layer's inline
+    /// manifest: LayerInfo::inline_manifest). `json` must not be null.
+    std::shared_ptr<const ParsedManifest> manifest(std::shared_ptr<const std::string> json);
 
     /// The limit in bytes; lowering it evicts at once.
     void set_max_bytes(size_t max_bytes);

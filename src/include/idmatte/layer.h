@@ -58,7 +58,9 @@ struct LayerInfo {
     std::string conversion;  ///< as written, e.g. "uint32_to_float32"
     int subimage = 0;
     std::vector<RankChannels> ranks;  ///< in rank order
-    std::string inline_manifest;      ///< the inline JSON, if any
+    /// The inline JSON, if any (null or empty when none). Shared, never copied: a city's is
+    /// 45 MB, and the parsed manifest (Cache::manifest) indexes this very text.
+    std::shared_ptr<const std::string> inline_manifest;
     std::string sidecar;              ///< the manif_file value, if any
 };
 

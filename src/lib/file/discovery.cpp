@@ -75,7 +75,7 @@ void set_layer_field(LayerInfo& info, const std::string& field, std::string valu
     else if (field == "conversion")
         info.conversion = std::move(value);
     else if (field == "manifest")
-        info.inline_manifest = std::move(value);
+        info.inline_manifest = std::make_shared<const std::string>(std::move(value));
     else if (field == "manif_file")
         info.sidecar = std::move(value);
 }

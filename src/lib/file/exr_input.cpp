@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <vector>
@@ -132,12 +133,53 @@ bool is_manifest_attribute(std::string_view name)
            && name.substr(slash) == "/manifest";
 }
 
-// A file read through its proxy with the type names at `hidden` replaced by hidden_type.
+// How much of a hidden value OpenEXR is shown as one attribute (see hide_in_pieces).
+constexpr uint64_t k_piece = uint64_t(1) << 20;
+
+void put_int(std::string& out, int32_t v)
+{
+    for (int i = 0; i < 4; ++i)
+        out += char((uint32_t(v) >> (8 * i)) & 0xff);
+}
+
+// Hides the string attribute `name` whose type name is at `type_at` and whose `size` bytes of
+// value start at `value_at` from OIIO's OpenEXR 3.1 reader. Shown under a type no OpenEXR
+// defines, the value is read as an opaque blob that OIIO skips; but OpenEXR copies a header
+// three or four times while opening a part, and a 45 MB blob with it. So the value's bytes are
+// shown as the same attribute again and again, each piece at most k_piece bytes: OpenEXR reads
+// an attribute it already has into the one it has, replacing the previous piece, and keeps
+// only the last one. The pieces' own bytes are never given (hidden_values).
+void hide_in_pieces(ExrHeaderScan& scan, const std::string& name, uint64_t type_at,
+                    uint64_t value_at, uint64_t size)
+{
+    const uint64_t header = name.size() + 1 + hidden_type.size() + 1 + 4;  // of each next piece
+    const uint64_t count = 1 + size / (k_piece + header);                  // pieces
+    const uint64_t last = size - (count - 1) * (k_piece + header);         // < k_piece + header
+    scan.overlays.emplace_back(type_at, std::string(hidden_type));
+    std::string first_size;
+    put_int(first_size, int32_t(count == 1 ? last : k_piece));
+    scan.overlays.emplace_back(value_at - 4, first_size);
+    uint64_t at = value_at;
+    for (uint64_t i = 1; i < count; ++i) {
+        at += k_piece;
+        std::string h = name;
+        h += '\0';
+        h += hidden_type;
+        h += '\0';
+        put_int(h, int32_t(i + 1 == count ? last : k_piece));
+        scan.overlays.emplace_back(at, std::move(h));
+        at += header;
+    }
+    scan.hidden_values.emplace_back(value_at, size);
+}
+
+// A file read through its proxy as ExrHeaderScan says (read_as_shown).
 class HiddenTypesFile final : public OIIO::Filesystem::IOFile {
 public:
-    HiddenTypesFile(const std::string& path, std::vector<uint64_t> hidden)
-        : IOFile(path, Read), m_hidden(std::move(hidden))
+    HiddenTypesFile(const std::string& path, const ExrHeaderScan& scan) : IOFile(path, Read)
     {
+        m_scan.overlays = scan.overlays;  // not the manifests: the reader never sees them
+        m_scan.hidden_values = scan.hidden_values;
     }
     size_t read(void* buf, size_t size) override
     {
@@ -147,19 +189,42 @@ public:
     }
     size_t pread(void* buf, size_t size, int64_t offset) override
     {
-        const size_t n = IOFile::pread(buf, size, offset);
-        const uint64_t begin = uint64_t(offset), end = begin + n;
-        for (uint64_t at : m_hidden)
-            for (uint64_t i = std::max(at, begin); i < std::min(at + hidden_type.size(), end); ++i)
-                static_cast<char*>(buf)[i - begin] = hidden_type[i - at];
-        return n;
+        const uint64_t begin = uint64_t(offset);
+        const uint64_t end = std::min<uint64_t>(begin + size, std::max<uint64_t>(this->size(), begin));
+        const bool ok = read_as_shown(m_scan, static_cast<char*>(buf), begin, end - begin,
+                                      [this](char* dst, uint64_t from, uint64_t n) {
+                                          return IOFile::pread(dst, size_t(n), int64_t(from)) == n;
+                                      });
+        return ok ? size_t(end - begin) : 0;
     }
 
 private:
-    std::vector<uint64_t> m_hidden;
+    ExrHeaderScan m_scan;  // its overlays and hidden values (no manifests: read without them)
 };
 
 }  // namespace
+
+bool read_as_shown(const ExrHeaderScan& scan, char* buf, uint64_t begin, uint64_t n,
+                   const std::function<bool(char* dst, uint64_t offset, uint64_t n)>& read)
+{
+    // The bytes outside hidden values, read; those inside, counted as read but left alone.
+    const uint64_t end = begin + n;
+    uint64_t at = begin;
+    for (const auto& [vbegin, vsize] : scan.hidden_values) {  // in file order
+        const uint64_t vend = vbegin + vsize;
+        if (vend <= at || vbegin >= end)
+            continue;
+        if (vbegin > at && !read(buf + (at - begin), at, vbegin - at))
+            return false;
+        at = std::min(vend, end);
+    }
+    if (at < end && !read(buf + (at - begin), at, end - at))
+        return false;
+    for (const auto& [o, bytes] : scan.overlays)
+        for (uint64_t i = std::max(o, begin); i < std::min(o + bytes.size(), end); ++i)
+            buf[i - begin] = bytes[size_t(i - o)];
+    return true;
+}
 
 // Walks the headers with OpenEXR 3.1's rules: it allocates a string, opaque or manifest
 // attribute at the size the header declares (up to 2 GiB), and a preview at the width x height
@@ -219,7 +284,7 @@ ExrHeaderScan scan_exr_headers(const std::string& path, bool read_manifests)
                     if (read_manifests && !bytes.string_at(pos, uint64_t(declared), manifest.value))
                         return scan;
                     scan.manifests.push_back(std::move(manifest));
-                    scan.hidden_types.push_back(type_at);
+                    hide_in_pieces(scan, name, type_at, pos, uint64_t(declared));
                 }
                 pos += uint64_t(declared);
             }
@@ -239,7 +304,7 @@ ExrReader open_exr(const std::string& path, const ExrHeaderScan& scan, std::stri
         error = OIIO::geterror();
         return {};
     }
-    reader.proxy = std::make_unique<HiddenTypesFile>(path, scan.hidden_types);
+    reader.proxy = std::make_unique<HiddenTypesFile>(path, scan);
     if (!reader.proxy->opened()) {
         error = "cannot open the file";
         return {};

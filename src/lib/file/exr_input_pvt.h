@@ -7,9 +7,11 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace idmatte::pvt {
@@ -33,7 +35,12 @@ struct BulkString {
 /// What the walk of a file's headers found.
 struct ExrHeaderScan {
     std::vector<BulkString> manifests;   ///< read only when asked for
-    std::vector<uint64_t> hidden_types;  ///< file offsets of those attributes' type names
+    /// What OIIO's reader is shown instead of the file's bytes at these offsets: the hidden
+    /// attributes' type names, and how their values are cut up (see hide_in_pieces).
+    std::vector<std::pair<uint64_t, std::string>> overlays;
+    /// Where the hidden values are, [offset, offset + size): the reader is not given those
+    /// bytes at all (the buffers OpenEXR reads them into stay untouched, so cost no memory).
+    std::vector<std::pair<uint64_t, uint64_t>> hidden_values;
     /// Where the headers end and the offset tables begin; 0 when the walk cannot tell (a
     /// malformed header, which OpenEXR reports).
     uint64_t table = 0;
@@ -47,19 +54,32 @@ struct ExrHeaderScan {
 /// for OpenEXR to report.
 ExrHeaderScan scan_exr_headers(const std::string& path, bool read_manifests);
 
+/// Bytes [begin, begin + n) of a file into `buf` as `scan` shows them to OpenEXR: `read` (dst,
+/// offset, count) gives the file's own bytes, the overlays are put over them, and the bytes of
+/// hidden values are not read (`buf` keeps what it had there). False when `read` fails. OIIO's
+/// reader (open_exr) and the rank decoder both read through this.
+bool read_as_shown(const ExrHeaderScan& scan, char* buf, uint64_t begin, uint64_t n,
+                   const std::function<bool(char* dst, uint64_t offset, uint64_t n)>& read);
+
 /// OpenImageIO's OpenEXR reader on a file, with the proxy it reads through (which must outlive
 /// it: the members are destroyed in reverse order).
 struct ExrReader {
     std::unique_ptr<OIIO::Filesystem::IOProxy> proxy;
     std::unique_ptr<OIIO::ImageInput> in;
     OIIO::ImageInput* operator->() const { return in.get(); }
+    /// Close the reader, then its proxy (in that order).
+    void close()
+    {
+        in.reset();
+        proxy.reset();
+    }
     explicit operator bool() const { return bool(in); }
 };
 
 /// Files we were sent go to the OpenEXR reader only. OIIO's ImageInput::open() hands a file its
 /// extension's reader rejects to every other plugin (DICOM, FFmpeg, RAW, ...): parsers that have
-/// no business seeing it, slow, and memory hungry. The attributes `scan.hidden_types` points at
-/// are skipped by the reader (their values are the scan's). Null `in` with `error` set on failure.
+/// no business seeing it, slow, and memory hungry. The attributes the scan hid are skipped by
+/// the reader (their values are the scan's). Null `in` with `error` set on failure.
 ExrReader open_exr(const std::string& path, const ExrHeaderScan& scan, std::string& error);
 /// The same, scanning the headers first (without reading the manifests).
 ExrReader open_exr(const std::string& path, std::string& error);

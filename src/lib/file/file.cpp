@@ -49,6 +49,7 @@ FileRef File::open(const std::string& path)
         in->geterror();  // seeking past the last subimage sets an error we expect
         if (file->m_specs.empty())
             throw Error(ErrorKind::Format, path, "cannot read the header");
+        in.close();  // before the offset tables are read: one header in memory at a time
         if (std::string cut = pvt::truncation_problem(path, scan.table); !cut.empty())
             file->m_warnings.push_back(path + ": " + cut);
         if (FileIdentity::of(path) == file->m_identity)

@@ -126,7 +126,7 @@ std::vector<std::string> validate(const Layer& layer, int nthreads)
         problems.push_back(ctx + ": no conversion metadata (expected uint32_to_float32)");
     if (layer.manifest_source() == ManifestSource::None)
         problems.push_back(ctx + ": no manifest (ids cannot be shown as names)");
-    if (!info.inline_manifest.empty() && !info.sidecar.empty())
+    if (info.inline_manifest && !info.inline_manifest->empty() && !info.sidecar.empty())
         problems.push_back(ctx + ": both an inline manifest and a sidecar (the sidecar wins)");
 
     const Manifest* manifest = nullptr;

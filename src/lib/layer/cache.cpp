@@ -21,7 +21,7 @@ size_t estimated_bytes(const File& file)
 {
     size_t bytes = 4096 * file.specs().size();
     for (const LayerRef& l : file.layers())
-        bytes += 256 + l->info().inline_manifest.size();
+        bytes += 256 + (l->info().inline_manifest ? l->info().inline_manifest->size() : 0);
     return bytes;
 }
 
@@ -113,25 +113,31 @@ struct CachedManifest : Cache::ParsedManifest {
 
 std::shared_ptr<const Cache::ParsedManifest> Cache::manifest(const std::string& json)
 {
+    return manifest(std::make_shared<const std::string>(json));
+}
+
+std::shared_ptr<const Cache::ParsedManifest> Cache::manifest(std::shared_ptr<const std::string> json)
+{
     const auto parse = [&json] {
         auto m = std::make_shared<CachedManifest>();
-        m->json = std::make_shared<const std::string>(json);
+        m->json = json;
         m->manifest = Manifest::parse(m->json, "", &m->warnings);
         return m;
     };
     // Keyed by content, never by path: a re-rendered frame with another manifest is another key.
-    const std::string key = "manifest\n" + std::to_string(json.size()) + "\n"
-                            + std::to_string(std::hash<std::string>()(json));
+    const std::string key = "manifest\n" + std::to_string(json->size()) + "\n"
+                            + std::to_string(std::hash<std::string>()(*json));
     bool parsed = false;
     auto value = m_impl->values.get(key, [&] {
         std::shared_ptr<const CachedManifest> m = parse();
         parsed = true;
-        // The text, its flat index, and the sorted entries once they are asked for.
-        return LruCache<std::shared_ptr<const void>>::Made{ std::move(m), 3 * json.size() + 256 };
+        // The flat index, and the sorted entries once they are asked for (the text is the
+        // layer's, counted with its file).
+        return LruCache<std::shared_ptr<const void>>::Made{ std::move(m), 2 * json->size() + 256 };
     });
     ++(parsed ? m_impl->manifest_parses : m_impl->manifest_hits);
     auto cached = std::static_pointer_cast<const CachedManifest>(value);
-    if (*cached->json != json)
+    if (cached->json != json && *cached->json != *json)
         return parse();  // another text of the same hash and size: parsed, not cached
     return cached;
 }

@@ -131,7 +131,7 @@ ManifestSource Layer::manifest_source() const
 {
     if (!m_info.sidecar.empty())
         return ManifestSource::Sidecar;
-    if (!m_info.inline_manifest.empty())
+    if (m_info.inline_manifest && !m_info.inline_manifest->empty())
         return ManifestSource::Inline;
     return ManifestSource::None;
 }
@@ -177,7 +177,7 @@ void Layer::load_manifest() const
                                           + e.message() + "; names are still hashed");
             return;
         }
-    } else if (!m_info.inline_manifest.empty()) {
+    } else if (m_info.inline_manifest && !m_info.inline_manifest->empty()) {
         // Through the cache, by content: the frames of a sequence share one parse.
         try {
             auto parsed = Cache::shared()->manifest(m_info.inline_manifest);

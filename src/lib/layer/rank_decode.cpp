@@ -1,6 +1,7 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The rank decoder (rank_decode_pvt.h): OpenEXR FrameBuffer slices into interleaved ranks.
 #include "rank_decode_pvt.h"
+#include "../file/exr_input_pvt.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
@@ -35,7 +36,12 @@ namespace {
 // checked the file identity on, so the bytes decoded are those of that file.
 class DescriptorStream : public Imf::IStream {
 public:
-    DescriptorStream(int fd, const std::string& name) : Imf::IStream(name.c_str()), m_fd(fd)
+    // The manifests are hidden from OpenEXR as from OIIO's reader (exr_input_pvt.h): OpenEXR 3.3
+    // reads them whole, but copies a 45 MB string into its C++ header, beside idmatte's own.
+    // The walk reads the descriptor's file (/proc/self/fd), not whatever the path names now.
+    DescriptorStream(int fd, const std::string& name)
+        : Imf::IStream(name.c_str()), m_fd(fd),
+          m_shown(scan_exr_headers("/proc/self/fd/" + std::to_string(fd), false))
     {
         struct stat st;
         if (::fstat(fd, &st) != 0)
@@ -44,17 +50,10 @@ public:
     }
     bool read(char c[], int n) override
     {
-        int done = 0;
-        while (done < n) {
-            const ssize_t got = ::pread(m_fd, c + done, size_t(n - done), off_t(m_pos + done));
-            if (got < 0 && errno == EINTR)
-                continue;
-            if (got < 0)
-                throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
-            if (got == 0)
-                throw std::runtime_error("unexpected end of file (truncated?)");
-            done += int(got);
-        }
+        read_as_shown(m_shown, c, m_pos, uint64_t(n), [this](char* dst, uint64_t at, uint64_t count) {
+            read_file(dst, at, count);
+            return true;
+        });
         m_pos += uint64_t(n);
         return m_pos < m_size;
     }
@@ -62,7 +61,22 @@ public:
     void seekg(uint64_t pos) override { m_pos = pos; }
 
 private:
+    void read_file(char* dst, uint64_t at, uint64_t n)
+    {
+        uint64_t done = 0;
+        while (done < n) {
+            const ssize_t got = ::pread(m_fd, dst + done, size_t(n - done), off_t(at + done));
+            if (got < 0 && errno == EINTR)
+                continue;
+            if (got < 0)
+                throw std::runtime_error(std::string("read error: ") + std::strerror(errno));
+            if (got == 0)
+                throw std::runtime_error("unexpected end of file (truncated?)");
+            done += uint64_t(got);
+        }
+    }
     int m_fd;
+    ExrHeaderScan m_shown;  // what OpenEXR is shown of the header (no manifests read)
     uint64_t m_pos = 0, m_size = 0;
 };
 
