@@ -196,7 +196,8 @@ private:
             s.listed = false;
         }
     }
-    void drop(const std::shared_ptr<Slot>& s)
+    // By value: `s` may be the very list element (m_lru.back()) that unlist() destroys.
+    void drop(std::shared_ptr<Slot> s)
     {
         unlist(*s);
         auto it = m_slots.find(s->key);
