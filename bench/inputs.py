@@ -37,8 +37,15 @@ def manifest_text(n, city=0):
     them) when city > n."""
     names = disc_names(n, city)
     if city > n:
-        return ref.city_manifest_json(city, extra=names)
+        # The discs' names among the first `city` city names are in the manifest already.
+        return ref.city_manifest_json(city, extra=[s for s in names if _city_index(s) >= city])
     return ref.manifest_json(names)
+
+
+def _city_index(name):
+    """The index city_name() gave `name` (/city/block_BBBB/prop_PPP/geo)."""
+    _, _, block, prop, _ = name.split("/")
+    return int(block[6:]) * 1000 + int(prop[5:])
 
 
 def frame_ranks(width, height, n, y0, y1, names=None):

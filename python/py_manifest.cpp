@@ -1,9 +1,10 @@
 // Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 // The manifest as Python sees it (manifest.h, name_tree.h): a read-only view that makes a
 // Python string only for the names asked for (idmatte.Manifest, in __init__.py, makes it a
-// collections.abc.Mapping), and Layer.tree(), the names as a tree.
+// collections.abc.Mapping), Layer.tree(), the names as a tree, and Layer.find_names().
 #include "py_common.h"
 
+#include <idmatte/name_search.h>
 #include <idmatte/name_tree.h>
 
 using namespace idmatte;
@@ -31,14 +32,14 @@ ManifestView view_of(const PyLayer& l)
 py::dict tree_dict(const NameTree& node)
 {
     py::dict children;
-    for (const NameTree& child : node.children) {
-        py::dict c = tree_dict(child);
-        c["path"] = child.path;
-        c["is_name"] = child.is_name;
-        children[py::str(child.name)] = c;
-    }
+    for (const NameTree& child : node.children)
+        children[py::str(child.name)] = tree_dict(child);
     py::dict d;
+    d["path"] = node.path;
     d["count"] = node.count;
+    d["is_name"] = node.is_name;
+    d["has_children"] = node.has_children;
+    d["entries"] = node.entries;
     d["children"] = children;
     return d;
 }
@@ -89,23 +90,56 @@ void declare_manifest(py::module_& m)
     auto layer = py::reinterpret_borrow<py::class_<PyLayer>>(m.attr("Layer"));
     layer.def(
         "tree",
-        [](const PyLayer& l, std::optional<int> depth) {
+        [](const PyLayer& l, std::optional<int> depth, std::optional<std::string> under) {
             if (depth && *depth < 1)
                 throw Error(ErrorKind::Usage, "tree", "depth must be 1 or more (or None for all)");
             NameTree tree;
             {
                 py::gil_scoped_release release;
-                tree = name_tree(l.layer->manifest(), depth.value_or(-1));
+                tree = name_tree(l.layer->manifest(), depth.value_or(-1), under.value_or(""));
             }
             return tree_dict(tree);
         },
-        py::arg("depth") = py::none(),
+        py::arg("depth") = py::none(), py::arg("under") = py::none(),
         R"doc(The manifest's names as a tree: names split on "/" and ":" (namespaces).
 
-A dict {"count": names in all, "children": {part: node}}, each node {"path", "count",
-"is_name", "children"}: "path" is the names' beginning up to the node ("/city/block_0003"; add
-"/*" or ":*" for a list entry), "count" the names at or under it, "is_name" whether a name
-ends there. ``depth`` limits the levels (None: all); counts always count every name. The same
-structure as ``--info:tree=1:format=json``'s "tree". GIL released while it is built.
+Each node is a dict {"path", "count", "is_name", "has_children", "entries", "children": {part:
+node}}: "path" is the names' beginning up to the node ("/city/block_0003"), "count" the names
+at or under it, "is_name" whether a name ends there, "has_children" whether names go on below
+it, and "entries" the matte-list entries that select exactly its names (["/city/block_0003/*"];
+idmatte.format_list makes list text of them). ``depth`` limits the levels (None: all); counts,
+has_children and entries always describe every name. ``under`` returns the subtree at that path
+instead ("/city/block_0003": its parts are matched, so "city:block_0003" is the same node); a
+path no name is under has count 0. The root of the whole tree has path "" and no entries. The
+same structure as ``--info:tree=1:format=json``'s "tree". GIL released while it is built.
+
+>>> L.tree(depth=1, under="/city")["children"]["block_0003"]["entries"]
+['/city/block_0003/*']
+)doc");
+    layer.def(
+        "find_names",
+        [](const PyLayer& l, const std::string& query, long limit) {
+            if (limit < 0)
+                throw Error(ErrorKind::Usage, "find_names", "limit must be 0 or more");
+            NameSearch found;
+            {
+                py::gil_scoped_release release;
+                found = find_names(l.layer->manifest(), query, size_t(limit));
+            }
+            py::dict d;
+            d["total"] = found.total;
+            d["names"] = found.names;
+            return d;
+        },
+        py::arg("query"), py::arg("limit") = 100,
+        R"doc(The manifest names that match ``query``: {"total": how many, "names": the first
+``limit`` of them in name order}.
+
+A query with a wildcard (* ? [...]) is a matte-list pattern: the names found are exactly those
+it keys. Any other query is text found anywhere in a name, ignoring ASCII case. One pass over
+the names (about 10 ms for 250,000), GIL released.
+
+>>> L.find_names("lamp")
+{'total': 2, 'names': ['/set/Lamp_01', '/set/lamp_02']}
 )doc");
 }

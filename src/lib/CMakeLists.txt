@@ -17,6 +17,7 @@ add_library(idmatte
     selection/hash.cpp
     selection/list_check.cpp
     selection/matte_list.cpp
+    selection/name_search.cpp
     selection/pattern.cpp
     selection/selection.cpp
     selection/suggest.cpp

@@ -62,3 +62,62 @@ def test_tree_of_psyop_samples(psyop_dir, file, layer):
 def test_tree_depth_must_be_positive(namespaced):
     with pytest.raises(idmatte.UsageError, match="depth"):
         idmatte.open(str(namespaced)).layer("CryptoObject").tree(0)
+
+
+def tree_nodes(node):
+    yield node
+    for child in node["children"].values():
+        yield from tree_nodes(child)
+
+
+@pytest.mark.parametrize("under", ["city", "/city/block_0001", "city:block_0001/", "bunny1",
+                                   "char:/rig", "/city/block_0001/prop_002/geo", "nothing/here"])
+@pytest.mark.parametrize("depth", [None, 1])
+def test_subtree_under_a_path(namespaced, under, depth):
+    names = manifest_names(namespaced, "CryptoObject")
+    got = idmatte.open(str(namespaced)).layer("CryptoObject").tree(depth, under=under)
+    assert got == ref.names_tree(names, depth, under=under)
+    if under == "nothing/here":
+        assert got["count"] == 0 and got["children"] == {}
+
+
+def test_entries_select_exactly_the_names_under_each_node(namespaced, psyop_dir):
+    """Each node's entries, given to the core as a list, select the ids of exactly the names
+    at or under it (as the reference splits them): what a click on the viewer's tree adds."""
+    layers = [(namespaced, "CryptoObject")] + [
+        (psyop_dir / f, n) for f in ("special_chars.exr", "cornellBox_CryptoWildcard.0001.exr")
+        for n in idmatte.open(str(psyop_dir / f)).layers]
+    checked = 0
+    for path, name in layers:
+        L = idmatte.open(str(path)).layer(name)
+        manifest = [t for t in ref.truth_layers(path) if t.name == name][0].manifest()
+        for node in tree_nodes(L.tree()):
+            if not node["path"]:
+                continue
+            names = [n for n in manifest
+                     if ref.names_tree([n], 0, under=node["path"])["count"]]
+            assert len(names) == node["count"]
+            selected = set(L.select(idmatte.format_list(node["entries"])).ids)
+            assert selected == {"%08x" % manifest[n] for n in names}, (path, node["path"])
+            checked += 1
+    assert checked > 20
+
+
+def test_find_names(namespaced):
+    L = idmatte.open(str(namespaced)).layer("CryptoObject")
+    names = sorted(manifest_names(namespaced, "CryptoObject"))
+    # Plain text: anywhere in a name, ignoring ASCII case.
+    assert L.find_names("BODY") == {"total": 2, "names": ["bunny1:body", "bunny2:body"]}
+    want = sorted(n for n in names if "city" in n)
+    assert L.find_names("city") == {"total": len(want), "names": want}
+    assert L.find_names("city", limit=2) == {"total": len(want), "names": want[:2]}
+    # A pattern: the names it keys as a list entry, whole names, case-sensitive.
+    import fnmatch
+    for pattern in ("/city/*", "bunny?:*", "*[0-9]", "B*"):
+        want = sorted(n for n in names if fnmatch.fnmatchcase(n, pattern))
+        assert L.find_names(pattern) == {"total": len(want), "names": want}, pattern
+        assert set(L.select(pattern).ids) == {"%08x" % ref.hash_name(n) for n in want}
+    assert L.find_names("") == {"total": 0, "names": []}
+    assert L.find_names("zebra") == {"total": 0, "names": []}
+    with pytest.raises(idmatte.UsageError, match="limit"):
+        L.find_names("a", limit=-1)

@@ -182,28 +182,64 @@ def bits_to_float(bits: int) -> float:
     return struct.unpack("<f", struct.pack("<I", bits))[0]
 
 
-def names_tree(names, depth=None):
-    """The names as a tree: {"count", "children": {part: {"path", "count", "is_name",
-    "children"}}}. Each name is split on '/' and ':' (empty parts skipped); a node's path is the
-    name up to it (the smallest in byte order when names spell it differently), its count the
-    names at or under it, is_name whether a name ends there. `depth` limits the levels."""
-    root = {"count": 0, "children": {}}
+def escape_name(name):
+    """The list entry that matches exactly `name` (FORMAT.md): a backslash before each of
+    \\ * ? [ ], and before a leading < (which would read as a raw id)."""
+    escaped = re.sub(r"([\\*?\[\]])", r"\\\1", name)
+    return "\\" + escaped if name.startswith("<") else escaped
+
+
+def names_tree(names, depth=None, under=None):
+    """The names as a tree of nodes {"path", "count", "is_name", "has_children", "entries",
+    "children": {part: node}}. Each name is split on '/' and ':' (empty parts skipped); a node's
+    path is the name up to it (the smallest in byte order when names spell it differently), its
+    count the names at or under it, is_name whether a name ends there, has_children whether
+    one goes on below it, entries the list entries that select exactly its names (each name
+    that ends there, escaped, and the escaped beginning up to the separator of each that goes
+    on, plus "*"). `depth` limits the levels; `under` gives the subtree at that path (its parts
+    matched). The root of all names has path "" and no entries."""
+    def node():
+        return {"path": None, "count": 0, "is_name": False, "has_children": False,
+                "entries": set(), "children": {}}
+
+    def add(n, name, end):
+        if n["path"] is None or name[:end].encode() < n["path"].encode():
+            n["path"] = name[:end]
+        n["count"] += 1
+        if re.search(r"[^/:]", name[end:]):
+            n["has_children"] = True
+            n["entries"].add(escape_name(name[:end + 1]) + "*")
+        else:
+            n["is_name"] = True
+            n["entries"].add(escape_name(name))
+
+    def finish(n):
+        n["path"] = n["path"] or ""
+        n["entries"] = sorted(n["entries"])
+        for child in n["children"].values():
+            finish(child)
+        return n
+
+    want = re.findall(r"[^/:]+", under or "")
+    root = node()
     for name in names:
-        root["count"] += 1
-        node, level = root, 0
-        for m in re.finditer(r"[^/:]+", name):
+        parts = list(re.finditer(r"[^/:]+", name))
+        if [m.group() for m in parts[:len(want)]] != want:
+            continue
+        if want:
+            add(root, name, parts[len(want) - 1].end())
+        else:
+            root["count"] += 1
+            root["has_children"] |= bool(parts)
+        n = root
+        for level, m in enumerate(parts[len(want):]):
             if depth is not None and level == depth:
                 break
-            path = name[:m.end()]
-            child = node["children"].setdefault(
-                m.group(), {"path": path, "count": 0, "is_name": False, "children": {}})
-            if path.encode() < child["path"].encode():
-                child["path"] = path
-            child["count"] += 1
-            if not re.search(r"[^/:]", name[m.end():]):
-                child["is_name"] = True
-            node, level = child, level + 1
-    return root
+            n = n["children"].setdefault(m.group(), node())
+            add(n, name, m.end())
+    if not want:
+        root["entries"] = set()
+    return finish(root)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 # Unit tests of the core, one file per source file of src/lib.
 idmatte_add_unit_test(test_hash test_hash.cpp)
 idmatte_add_unit_test(test_manifest test_manifest.cpp)
+idmatte_add_unit_test(test_names test_names.cpp)
 idmatte_add_unit_test(test_matte_list test_matte_list.cpp)
 idmatte_add_unit_test(test_file test_file.cpp)
 idmatte_add_unit_test(test_matte test_matte.cpp)

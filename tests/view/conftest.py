@@ -72,6 +72,21 @@ def sequence_pattern(tmp_path_factory):
     return str(folder / "shot.####.exr")
 
 
+#: A production-scale manifest (issue 22): 1,536 visible props among 250,000 city names
+#: (/city/block_BBBB/prop_PPP/geo), written by bench/inputs.py with numpy and OpenImageIO.
+CITY_NAMES = 250_000
+CITY_DISCS = 1536
+
+
+@pytest.fixture(scope="session")
+def city_exr(tmp_path_factory):
+    sys.path.insert(0, str(REPO / "bench"))
+    import inputs
+    path = tmp_path_factory.mktemp("city") / "city.exr"
+    inputs.write_input(path, (480, 270), CITY_DISCS, city=CITY_NAMES)
+    return path
+
+
 class Truth:
     """A layer decoded by the reference: names, the ranked ids at a pixel, mattes of names."""
 

@@ -1,15 +1,18 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """The browser viewer in a real headless Chromium: eyedropper picks, Shift-click removal, pasted
-lists with wildcards, the frame slider, grading and saving, each checked against the reference
-decoder's ground truth (tests/support/idmatte_reference.py), never against the viewer itself."""
+lists with wildcards, the frame slider, grading, saving, and the names tree and search on a
+250,000-name manifest, each checked against the reference decoder's ground truth
+(tests/support/idmatte_reference.py), never against the viewer itself."""
 
 import base64
 import fnmatch
+import json
 import time
 
 import numpy as np
 import pytest
-from conftest import ARTIFACTS, SEQUENCE_FRAMES, Truth, decode_png, to_8bit
+from conftest import (ARTIFACTS, CITY_DISCS, CITY_NAMES, SEQUENCE_FRAMES, Truth, decode_png,
+                      to_8bit)
 from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.actions.action_builder import ActionBuilder
 from selenium.webdriver.common.by import By
@@ -329,3 +332,123 @@ def test_screenshot_artifact(demo_page):
     out = ARTIFACTS / "view.png"
     assert page.d.save_screenshot(str(out))
     assert out.stat().st_size > 10000
+
+
+class Names:
+    """The names panel of a Page: the rows the page holds (all of them, `rows`) and the few it
+    draws (the virtualised box)."""
+
+    def __init__(self, page):
+        self.page = page
+
+    def rows(self):
+        return self.page.js("return rows.map((r) => r.node ? [r.depth, r.node.path] :"
+                            " r.more ? [r.depth, 'more'] : [r.depth, r.result.name]);")
+
+    def drawn(self):
+        return self.page.d.find_elements(By.CSS_SELECTOR, "#names-rows .name-row")
+
+    def scroll_to(self, index):
+        self.page.js("const b = document.getElementById('names');"
+                     "b.scrollTop = Math.max(0, arguments[0] * 20 - 60);"
+                     "b.dispatchEvent(new Event('scroll'));", index)
+
+    def row(self, index):
+        """The drawn element of row `index`, scrolled into the box first."""
+        self.scroll_to(index)
+        (el,) = [e for e in self.drawn() if e.get_attribute("data-index") == str(index)]
+        return el
+
+    def click(self, index, part=".label", shift=False):
+        before = self.page.js("return document.body.dataset.version")
+        el = self.row(index).find_element(By.CSS_SELECTOR, part) if part else self.row(index)
+        chain = ActionChains(self.page.d)
+        if shift:
+            chain.key_down(Keys.SHIFT).click(el).key_up(Keys.SHIFT)
+        else:
+            chain.click(el)
+        chain.perform()
+        if part == ".label":
+            self.page.wait(lambda: self.page.js("return document.body.dataset.version") != before,
+                           "the list edit")
+        self.page.wait_quiet()
+
+    def search(self, text):
+        """Types `text` into the search box, one key at a time as a user does, and waits for
+        its answer; "" clears the box."""
+        box = self.page.d.find_element(By.ID, "name-search")
+        self.page.js("arguments[0].value = '';"
+                     "arguments[0].dispatchEvent(new Event('input'));", box)
+        if text:
+            box.send_keys(text)
+            self.page.wait(lambda: self.page.js(
+                "return document.getElementById('names').dataset.query") == text,
+                f"search {text!r}")
+        self.page.wait_quiet()
+        return self.page.d.find_element(By.ID, "names-note").text
+
+
+def test_names_tree_and_search_on_250000_names(chromium, start_server, city_exr):
+    """Issue 22: the names panel on a 250,000-name manifest. The page gets one tree level at a
+    time and draws only the rows in view; a click on a group keys its names, Shift-click
+    removes them; a search finds names by text or pattern. Mattes against the reference."""
+    truth = Truth(city_exr)
+    present = set(np.unique(truth.layer.ids).tolist())
+    visible = sorted(n for n, i in truth.manifest.items() if i in present)
+    assert len(visible) == CITY_DISCS
+    server = start_server(city_exr)
+    started = time.monotonic()
+    page = Page(chromium, server)
+    page.wait(lambda: page.js("return document.getElementById('names').dataset.ready"),
+              "the names tree")
+    loaded = time.monotonic() - started
+    names = Names(page)
+    assert page.d.find_element(By.ID, "names-count").text == f"{CITY_NAMES:,} names"
+    # The one top group is open: its 250 blocks are the rows under it.
+    rows = names.rows()
+    assert rows[0] == [0, "/city"] and len(rows) == 251
+    assert rows[1:] == [[1, "/city/block_%04d" % b] for b in range(250)]
+
+    # Open block_0003: the first page of its 1,000 props, then the rest.
+    names.click(4, part=".toggle")
+    page.wait(lambda: len(names.rows()) == 251 + 500 + 1, "the first page of block_0003")
+    assert names.rows()[5] == [2, "/city/block_0003/prop_000"]
+    names.click(4 + 500 + 1, part=None)  # the "more" row
+    page.wait(lambda: len(names.rows()) == 251 + 1000, "the whole of block_0003")
+    assert names.rows()[4 + 1000] == [2, "/city/block_0003/prop_999"]
+    assert len(names.drawn()) < 40   # virtualised: 1,251 rows, a box of them drawn
+
+    # A click keys the group; the matte is the reference's matte of its visible names.
+    names.click(4)
+    assert page.list_text == "/city/block_0003/*"
+    under = [n for n in visible if n.startswith("/city/block_0003/")]
+    assert_matte(page.server.matte(), truth.matte(under), "block_0003 from the tree")
+    assert "sel" in names.row(4).get_attribute("class")
+    names.click(5 + 2)   # a prop inside it: a group of one name
+    assert page.list_text == "/city/block_0003/*, /city/block_0003/prop_002/*"
+    names.click(4, shift=True)
+    assert page.list_text == "/city/block_0003/prop_002/*"
+    names.click(5 + 2, shift=True)
+    assert page.list_text == ""
+
+    # Search: text anywhere (ignoring case), the first 200 shown; a pattern, exactly.
+    note = names.search("PROP_017")
+    assert note.startswith("200 of 250 matches")
+    assert [r[1] for r in names.rows()] == sorted(n for n in truth.manifest if "prop_017" in n)[:200]
+    text_ms = int(page.js("return document.getElementById('names').dataset.searchMs"))
+    pattern = "/city/block_000[12]/prop_00?/geo"
+    assert names.search(pattern) == "20 matches"
+    pattern_ms = int(page.js("return document.getElementById('names').dataset.searchMs"))
+    found = [r[1] for r in names.rows()]
+    assert found == sorted(n for n in truth.manifest if fnmatch.fnmatchcase(n, pattern))
+    names.click(0)
+    assert page.list_text == found[0]
+    assert_matte(page.server.matte(), truth.matte([found[0]]), "a found name")
+    names.search("")
+    assert len(names.rows()) == 251 + 1000   # back to the tree, as it was left
+
+    # For the record (bench/bench_view.py --names measures these against issue 22's goals).
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    (ARTIFACTS / "view_names.json").write_text(json.dumps(
+        {"names": CITY_NAMES, "page_load_s": loaded, "text_search_ms": text_ms,
+         "pattern_search_ms": pattern_ms}))

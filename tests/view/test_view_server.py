@@ -1,6 +1,7 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
 """The viewer's server without a browser: refusals (4xx, and the server lives on), the start-up
-errors of the command line, `idmatte view` from the C++ command, and Ctrl-C."""
+errors of the command line, `idmatte view` from the C++ command, Ctrl-C, and the names panel's
+endpoints on a 250,000-name manifest."""
 
 import http.client
 import json
@@ -11,7 +12,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import BUILD, PYTHONPATH, Server, Truth, to_8bit
+from conftest import BUILD, CITY_NAMES, PYTHONPATH, Server, Truth, to_8bit
 
 import idmatte
 import idmatte_reference as ref
@@ -91,6 +92,8 @@ def test_nothing_outside_the_given_files(server, demo_exr):
     "/api/hover?x=abc&y=1", "/api/hover?x=1", "/api/hover?x=1e3&y=2", "/api/hover?x=1&y=" + "9" * 40,
     "/api/image?view=bogus", "/api/image?view=matte&w=-1", "/api/image?view=matte&w=99999",
     "/api/image?view=matte&format=exr", "/api/image",
+    "/api/tree?offset=-1", "/api/tree?offset=x", "/api/tree?path=no/such/group",
+    "/api/tree?path=" + "a" * 2000, "/api/names?q=" + "a" * 2000,
 ])
 def test_malformed_queries(server, path):
     status, _, data = server.request(path)
@@ -115,6 +118,12 @@ def test_malformed_queries(server, path):
     ("/api/grade", b'{"grade": {"gamma": 2}}'),
     ("/api/grade", b'{"before": "yes"}'),
     ("/api/layer", b'{"layer": ["CryptoObject"]}'),
+    ("/api/entries", b'{"entries": "bunny1:*"}'),
+    ("/api/entries", b'{"entries": []}'),
+    ("/api/entries", b'{"entries": [""]}'),
+    ("/api/entries", b'{"entries": [1]}'),
+    ("/api/entries", b'{"entries": ["a"], "mode": "toggle"}'),
+    ("/api/entries", b'{"entries": ["<zzz>"]}'),
     ("/api/save", b'{"kind": "matte", "name": "../x.exr"}'),
     ("/api/save", b'{"kind": "matte", "name": "/tmp/x.exr"}'),
     ("/api/save", b'{"kind": "matte", "name": ".hidden.exr"}'),
@@ -295,3 +304,57 @@ def test_help_says_which_layer_opens_first(tmp_path, demo_exr):
     assert "(default: the first)" not in text
     layers = idmatte.open(str(demo_exr)).layers
     assert layers.index("CryptoObject") > 0  # not simply the first
+
+
+def test_tree_levels_and_pages_follow_the_reference(start_server, city_exr):
+    """/api/tree on 250,000 names: one level per request, in pages, each node as the
+    reference's names_tree has it (counts, paths, entries)."""
+    from urllib.parse import quote
+    names = list(Truth(city_exr).manifest)
+    server = start_server(city_exr)
+
+    def level(path, offset=0):
+        return server.json(f"/api/tree?path={quote(path)}&offset={offset}")
+
+    def want_children(tree):
+        return [{"name": k, **{f: v for f, v in n.items() if f != "children"}}
+                for k, n in sorted(tree["children"].items())]
+
+    top = level("")
+    want = ref.names_tree(names, 1)
+    assert top["count"] == CITY_NAMES and top["total"] == 1
+    assert top["children"] == want_children(want)
+    assert top["children"][0]["entries"] == ["/city/*"]
+
+    want = ref.names_tree(names, 1, under="/city/block_0003")
+    pages = [level("/city/block_0003", offset) for offset in (0, 500, 1000)]
+    assert [len(p["children"]) for p in pages] == [500, 500, 0]
+    assert all(p["total"] == 1000 and p["count"] == 1000 for p in pages)
+    assert pages[0]["entries"] == ["/city/block_0003/*"]
+    assert pages[0]["children"] + pages[1]["children"] == want_children(want)
+    # The same node spelled with the other separators.
+    assert level("city:block_0003")["children"] == pages[0]["children"]
+
+
+def test_names_search_and_list_edits(start_server, city_exr):
+    import fnmatch
+    from urllib.parse import quote
+    names = sorted(Truth(city_exr).manifest)
+    server = start_server(city_exr)
+
+    r = server.json("/api/names?q=PROP_017")
+    want = [n for n in names if "prop_017" in n]
+    assert r["total"] == len(want) == 250 and r["limit"] == 200
+    assert [e["name"] for e in r["names"]] == want[:200]
+    pattern = "/city/block_000[12]/prop_00?/geo"
+    r = server.json(f"/api/names?q={quote(pattern)}")
+    want = [n for n in names if fnmatch.fnmatchcase(n, pattern)]
+    assert r["total"] == 20 and [e["name"] for e in r["names"]] == want
+    assert all(e["entry"] == ref.escape_name(e["name"]) for e in r["names"])
+
+    s = server.json("/api/entries", {"entries": ["/city/block_0003/*"]})
+    assert s["list"] == "/city/block_0003/*" and s["entries"] == ["/city/block_0003/*"]
+    s = server.json("/api/entries", {"entries": [want[0], "/city/block_0003/*"]})
+    assert s["entries"] == ["/city/block_0003/*", want[0]]
+    s = server.json("/api/entries", {"entries": ["/city/block_0003/*"], "mode": "remove"})
+    assert s["entries"] == [want[0]]

@@ -39,6 +39,8 @@ STATIC_FILES = {
 }
 MAX_BODY = 256 * 1024          # the longest matte list anyone pastes is far below this
 MAX_LIST = 128 * 1024
+MAX_QUERY = 1024               # a search box's text; a tree path is a name's beginning
+MAX_ENTRIES = 64               # a tree node's entries (one per way its names spell it)
 TOKEN_HEADER = "X-Idmatte-Token"
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "[::1]")
 SAVE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}")
@@ -200,6 +202,35 @@ async def _grade(request):
     return await _state(request)
 
 
+async def _tree(request):
+    q = request.query
+    path = q.get("path", "")
+    if len(path) > MAX_QUERY:
+        raise UsageError(f"path must be at most {MAX_QUERY} characters")
+    offset = _int(q.get("offset", "0"), "offset", 0, 2**31 - 1, query=True)
+    return web.json_response(await _run(request, request.app["session"].tree_level, path, offset))
+
+
+async def _names(request):
+    query = request.query.get("q", "")
+    if len(query) > MAX_QUERY:
+        raise UsageError(f"q must be at most {MAX_QUERY} characters")
+    return web.json_response(await _run(request, request.app["session"].find_names, query))
+
+
+async def _entries(request):
+    body = await _json_body(request, ("entries", "mode"))
+    entries = body.get("entries")
+    if (not isinstance(entries, list) or not 0 < len(entries) <= MAX_ENTRIES
+            or not all(isinstance(e, str) and 0 < len(e) <= MAX_QUERY for e in entries)):
+        raise UsageError(f"entries must be a list of 1 to {MAX_ENTRIES} non-empty strings")
+    mode = body.get("mode", "add")
+    if mode not in ("add", "remove"):
+        raise UsageError("mode must be add or remove")
+    await _run(request, request.app["session"].edit_list, entries, mode == "remove")
+    return await _state(request)
+
+
 def save_path(save_dir, kind, name):
     """The file a save writes: a sanitised bare name inside save_dir, or UsageError."""
     if kind not in SAVE_KINDS:
@@ -250,6 +281,9 @@ def make_app(session, save_dir, token=None, port=0):
     app.router.add_post("/api/frame", _frame)
     app.router.add_post("/api/layer", _layer)
     app.router.add_post("/api/grade", _grade)
+    app.router.add_get("/api/tree", _tree)
+    app.router.add_get("/api/names", _names)
+    app.router.add_post("/api/entries", _entries)
     app.router.add_post("/api/save", _save)
     return app
 

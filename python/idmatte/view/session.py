@@ -41,6 +41,13 @@ GRADE_LIMITS = {
 #: a decoded 1080p layer of 6 ranks is ~100 MB).
 KEEP_LAYERS = 3
 
+#: Children of one tree node sent at a time (a flat manifest of 250,000 names is one level).
+TREE_PAGE = 500
+#: Names a search sends back (the page says how many more matched).
+SEARCH_LIMIT = 200
+#: Tree levels kept built for the page (it asks again for each page of a big level).
+KEEP_LEVELS = 8
+
 #: What each view's pixels are, for the display path: data (shown as they are) or colour
 #: (through the display transform; the beauty with associated alpha).
 ROLES = {"beauty": "premultiplied", "keyable": "colour", "preview": "colour", "matte": "data"}
@@ -106,6 +113,7 @@ class Session:
         self.frame = frames.numbers[0]
         self._lock = threading.Lock()
         self._open_layers = {}   # (path, layer, file identity) -> idmatte.Layer, LRU order
+        self._levels = {}        # (that key, tree path) -> the node's level, LRU order
         self.version = 0
         first = idmatte.open(self.path)
         self.layers = list(first.layers)
@@ -133,11 +141,14 @@ class Session:
     def path(self):
         return self.frames.paths[self.frame]
 
+    def _layer_key(self):
+        st = os.stat(self.path)
+        return (self.path, self.layer, st.st_size, st.st_mtime_ns, st.st_ino)
+
     def _layer(self):
         """The core's view of the current layer, kept open (its decoded ranks with it) for
         the next request; reopened when the file changes on disk."""
-        st = os.stat(self.path)
-        key = (self.path, self.layer, st.st_size, st.st_mtime_ns, st.st_ino)
+        key = self._layer_key()
         layer = self._open_layers.pop(key, None)
         if layer is None:
             layer = idmatte.open(self.path).layer(self.layer)
@@ -169,6 +180,7 @@ class Session:
                 "layers": self.layers,
                 "layer": self.layer,
                 "list": self.keyer.params["matte_list"],
+                "entries": idmatte.parse_list(self.keyer.params["matte_list"]),
                 "unmatched": list(checked.unmatched),
                 "diagnostics": list(checked.diagnostics),
                 "grade": self.grade,
@@ -211,6 +223,58 @@ class Session:
             self.keyer.params["matte_list"] = text
             self._changed()
             return self.keyer.params["matte_list"]
+
+    def edit_list(self, entries, remove=False):
+        """Adds `entries` to the matte list (those it lacks, at the end), or removes every
+        entry equal to one of them: what a click on the names tree does with a node's
+        entries."""
+        with self._lock:
+            current = idmatte.parse_list(self.keyer.params["matte_list"])
+            if remove:
+                edited = [e for e in current if e not in entries]
+            else:
+                edited = current + [e for e in dict.fromkeys(entries) if e not in current]
+            text = idmatte.format_list(edited)
+            self._layer().select(text)  # a raw id entry that is malformed is refused here
+            self.keyer.params["matte_list"] = text
+            self._changed()
+            return text
+
+    # ---- names ---------------------------------------------------------------------------
+
+    def tree_level(self, path, offset=0):
+        """One level of the current layer's names tree: the node at `path` ("" for the top)
+        and up to TREE_PAGE of its children from `offset`, each {name, path, count, is_name,
+        has_children, entries} (name_tree.h). Built by the core one level at a time, so a
+        250,000-name manifest costs one pass per level, never the whole tree."""
+        with self._lock:
+            key = (self._layer_key(), path)
+            level = self._levels.pop(key, None)
+            if level is None:
+                node = self._layer().tree(depth=1, under=path)
+                if path and not node["count"]:
+                    raise UsageError(f"no names under {path!r} in layer {self.layer}")
+                children = [{"name": name, **{k: v for k, v in child.items() if k != "children"}}
+                            for name, child in node["children"].items()]
+                level = {k: v for k, v in node.items() if k != "children"}
+                level["children"] = children
+            self._levels[key] = level
+            while len(self._levels) > KEEP_LEVELS:
+                del self._levels[next(iter(self._levels))]
+            page = level["children"][offset:offset + TREE_PAGE]
+            return {**{k: v for k, v in level.items() if k != "children"},
+                    "children": page, "offset": offset, "total": len(level["children"]),
+                    "layer": self.layer}
+
+    def find_names(self, query):
+        """The current layer's names that match `query` (the core's find_names: a pattern, or
+        text found anywhere ignoring case), the first SEARCH_LIMIT in name order, each with
+        the entry that selects exactly it."""
+        with self._lock:
+            found = self._layer().find_names(query, SEARCH_LIMIT)
+            return {"query": query, "total": found["total"], "limit": SEARCH_LIMIT,
+                    "names": [{"name": n, "entry": idmatte.escape_name(n)}
+                              for n in found["names"]]}
 
     def pick(self, x, y, remove=False):
         """The Keyer's eyedropper at image pixel (x, y); returns the new list text."""

@@ -23,6 +23,7 @@
 #include <idmatte/layer.h>
 #include <idmatte/list_check.h>
 #include <idmatte/manifest.h>
+#include <idmatte/name_search.h>
 #include <idmatte/name_tree.h>
 #include <idmatte/matte.h>
 #include <idmatte/matte_list.h>

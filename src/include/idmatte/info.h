@@ -88,8 +88,9 @@ std::string to_text(const FileInfo& info);
 /// "conversion", "depth", "channels", "id_channel_type", "manifest": {"source", "path",
 /// "names", "ids"}, "data_window", "display_window", "warnings"}], "warnings", and when checked
 /// "problems"}; when named each manifest also holds "entries": {name: id_hex}; when treed
-/// "tree": {"count", "children": {name: {"path", "count", "is_name", "children": {...}}}}. Windows are {"x", "y", "width", "height"}; absent values are null. `indent` < 0
-/// writes one line. Bytes that are not UTF-8 are replaced (U+FFFD).
+/// "tree": a node {"path", "count", "is_name", "has_children", "entries", "children": {name:
+/// node}} (name_tree.h; the root's path is "" and its entries []). Windows are {"x", "y",
+/// "width", "height"}; absent values are null. `indent` < 0 writes one line. Bytes that are not UTF-8 are replaced (U+FFFD).
 std::string to_json(const FileInfo& info, int indent = 2);
 
 }  // namespace idmatte

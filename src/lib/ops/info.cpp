@@ -60,15 +60,15 @@ void tree_text(std::ostringstream& t, const NameTree& node, int level)
 json tree_json(const NameTree& node)
 {
     json children = json::object();
-    for (const NameTree& child : node.children) {
-        json c = tree_json(child);
-        c["path"] = child.path;
-        c["is_name"] = child.is_name;
-        append_distinct(children, child.name, std::move(c));
-    }
+    for (const NameTree& child : node.children)
+        append_distinct(children, child.name, tree_json(child));
     // Not an initializer list: its elements are copied, and so every subtree once per level.
     json out = json::object();
+    append_distinct(out, "path", node.path);
     append_distinct(out, "count", node.count);
+    append_distinct(out, "is_name", node.is_name);
+    append_distinct(out, "has_children", node.has_children);
+    append_distinct(out, "entries", node.entries);
     append_distinct(out, "children", std::move(children));
     return out;
 }

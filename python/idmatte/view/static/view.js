@@ -117,9 +117,172 @@ function apply(s) {
     if (document.activeElement !== f) f.value = s.frames.indexOf(s.frame);
     $("frame-number").textContent = s.frame;
   }
+  listed = new Set(s.entries);
+  resetNames(s);
+  drawRows();
   if (first) buildSliders(s.grade);
   $("before").checked = s.before;
   refresh();
+}
+
+// ---- names: a tree, or the names a search finds -------------------------------------------
+
+// The server builds one level of the tree at a time (/api/tree, a page of children per
+// request) and searches on its side (/api/names), so a 250,000-name manifest never crosses the
+// wire. Only the rows in view are in the page: a block of 1,000 props is 1,000 rows of which
+// about twenty exist, each ROW_H pixels tall.
+const ROW_H = 20;
+let treeRoot = null;      // {path, count, kids: [node] | null, total, open}
+let treeFor = "";         // the layer and frame the tree shows
+let rows = [];            // what the box holds, in order: {node, depth} | {more, depth} | {result}
+let found = null;         // the search's answer while the box has text
+let listed = new Set();   // the matte list's entries, for marking what it selects
+let namesHelp = "";       // the note under the box while no search is shown
+
+const treeNode = (n) => ({ ...n, kids: null, total: 0, open: false });
+
+async function loadLevel(node) {
+  const offset = node.kids ? node.kids.length : 0;
+  const r = await api(`/api/tree?path=${encodeURIComponent(node.path)}&offset=${offset}`);
+  node.kids = (node.kids || []).concat(r.children.map(treeNode));
+  node.total = r.total;
+  node.count = r.count;
+}
+
+function flatten() {
+  rows = [];
+  if (found) {
+    for (const n of found.names) rows.push({ result: n, depth: 0 });
+  } else if (treeRoot && treeRoot.kids) {
+    const walk = (node, depth) => {
+      for (const k of node.kids) {
+        rows.push({ node: k, depth });
+        if (k.open && k.kids) walk(k, depth + 1);
+      }
+      if (node.kids.length < node.total) rows.push({ more: node, depth });
+    };
+    walk(treeRoot, 0);
+  }
+  $("names-rows").style.height = `${rows.length * ROW_H}px`;
+  drawRows();
+}
+
+function drawRows() {
+  const box = $("names");
+  const first = Math.max(0, Math.floor(box.scrollTop / ROW_H) - 5);
+  const last = Math.min(rows.length, first + Math.ceil(box.clientHeight / ROW_H) + 10);
+  const els = [];
+  for (let i = first; i < last; i++) els.push(rowElement(rows[i], i));
+  $("names-rows").replaceChildren(...els);
+}
+
+function rowElement(row, i) {
+  const el = document.createElement("div");
+  el.className = "name-row";
+  el.style.top = `${i * ROW_H}px`;
+  el.style.paddingLeft = `${4 + 14 * row.depth}px`;
+  el.dataset.index = String(i);
+  if (row.more) {
+    el.classList.add("more");
+    el.textContent = `${(row.more.total - row.more.kids.length).toLocaleString("en")} more: load`;
+    return el;
+  }
+  const toggle = document.createElement("span");
+  toggle.className = "toggle";
+  const label = document.createElement("span");
+  label.className = "label";
+  const entries = row.result ? [row.result.entry] : row.node.entries;
+  if (row.result) {
+    label.textContent = row.result.name;
+    el.title = row.result.name;
+  } else {
+    const n = row.node;
+    if (n.has_children) toggle.textContent = n.open ? "\u25be" : "\u25b8";
+    label.textContent = n.name;
+    const count = document.createElement("span");
+    count.className = "count";
+    count.textContent = n.has_children ? n.count.toLocaleString("en") : "";
+    el.append(toggle, label, count);
+    el.title = `${n.path}: adds ${entries.join(", ")}`;
+    el.dataset.path = n.path;
+  }
+  if (row.result) el.append(toggle, label);
+  el.dataset.entries = JSON.stringify(entries);
+  el.classList.toggle("sel", entries.every((e) => listed.has(e)));
+  return el;
+}
+
+function resetNames(s) {
+  const key = `${s.layer}\u0000${s.frame}`;
+  if (key === treeFor) return;
+  treeFor = key;
+  const root = treeNode({ path: "", count: 0 });
+  root.open = true;
+  treeRoot = null;
+  loadLevel(root)
+    .then(async () => {
+      // A scene under one top group (/city) opens it: the first level is its contents.
+      if (root.kids.length === 1 && root.kids[0].has_children) {
+        root.kids[0].open = true;
+        await loadLevel(root.kids[0]);
+      }
+      treeRoot = root;
+      $("names-count").textContent = `${root.count.toLocaleString("en")} names`;
+      $("names").dataset.ready = key;
+      flatten();
+    })
+    .catch((e) => status(e.message, true));
+  if (found) search();
+}
+
+// One search in flight; the newest text waits for it, older ones are dropped.
+let searching = false, searchAgain = false;
+function search() {
+  const query = $("name-search").value;
+  if (!query) {
+    found = null;
+    $("names-note").textContent = namesHelp;
+    flatten();
+    return;
+  }
+  if (searching) { searchAgain = true; return; }
+  searching = true;
+  const t0 = performance.now();
+  api(`/api/names?q=${encodeURIComponent(query)}`)
+    .then((r) => {
+      if (!$("name-search").value) return;
+      found = r;
+      $("names").scrollTop = 0;
+      flatten();
+      $("names-note").textContent = r.total > r.names.length
+        ? `${r.names.length} of ${r.total.toLocaleString("en")} matches shown: type more to narrow`
+        : `${r.total.toLocaleString("en")} ${r.total === 1 ? "match" : "matches"}`;
+      $("names").dataset.query = r.query;
+      $("names").dataset.searchMs = String(Math.round(performance.now() - t0));
+    })
+    .catch((e) => status(e.message, true))
+    .finally(() => { searching = false; if (searchAgain) { searchAgain = false; search(); } });
+}
+
+function clickName(ev) {
+  const el = ev.target.closest(".name-row");
+  if (!el) return;
+  const row = rows[Number(el.dataset.index)];
+  if (row.more) {
+    loadLevel(row.more).then(flatten).catch((e) => status(e.message, true));
+    return;
+  }
+  if (row.node && row.node.has_children && ev.target.classList.contains("toggle")) {
+    const n = row.node;
+    n.open = !n.open;
+    if (n.open && !n.kids) loadLevel(n).then(flatten).catch((e) => status(e.message, true));
+    else flatten();
+    return;
+  }
+  const entries = JSON.parse(el.dataset.entries);
+  api("/api/entries", { entries, mode: removing(ev) ? "remove" : "add" })
+    .then((s) => { status(""); listEdited = false; $("list").value = s.list; apply(s); })
+    .catch((e) => status(e.message, true));
 }
 
 // ---- cursor readout -----------------------------------------------------------------------
@@ -214,6 +377,7 @@ function removing(ev) {
 }
 
 function wire() {
+  namesHelp = $("names-note").textContent;
   for (const b of document.querySelectorAll("#views button")) {
     b.addEventListener("click", () => setView(b.dataset.view));
   }
@@ -263,6 +427,9 @@ function wire() {
     $("frame-number").textContent = frame;
     api("/api/frame", { frame }).then(apply).catch((e) => status(e.message, true));
   });
+  $("name-search").addEventListener("input", search);
+  $("names").addEventListener("click", clickName);
+  $("names").addEventListener("scroll", drawRows);
   $("before").addEventListener("change", sendGrade);
   $("reset-grade").addEventListener("click", () => {
     grade = { exposure: 0, saturation: 1, slope: [1, 1, 1], offset: [0, 0, 0], power: [1, 1, 1] };
