@@ -155,6 +155,20 @@ TEST(Hash, ParseIdHex)
     }
     // A string_view with an embedded NUL of length 8.
     EXPECT_FALSE(parse_id_hex(std::string_view("1234\0567", 8), bits));
+    // Every byte value in every place: a digit only when it is one of 0-9, a-f, A-F.
+    const std::string_view digits = "0123456789abcdefABCDEF";
+    for (int pos = 0; pos < 8; ++pos)
+        for (int b = 0; b < 256; ++b) {
+            std::string text(8, '0');
+            text[size_t(pos)] = char(b);
+            const bool hex = digits.find(char(b)) != std::string_view::npos;
+            bits = 42;
+            ASSERT_EQ(parse_id_hex(text, bits), hex) << "byte " << b << " at " << pos;
+            if (hex) {
+                const uint32_t value = uint32_t(std::stoul(std::string(1, char(b)), nullptr, 16));
+                ASSERT_EQ(bits, value << (4 * (7 - pos))) << "byte " << b << " at " << pos;
+            }
+        }
     // Every id round-trips through id_hex.
     uint32_t x = 99u;
     for (int i = 0; i < 10000; ++i) {

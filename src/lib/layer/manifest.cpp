@@ -44,18 +44,32 @@ struct Manifest::Sorted {
 };
 
 // A plain manifest: its JSON, its distinct names in text order (the first id of each), a hash
-// table of indices + 1 into them (0: an empty slot), and its collisions.
+// table of them, and its collisions. Each slot holds the high half of its name's hash beside
+// the name's index + 1 (0: an empty slot), so a probe reads a name's bytes (a cache miss into
+// the text) only when the halves agree: nearly always the name itself.
 struct Manifest::Plain {
     std::shared_ptr<const std::string> text;
     std::vector<PlainEntry> entries;
-    std::vector<uint32_t> slots;
+    std::vector<uint64_t> slots;
     std::vector<std::vector<std::string>> collisions;
 
     std::string_view name(const PlainEntry& e) const
     {
         return std::string_view(*text).substr(size_t(e.offset), e.length);
     }
+    /// The slot of `name` (hash `h`): its entry's, or the empty one where it would go.
+    size_t probe(std::string_view name, uint64_t h) const
+    {
+        const size_t mask = slots.size() - 1;
+        const uint64_t tag = h >> 32;
+        for (size_t slot = h & mask;; slot = (slot + 1) & mask) {
+            const uint64_t s = slots[slot];
+            if (s == 0 || ((s >> 32) == tag && this->name(entries[uint32_t(s) - 1]) == name))
+                return slot;
+        }
+    }
     size_t index(std::vector<PlainEntry> in_text_order);
+    void find_collisions();
 };
 
 Manifest::Manifest() : m_sorted(std::make_shared<Sorted>())
@@ -90,20 +104,12 @@ const std::vector<Manifest::Entry>& Manifest::entries() const { return sorted().
 
 const Manifest::PlainEntry* Manifest::find_plain(std::string_view name) const
 {
-    const size_t mask = m_plain->slots.size() - 1;
-    for (size_t slot = std::hash<std::string_view>()(name) & mask;; slot = (slot + 1) & mask) {
-        const uint32_t index = m_plain->slots[slot];
-        if (index == 0)
-            return nullptr;
-        const PlainEntry& e = m_plain->entries[index - 1];
-        if (e.length == name.size() && m_plain->name(e) == name)
-            return &e;
-    }
+    const uint64_t s = m_plain->slots[m_plain->probe(name, std::hash<std::string_view>()(name))];
+    return s ? &m_plain->entries[uint32_t(s) - 1] : nullptr;
 }
 
-// Keeps the first of each name (as parsing always did) in a hash table at most half full, then
-// finds the ids two names share by sorting (id, index) pairs: no name is copied or sorted.
-// Returns how many names were repeats.
+// Keeps the first of each name (as parsing always did) in a hash table at most half full:
+// no name is copied or sorted. Returns how many names were repeats.
 size_t Manifest::Plain::index(std::vector<PlainEntry> in_text_order)
 {
     size_t size = 16;
@@ -114,34 +120,53 @@ size_t Manifest::Plain::index(std::vector<PlainEntry> in_text_order)
     size_t repeats = 0;
     for (const PlainEntry& e : in_text_order) {
         const std::string_view n = name(e);
-        size_t slot = std::hash<std::string_view>()(n) & (size - 1);
-        while (slots[slot] != 0 && name(entries[slots[slot] - 1]) != n)
-            slot = (slot + 1) & (size - 1);
-        if (slots[slot] != 0) {
+        const uint64_t h = std::hash<std::string_view>()(n);
+        uint64_t& slot = slots[probe(n, h)];
+        if (slot != 0) {
             ++repeats;
             continue;
         }
         entries.push_back(e);
-        slots[slot] = uint32_t(entries.size());
+        slot = (h >> 32) << 32 | uint64_t(entries.size());
     }
-    std::vector<uint64_t> by_id(entries.size());
-    for (size_t i = 0; i < entries.size(); ++i)
-        by_id[i] = uint64_t(entries[i].id) << 32 | i;
-    std::sort(by_id.begin(), by_id.end());
-    for (size_t i = 0; i < by_id.size();) {
-        size_t j = i + 1;
-        while (j < by_id.size() && by_id[j] >> 32 == by_id[i] >> 32)
-            ++j;
-        if (j - i > 1) {
-            std::vector<std::string> names;
-            for (size_t k = i; k < j; ++k)
-                names.emplace_back(name(entries[uint32_t(by_id[k])]));
-            std::sort(names.begin(), names.end());
-            collisions.push_back(std::move(names));
+    find_collisions();
+    return repeats;
+}
+
+// Names sharing an id, through a second table keyed by the id (ids are hashes, mixed once more
+// for ids that are not): a sort of every id cost as much as the rest of the parse.
+void Manifest::Plain::find_collisions()
+{
+    // Each slot: the id beside the index + 1 of its first name (0: empty), so a probe never
+    // reads an entry.
+    std::vector<uint64_t> by_id(slots.size(), 0);
+    const size_t mask = by_id.size() - 1;
+    std::vector<std::pair<uint32_t, uint32_t>> shared;  // (id, index) of names sharing an id
+    for (uint32_t i = 0; i < entries.size(); ++i) {
+        const uint32_t id = entries[i].id;
+        size_t slot = (uint64_t(id) * 0x9E3779B97F4A7C15ull >> 32) & mask;
+        while (by_id[slot] != 0 && uint32_t(by_id[slot] >> 32) != id)
+            slot = (slot + 1) & mask;
+        if (by_id[slot] == 0) {
+            by_id[slot] = uint64_t(id) << 32 | (i + 1);
+        } else {
+            // The first name is pushed again with each later one: unique() below.
+            shared.push_back({ id, uint32_t(by_id[slot]) - 1 });
+            shared.push_back({ id, i });
         }
+    }
+    // Groups in id order, each sorted by name (as the sorted form gives them).
+    std::sort(shared.begin(), shared.end());
+    shared.erase(std::unique(shared.begin(), shared.end()), shared.end());
+    for (size_t i = 0; i < shared.size();) {
+        std::vector<std::string> names;
+        size_t j = i;
+        for (; j < shared.size() && shared[j].first == shared[i].first; ++j)
+            names.emplace_back(name(entries[shared[j].second]));
+        std::sort(names.begin(), names.end());
+        collisions.push_back(std::move(names));
         i = j;
     }
-    return repeats;
 }
 
 std::optional<uint32_t> Manifest::find_id(std::string_view name) const

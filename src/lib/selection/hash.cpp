@@ -4,6 +4,8 @@
 
 #include <OpenEXR/ImfIDManifest.h>
 
+#include <array>
+#include <cstdint>
 #include <cstdio>
 
 namespace idmatte {
@@ -49,23 +51,36 @@ std::string id_hex(uint32_t bits)
     return buf;
 }
 
+namespace {
+
+// Hex digit values by byte, -1 for any other byte: a manifest of 250,000 names is 2,000,000
+// digits, and a branch per digit and per case was a tenth of its parse.
+constexpr std::array<int8_t, 256> hex_values = [] {
+    std::array<int8_t, 256> t{};
+    for (int8_t& v : t)
+        v = -1;
+    for (int c = 0; c < 10; ++c)
+        t[size_t('0' + c)] = int8_t(c);
+    for (int c = 0; c < 6; ++c)
+        t[size_t('a' + c)] = t[size_t('A' + c)] = int8_t(10 + c);
+    return t;
+}();
+
+}  // namespace
+
 bool parse_id_hex(std::string_view text, uint32_t& bits)
 {
     if (text.size() != 8)
         return false;
     uint32_t value = 0;
+    int invalid = 0;
     for (char c : text) {
-        int digit;
-        if (c >= '0' && c <= '9')
-            digit = c - '0';
-        else if (c >= 'a' && c <= 'f')
-            digit = c - 'a' + 10;
-        else if (c >= 'A' && c <= 'F')
-            digit = c - 'A' + 10;
-        else
-            return false;
-        value = (value << 4) | uint32_t(digit);
+        const int digit = hex_values[static_cast<unsigned char>(c)];
+        invalid |= digit;  // negative once any byte is not a digit
+        value = (value << 4) | uint32_t(digit & 15);
     }
+    if (invalid < 0)
+        return false;
     bits = value;
     return true;
 }
