@@ -1,12 +1,11 @@
 # Copyright idmatte contributors. SPDX-License-Identifier: BSD-3-Clause
-"""The heavy calls release the GIL: Python threads run while C++ works, and two threads
-extracting at once finish sooner than one after the other.
+"""The heavy calls release the GIL: Python threads run while C++ works, and threads extracting
+at once get the same mattes. (How much faster two threads are is bench/bench_threads.py's to
+measure: a speed-up is a timing, and a shared 2-core machine often has no second core to give.)
 
-Timing on a shared 2-core machine is noisy, so each check compares against a generous bound
-and is retried a few times; a real regression (the GIL held) fails every attempt."""
+The check below compares the main thread's longest stall with the length of one call, and is
+retried a few times; a real regression (the GIL held) fails every attempt."""
 
-import hashlib
-import os
 import threading
 import time
 
@@ -43,55 +42,6 @@ def big_layer(tmp_path_factory):
 def run_mattes(layer, selection, calls):
     for _ in range(calls):
         layer.matte(selection, nthreads=1)  # the calling thread only: no pool to hide behind
-
-
-def run_hashes(data, calls):
-    for _ in range(calls):
-        hashlib.sha256(data).digest()  # releases the GIL: the reference for "parallel"
-
-
-def speedup_ratio(work, *args):
-    """Wall time of two threads doing `work` at once over the time of doing it twice in a row."""
-    t0 = time.perf_counter()
-    work(*args)
-    work(*args)
-    sequential = time.perf_counter() - t0
-    threads = [threading.Thread(target=work, args=args) for _ in range(2)]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    return (time.perf_counter() - t0) / sequential
-
-
-def test_two_threads_extract_faster_than_sequentially(big_layer):
-    """Two threads calling matte() at once beat one thread doing both calls.
-
-    Ideal is 0.5; holding the GIL gives >= 1. A machine shared with other jobs may have no
-    second core to give (a cgroup share or a full run queue): each attempt first measures
-    what two threads get from a reference that is known to release the GIL (hashlib), and
-    attempts where even that gets no speed-up are inconclusive, not failures."""
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("needs 2 cores")
-    layer, selection = big_layer
-    data = os.urandom(64 << 20)
-    results = []
-    for _ in range(ATTEMPTS):
-        reference = speedup_ratio(run_hashes, data, 3)
-        ours = speedup_ratio(run_mattes, layer, selection, 2)
-        results.append((round(ours, 2), round(reference, 2)))
-        if ours < 0.8:
-            return
-    # Load comes and goes between measurements, so judge the best of each: holding the GIL
-    # keeps ours >= ~1.0 in every attempt, whatever the reference got.
-    best_ours = min(o for o, _ in results)
-    best_reference = min(r for _, r in results)
-    if best_ours < min(0.95, best_reference + 0.25):
-        return
-    if best_reference >= 0.8:
-        pytest.skip(f"no parallelism available to measure (ours, reference): {results}")
-    pytest.fail(f"two threads were never faster than sequential: (ours, reference) {results}")
 
 
 def test_python_runs_during_a_long_call(big_layer):

@@ -42,8 +42,10 @@ struct LayerSummary {
     size_t manifest_ids = 0;    ///< distinct ids among them
     OIIO::ROI data_window, display_window;
     std::vector<std::string> warnings;  ///< Layer::warnings()
-    /// With DescribeOptions::names: every manifest name and its id, in manifest order.
-    std::vector<Manifest::Entry> entries;
+    /// With DescribeOptions::names: the manifest whose entries() (every name and its id, by
+    /// name) are listed. The layer's own, shared: a copy of a million names' entries would
+    /// double what a listing holds.
+    Manifest listed;
     /// With DescribeOptions::tree: the names as a tree (name_tree.h).
     NameTree tree;
 };

@@ -25,14 +25,19 @@ struct Manifest::Sorted {
     std::vector<Entry> by_name;    // sorted by name, unique names
     std::vector<uint32_t> by_id;   // indices into by_name, sorted by (id, name)
 
-    void build(std::vector<Entry> entries)
+    /// From entries in any order, a name given twice keeping its first id; or, when
+    /// `sorted_unique`, entries already sorted by name without repeats.
+    void build(std::vector<Entry> entries, bool sorted_unique = false)
     {
-        // Stable sort keeps the first occurrence of a name first, then unique() drops the rest.
-        std::stable_sort(entries.begin(), entries.end(),
-                         [](const Entry& a, const Entry& b) { return a.name < b.name; });
-        entries.erase(std::unique(entries.begin(), entries.end(),
-                                  [](const Entry& a, const Entry& b) { return a.name == b.name; }),
-                      entries.end());
+        if (!sorted_unique) {
+            // Stable sort keeps a name's first occurrence first, then unique() drops the rest.
+            std::stable_sort(entries.begin(), entries.end(),
+                             [](const Entry& a, const Entry& b) { return a.name < b.name; });
+            entries.erase(
+                std::unique(entries.begin(), entries.end(),
+                            [](const Entry& a, const Entry& b) { return a.name == b.name; }),
+                entries.end());
+        }
         by_name = std::move(entries);
         by_id.resize(by_name.size());
         std::iota(by_id.begin(), by_id.end(), 0u);
@@ -87,11 +92,19 @@ const Manifest::Sorted& Manifest::sorted() const
     std::call_once(m_sorted->once, [this] {
         std::vector<Entry> entries;
         if (m_plain) {
-            entries.reserve(m_plain->entries.size());
-            for (const PlainEntry& e : m_plain->entries)
-                entries.push_back({ std::string(m_plain->name(e)), e.id });
+            // Its names are distinct: sort their places in the text, then make each string
+            // once, in order (sorting the strings themselves took a buffer of half of them).
+            const std::vector<PlainEntry>& plain = m_plain->entries;
+            std::vector<uint32_t> order(plain.size());
+            std::iota(order.begin(), order.end(), 0u);
+            std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+                return m_plain->name(plain[a]) < m_plain->name(plain[b]);
+            });
+            entries.reserve(plain.size());
+            for (uint32_t i : order)
+                entries.push_back({ std::string(m_plain->name(plain[i])), plain[i].id });
         }
-        m_sorted->build(std::move(entries));
+        m_sorted->build(std::move(entries), true);
     });
     return *m_sorted;
 }

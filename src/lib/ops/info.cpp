@@ -96,7 +96,7 @@ LayerSummary summarize(const Layer& l, const DescribeOptions& options)
             shared += group.size() - 1;
         s.manifest_ids = manifest.size() - shared;
         if (options.names)
-            s.entries = manifest.entries();
+            s.listed = manifest;
         if (options.tree)
             s.tree = name_tree(manifest, options.tree_depth);
     } catch (const Error&) {
@@ -155,7 +155,7 @@ std::string to_text(const FileInfo& info)
         if (!l.manifest_path.empty())
             t << " '" << l.manifest_path << "'";
         t << ", " << l.manifest_names << " names, " << l.manifest_ids << " ids\n";
-        for (const Manifest::Entry& e : l.entries)
+        for (const Manifest::Entry& e : l.listed.entries())
             t << "      " << id_hex(e.id) << "  " << one_line(e.name) << "\n";
         if (info.treed) {
             t << "    tree: " << l.tree.count << " names\n";
@@ -203,8 +203,8 @@ std::string to_json(const FileInfo& info, int indent)
                            { "ids", l.manifest_ids } };
         if (info.named) {
             json entries = json::object();
-            entries.get_ref<json::object_t&>().reserve(l.entries.size());
-            for (const Manifest::Entry& e : l.entries)
+            entries.get_ref<json::object_t&>().reserve(l.listed.size());
+            for (const Manifest::Entry& e : l.listed.entries())
                 append_distinct(entries, e.name, id_hex(e.id));
             lj["manifest"]["entries"] = std::move(entries);
         }
