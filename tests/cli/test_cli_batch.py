@@ -173,7 +173,10 @@ def test_two_million_missing_frames_are_one_line(run, sequence, tmp_path):
     assert len(lines) == 2 and "2000000 frames: 3 done, 1999997 failed" in lines[1], stderr
     assert sorted(x.name for x in out.iterdir()) == ["m.0001.exr", "m.0002.exr", "m.0003.exr"]
     check_mattes(lambda f: out / f"m.{f:04d}.exr", [1, 2, 3], sequence)
-    assert max_rss_kb < 200 * 1024, f"peak memory {max_rss_kb / 1024:.0f} MB"
+    # Under make sanitize, ASan's shadow memory and its quarantine of freed blocks (256 MB by
+    # default) are in the peak: there it measures the sanitizer, not the batch.
+    if not os.environ.get("IDMATTE_SANITIZED"):
+        assert max_rss_kb < 200 * 1024, f"peak memory {max_rss_kb / 1024:.0f} MB"
 
 
 def test_many_missing_runs_stay_one_short_line(run, sequence, tmp_path):
