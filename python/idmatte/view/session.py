@@ -85,6 +85,11 @@ def _number(what, value, low, high):
     return value
 
 
+def _fields(node):
+    """A names-tree node without its children."""
+    return {k: v for k, v in node.items() if k != "children"}
+
+
 class Frames:
     """The files a viewer may read: one path, or a sequence pattern and its frames.
 
@@ -254,17 +259,13 @@ class Session:
                 node = self._layer().tree(depth=1, under=path)
                 if path and not node["count"]:
                     raise UsageError(f"no names under {path!r} in layer {self.layer}")
-                children = [{"name": name, **{k: v for k, v in child.items() if k != "children"}}
-                            for name, child in node["children"].items()]
-                level = {k: v for k, v in node.items() if k != "children"}
-                level["children"] = children
+                level = {**_fields(node), "children": [{"name": name, **_fields(child)}
+                                                       for name, child in node["children"].items()]}
             self._levels[key] = level
             while len(self._levels) > KEEP_LEVELS:
                 del self._levels[next(iter(self._levels))]
-            page = level["children"][offset:offset + TREE_PAGE]
-            return {**{k: v for k, v in level.items() if k != "children"},
-                    "children": page, "offset": offset, "total": len(level["children"]),
-                    "layer": self.layer}
+            return {**_fields(level), "children": level["children"][offset:offset + TREE_PAGE],
+                    "offset": offset, "total": len(level["children"]), "layer": self.layer}
 
     def find_names(self, query):
         """The current layer's names that match `query` (the core's find_names: a pattern, or
