@@ -6,6 +6,7 @@ between the two files and against numpy over the raw channels; manifests against
 generator wrote, decoded by Python's json module."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -141,5 +142,8 @@ def test_scale_million_name_manifest_peak_memory_at_most_three_times_its_json(tm
     print(f"manifest JSON {json_bytes / 1e6:.1f} MB; peak RSS {peak[256] / 1e6:.0f} MB "
           f"(256 names) vs {peak[1_000_000] / 1e6:.0f} MB (1,000,000): the manifest costs "
           f"{cost / 1e6:.0f} MB = {cost / json_bytes:.2f}x its JSON")
-    assert cost <= 3 * json_bytes
+    # Under make sanitize, ASan's shadow memory and redzones grow with every allocation (4.1x
+    # there): the bound is the program's, so it is checked on the plain build.
+    if not os.environ.get("IDMATTE_SANITIZED"):
+        assert cost <= 3 * json_bytes
     assert time.monotonic() - start < 20

@@ -142,6 +142,7 @@ size_t Manifest::Plain::index(std::vector<PlainEntry> in_text_order)
         entries.push_back(e);
         slot = (h >> 32) << 32 | uint64_t(entries.size());
     }
+    std::vector<PlainEntry>().swap(in_text_order);  // before the collision table is made
     find_collisions();
     return repeats;
 }
