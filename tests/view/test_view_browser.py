@@ -232,6 +232,27 @@ def test_a_state_arriving_while_a_paste_waits_keeps_the_pasted_text(demo_page, d
     assert_matte(page.server.matte(), truth.matte(["set:sky"]), "pasted list")
 
 
+def test_a_refused_list_stays_marked_until_a_layer_change_replaces_it(demo_page):
+    """A list the server refuses stays in the box, marked, while other states arrive; a layer
+    change shows the list that is keyed (it used to leave the refused text, unmarked)."""
+    from selenium.webdriver.support.select import Select
+    page = demo_page
+    page.paste_list("bunny1:*")
+    box = page.d.find_element(By.ID, "list")
+    page.js("const b = arguments[0]; b.value = '\"unclosed';"   # pasted, as a user does
+            "b.dispatchEvent(new Event('input', {bubbles: true}));", box)
+    page.wait(lambda: "bad" in box.get_attribute("class"), "the refusal")
+    page.wait_quiet()
+    page.js("api('/api/state').then(apply);")  # a state arrives: the text and its mark stay
+    page.wait_quiet()
+    assert box.get_attribute("value") == '"unclosed' and "bad" in box.get_attribute("class")
+    Select(page.d.find_element(By.ID, "layer")).select_by_visible_text("CryptoMaterial")
+    page.wait(lambda: page.js("return state.layer") == "CryptoMaterial", "the layer change")
+    page.wait_quiet()
+    assert box.get_attribute("value") == "bunny1:*"
+    assert "bad" not in box.get_attribute("class")
+
+
 def test_views_layers_and_grade(demo_page, demo_exr):
     page, truth = demo_page, Truth(demo_exr)
     page.click(*BODY)

@@ -106,7 +106,8 @@ function apply(s) {
   // The box keeps what the user typed or pasted until it is sent, focused or not: a state that
   // arrives meanwhile (a view change, a hover) must not put the old list back.
   if ((document.activeElement !== $("list") && !listEdited) || first) $("list").value = s.list;
-  $("list").classList.remove("bad");
+  // Refused text keeps its mark for as long as the box holds it.
+  if ($("list").value === s.list) $("list").classList.remove("bad");
   // The core's words for a doubtful list (with the closest name), as the CLI warns.
   $("unmatched").textContent = s.list ? s.diagnostics.join("; ") : "";
   if (s.frames.length) {
@@ -281,8 +282,17 @@ function clickName(ev) {
   }
   const entries = JSON.parse(el.dataset.entries);
   api("/api/entries", { entries, mode: removing(ev) ? "remove" : "add" })
-    .then((s) => { status(""); listEdited = false; $("list").value = s.list; apply(s); })
+    .then(showKeyed)
     .catch((e) => status(e.message, true));
+}
+
+// A pick, a names click, another layer or frame: the box shows the list the server keys now,
+// not text that was refused or never sent.
+function showKeyed(s) {
+  status("");
+  listEdited = false;
+  $("list").value = s.list;
+  apply(s);
 }
 
 // ---- cursor readout -----------------------------------------------------------------------
@@ -392,7 +402,7 @@ function wire() {
     if (!p) return;
     const mode = removing(ev) ? "remove" : "add";
     api("/api/pick", { x: p[0], y: p[1], mode })
-      .then((s) => { status(""); listEdited = false; $("list").value = s.list; apply(s); })
+      .then(showKeyed)
       .then(() => hover(p))
       .catch((e) => status(e.message, true));
   });
@@ -420,12 +430,13 @@ function wire() {
   $("list").addEventListener("change", sendList);
   $("clear").addEventListener("click", () => { $("list").value = ""; sendList(); });
   $("layer").addEventListener("change", (ev) => {
-    api("/api/layer", { layer: ev.target.value }).then(apply).catch((e) => status(e.message, true));
+    api("/api/layer", { layer: ev.target.value }).then(showKeyed)
+      .catch((e) => status(e.message, true));
   });
   $("frame").addEventListener("input", (ev) => {
     const frame = state.frames[Number(ev.target.value)];
     $("frame-number").textContent = frame;
-    api("/api/frame", { frame }).then(apply).catch((e) => status(e.message, true));
+    api("/api/frame", { frame }).then(showKeyed).catch((e) => status(e.message, true));
   });
   $("name-search").addEventListener("input", search);
   $("names").addEventListener("click", clickName);
