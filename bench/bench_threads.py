@@ -20,8 +20,6 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
-
 import idmatte
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "support"))
@@ -47,16 +45,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--attempts", type=int, default=5)
     args = ap.parse_args()
-    rng = np.random.default_rng(11)
-    names = [f"obj{i}" for i in range(2000)]
-    bits = np.array([ref.hash_name(n) for n in names], dtype=np.uint32)
-    h, w, depth = 768, 1024, 6
-    ids = bits[rng.integers(0, len(bits), size=(h, w, depth))]
-    cov = np.full((h, w, depth), 1.0 / depth, dtype=np.float32)
     with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "big.exr"
-        ref.write_crypto_exr(path, ids, cov, manifest={n: f"{b:08x}" for n, b in zip(names, bits)},
-                             extra_attributes={"compression": "none"})
+        path = ref.write_noise_layer(Path(d) / "big.exr")  # test_api_threads.py's layer
         layer = idmatte.open(str(path)).layer()
         layer.ranks()
         selection = layer.select(["obj1??"])

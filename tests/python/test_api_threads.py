@@ -21,17 +21,7 @@ ATTEMPTS = 5
 @pytest.fixture(scope="module")
 def big_layer(tmp_path_factory):
     """A 1024x768 layer of 6 ranks over 2,000 names, loaded once (pixels kept by the Layer)."""
-    from idmatte_reference import write_crypto_exr
-
-    rng = np.random.default_rng(11)
-    names = [f"obj{i}" for i in range(2000)]
-    bits = np.array([truth.hash_name(n) for n in names], dtype=np.uint32)
-    h, w, depth = 768, 1024, 6
-    ids = bits[rng.integers(0, len(bits), size=(h, w, depth))]
-    cov = np.full((h, w, depth), 1.0 / depth, dtype=np.float32)
-    path = tmp_path_factory.mktemp("big") / "big.exr"
-    write_crypto_exr(path, ids, cov, manifest={n: f"{b:08x}" for n, b in zip(names, bits)},
-                     extra_attributes={"compression": "none"})
+    path = truth.write_noise_layer(tmp_path_factory.mktemp("big") / "big.exr")
     layer = idmatte.open(str(path)).layer()
     layer.ranks()  # decode now, so the timings below measure only the kernels
     selection = layer.select(["obj1??"])  # 100 ids: the binary-search kernel

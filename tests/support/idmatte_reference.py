@@ -525,6 +525,20 @@ def write_exr(path, parts, **_):
     return path
 
 
+def write_noise_layer(path, names=2000, size=(1024, 768), depth=6, seed=11):
+    """A layer of random ids over `names` names obj0.. (every rank of every pixel drawn
+    uniformly, coverage 1/depth each), uncompressed: a kernel's worst case, for timing."""
+    rng = np.random.default_rng(seed)
+    labels = [f"obj{i}" for i in range(names)]
+    bits = np.array([hash_name(n) for n in labels], dtype=np.uint32)
+    w, h = size
+    ids = bits[rng.integers(0, len(bits), size=(h, w, depth))]
+    cov = np.full((h, w, depth), 1.0 / depth, dtype=np.float32)
+    write_crypto_exr(path, ids, cov, manifest={n: f"{b:08x}" for n, b in zip(labels, bits)},
+                     extra_attributes={"compression": "none"})
+    return path
+
+
 def write_crypto_exr(path, ids, coverage, *, layer="CryptoObject", manifest=None, sidecar=None,
                      hash_name=MURMUR, id_type="float", origin=(0, 0), display=None,
                      key="0000000", extra_attributes=None):
