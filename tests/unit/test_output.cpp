@@ -50,6 +50,12 @@ std::string bytes(const std::string& path)
     return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// A file name of 250 bytes: the folder takes it (ext4's limit is 255), but not its temporary
+// name, at least 9 bytes longer (".", ".tmp-", the pid, "-", a counter) whatever the pid. With
+// 240, a pid of 3 digits made the temporary name fit (the tests failed on a machine whose pids
+// had wrapped around).
+std::string long_name(char c) { return std::string(246, c) + ".exr"; }
+
 }  // namespace
 
 TEST(WriteImage, AtomicAndReproducible)
@@ -129,7 +135,7 @@ TEST(WriteImage, FailuresLeaveNothing)
 TEST(WriteImage, ErrorsNameTheFinalPathNeverTheTemporaryOne)
 {
     const std::string dir = temp_dir();
-    const std::string path = dir + "/" + std::string(240, 'n') + ".exr";
+    const std::string path = dir + "/" + long_name('n');
     EXPECT_ERROR_KIND(write_image(small_image(), path), ErrorKind::Output, path);
     try {
         write_image(small_image(), path);
@@ -165,7 +171,7 @@ TEST(WriteImage, HooksSeeEveryTemporaryFile)
 
     // A failed write is forgotten too (a temporary name too long for the folder); a hook that
     // refuses stops the write before it starts.
-    EXPECT_ERROR_WITH(write_image(small_image(), dir + "/" + std::string(240, 'h') + ".exr", o),
+    EXPECT_ERROR_WITH(write_image(small_image(), dir + "/" + long_name('h'), o),
                       "cannot write");
     EXPECT_EQ(forgotten, (std::vector<int> { 41, 42 }));
     o.temporary_hooks.track = [](const std::string& temp) -> int {
