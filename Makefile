@@ -80,14 +80,19 @@ shared-exr: configure
 
 # Every suite runs even when one fails (the target fails if any did), and the time each took
 # is printed at the end (mk/timed.py). The fuzz build compiles behind the suites, niced, on the
-# CPU they leave idle (pytest runs one test at a time); fuzz-smoke then finds it built.
+# CPU they leave idle (pytest runs one test at a time), and the fuzz smoke runs as soon as it
+# is built, beside the last suites: it runs for a fixed time, so sharing the CPU costs it
+# executions, not seconds. Its report is printed after the suites.
 TEST_TIMES = $(abspath $(BUILD))/test-times.txt
 TIMED = $(PYTHON) mk/timed.py $(TEST_TIMES)
+FUZZ_LOG = $(BUILD)/fuzz-smoke.log
 test: deps build
-	@rm -f $(TEST_TIMES); status=0; start=$$(date +%s); \
+	@rm -f $(TEST_TIMES) $(FUZZ_LOG); status=0; start=$$(date +%s); fuzz=; \
 	if command -v $(FUZZ_CXX) >/dev/null 2>&1; then \
-	    $(TIMED) "fuzz-build (behind)" -- nice -n 10 $(MAKE) --no-print-directory fuzz-build \
-	        >$(BUILD)/fuzz-build.log 2>&1 & \
+	    { $(TIMED) "fuzz-build (behind)" -- nice -n 10 $(MAKE) --no-print-directory fuzz-build \
+	          >$(BUILD)/fuzz-build.log 2>&1 || { tail -n 40 $(BUILD)/fuzz-build.log; exit 1; }; \
+	      $(TIMED) "fuzz-smoke (behind)" -- nice -n 10 $(MAKE) --no-print-directory fuzz-smoke \
+	          >$(FUZZ_LOG) 2>&1; } & fuzz=$$!; \
 	fi; \
 	$(TIMED) ctest -- ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600 \
 	    $(CTEST_ARGS) || status=1; \
@@ -95,8 +100,12 @@ test: deps build
 	    PYTHONPATH=$(abspath $(BUILD))/python IDMATTE_BUILD=$(abspath $(BUILD)) \
 	        $(TIMED) $$suite -- $(PYTHON) -m pytest -q -rs $$suite || status=1; \
 	done; \
-	wait; \
-	$(TIMED) fuzz-smoke -- $(MAKE) --no-print-directory fuzz-smoke || status=1; \
+	if [ -n "$$fuzz" ]; then \
+	    wait $$fuzz || status=1; \
+	    if [ -f $(FUZZ_LOG) ]; then cat $(FUZZ_LOG); fi; \
+	else \
+	    $(TIMED) fuzz-smoke -- $(MAKE) --no-print-directory fuzz-smoke || status=1; \
+	fi; \
 	echo "== make test: $$(( $$(date +%s) - start )) s in all; each suite:"; $(TIMED); \
 	exit $$status
 
