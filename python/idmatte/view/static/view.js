@@ -196,6 +196,7 @@ function rowElement(row, i) {
   if (row.result) {
     label.textContent = row.result.name;
     el.title = row.result.name;
+    el.append(toggle, label);
   } else {
     const n = row.node;
     if (n.has_children) toggle.textContent = n.open ? "\u25be" : "\u25b8";
@@ -207,7 +208,6 @@ function rowElement(row, i) {
     el.title = `${n.path}: adds ${entries.join(", ")}`;
     el.dataset.path = n.path;
   }
-  if (row.result) el.append(toggle, label);
   el.dataset.entries = JSON.stringify(entries);
   el.classList.toggle("sel", entries.every((e) => listed.has(e)));
   return el;
@@ -222,10 +222,12 @@ function resetNames(s) {
   treeRoot = null;
   loadLevel(root)
     .then(async () => {
+      if (treeFor !== key) return;   // another layer or frame was chosen meanwhile
       // A scene under one top group (/city) opens it: the first level is its contents.
       if (root.kids.length === 1 && root.kids[0].has_children) {
         root.kids[0].open = true;
         await loadLevel(root.kids[0]);
+        if (treeFor !== key) return;
       }
       treeRoot = root;
       $("names-count").textContent = `${root.count.toLocaleString("en")} names`;
