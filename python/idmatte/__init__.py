@@ -14,6 +14,8 @@ Example::
     L = f.layer("CryptoObject")           # exact name or unambiguous suffix
     L.manifest                            # {name: id_hex} (a lazy read-only Mapping)
     L.tree(depth=2)                       # the names as a tree, split on "/" and ":"
+    L.tree(depth=1, under="/city/block_0003")   # one level of a big scene, with list entries
+    L.find_names("lamp")                  # {'total', 'names'}: text anywhere, or a pattern
     m = L.matte(["bunny1:*", "ground"])   # numpy float32 (height, width), the data window
     m = L.matte('bunny*, "comma, inside"')  # Nuke-style list text works too
     L.pick(120, 45)                       # {'id': ..., 'name': ..., 'coverage': ..., ...}
