@@ -153,8 +153,10 @@ TEST(Hash, ParseIdHex)
         EXPECT_FALSE(parse_id_hex(bad, bits)) << "'" << bad << "'";
         EXPECT_EQ(bits, 42u) << "bits changed on failure for '" << bad << "'";
     }
-    // A string_view with an embedded NUL of length 8.
-    EXPECT_FALSE(parse_id_hex(std::string_view("1234\0567", 8), bits));
+    // A string_view with an embedded NUL of length 8. ("1234\0567" was "1234" "\056" "7",
+    // six bytes: the view of 8 read past it, which make sanitize found once every byte of the
+    // view was read.)
+    EXPECT_FALSE(parse_id_hex(std::string_view("1234\0" "567", 8), bits));
     // Every byte value in every place: a digit only when it is one of 0-9, a-f, A-F.
     const std::string_view digits = "0123456789abcdefABCDEF";
     for (int pos = 0; pos < 8; ++pos)
