@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <climits>
 #include <cstdint>
 #include <mutex>
@@ -21,7 +20,6 @@ namespace idmatte {
 // The sorted form, built once: eagerly from entries, or on first use from a plain manifest.
 struct Manifest::Sorted {
     std::once_flag once;
-    std::atomic<bool> ready{ false };
     std::vector<Entry> by_name;    // sorted by name, unique names
     std::vector<uint32_t> by_id;   // indices into by_name, sorted by (id, name)
 
@@ -44,7 +42,6 @@ struct Manifest::Sorted {
         std::sort(by_id.begin(), by_id.end(), [this](uint32_t a, uint32_t b) {
             return by_name[a].id != by_name[b].id ? by_name[a].id < by_name[b].id : a < b;
         });
-        ready.store(true);
     }
 };
 
@@ -494,6 +491,13 @@ size_t skip_space(std::string_view text, size_t pos)
     return pos;
 }
 
+// The warning of a manifest that names `repeats` names again (both parsers keep the first id).
+std::string repeats_warning(std::string_view context, size_t repeats)
+{
+    return std::string(context) + ": manifest lists " + std::to_string(repeats)
+           + " name(s) more than once; the first id of each is kept";
+}
+
 // A name plain JSON spells byte for byte: printable ASCII, no quote, no backslash.
 bool is_plain_name(std::string_view name)
 {
@@ -547,8 +551,7 @@ std::optional<Manifest> Manifest::parse_plain(const std::shared_ptr<const std::s
     m.m_plain = std::move(index);
     m.m_sorted = std::make_shared<Sorted>();
     if (repeats && warnings)
-        warnings->push_back(std::string(context) + ": manifest lists " + std::to_string(repeats)
-                            + " name(s) more than once; the first id of each is kept");
+        warnings->push_back(repeats_warning(context, repeats));
     return m;
 }
 
@@ -574,8 +577,7 @@ Manifest Manifest::parse(std::shared_ptr<const std::string> text, std::string_vi
         const size_t n = sax.entries.size();
         Manifest m(std::move(sax.entries));
         if (warnings && m.size() != n)
-            warnings->push_back(ctx + ": manifest lists " + std::to_string(n - m.size())
-                                + " name(s) more than once; the first id of each is kept");
+            warnings->push_back(repeats_warning(ctx, n - m.size()));
         return m;
     }
     std::vector<Entry> recovered = scan_tolerant(json);
