@@ -185,7 +185,7 @@ class Session:
                 "layers": self.layers,
                 "layer": self.layer,
                 "list": self.keyer.params["matte_list"],
-                "entries": idmatte.parse_list(self.keyer.params["matte_list"]),
+                "entries": list(checked.entries),
                 "unmatched": list(checked.unmatched),
                 "diagnostics": list(checked.diagnostics),
                 "grade": self.grade,
@@ -239,8 +239,8 @@ class Session:
                 edited = [e for e in current if e not in entries]
             else:
                 edited = current + [e for e in dict.fromkeys(entries) if e not in current]
+            self._layer().select(edited)  # a raw id entry that is malformed is refused here
             text = idmatte.format_list(edited)
-            self._layer().select(text)  # a raw id entry that is malformed is refused here
             self.keyer.params["matte_list"] = text
             self._changed()
             return text
