@@ -34,6 +34,8 @@ public:
     /// The closest candidate offered so far, "" when none is close enough or `word` itself
     /// was offered.
     std::string best() const { return m_exact ? std::string() : m_best; }
+    /// " (did you mean 'x'?)" for best(), or "" (as did_you_mean()).
+    std::string did_you_mean() const;
 
 private:
     std::string m_word;

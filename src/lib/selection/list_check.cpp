@@ -26,8 +26,7 @@ CheckedList check_list(const Layer& layer, const std::vector<std::string>& entri
     });
     for (size_t i = 0; i < out.unmatched.size(); ++i) {
         const std::string& u = out.unmatched[i];
-        const std::string best = closest[i].best();
-        const std::string hint = best.empty() ? "" : " (did you mean '" + one_line(best) + "'?)";
+        const std::string hint = closest[i].did_you_mean();
         if (has_wildcards(u))
             out.diagnostics.push_back("pattern '" + u + "' matches no name" + hint);
         else

@@ -50,6 +50,11 @@ size_t threshold(std::string_view a, std::string_view b)
     return std::max<size_t>(1, std::max(a.size(), b.size()) / 3);
 }
 
+std::string hint(const std::string& best)
+{
+    return best.empty() ? std::string() : " (did you mean '" + one_line(best) + "'?)";
+}
+
 }  // namespace
 
 std::string closest_name(std::string_view word, const std::vector<std::string>& candidates)
@@ -72,9 +77,10 @@ std::string closest_name(std::string_view word, const std::vector<std::string>& 
 
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates)
 {
-    const std::string best = closest_name(word, candidates);
-    return best.empty() ? std::string() : " (did you mean '" + one_line(best) + "'?)";
+    return hint(closest_name(word, candidates));
 }
+
+std::string ClosestName::did_you_mean() const { return hint(best()); }
 
 ClosestName::ClosestName(std::string_view word) : m_word(word)
 {
