@@ -117,6 +117,13 @@ def _int(value, what, low, high, query=False):
     return value
 
 
+def _short_text(value, what):
+    """A query's text of at most MAX_QUERY characters (a search, a tree path), or UsageError."""
+    if len(value) > MAX_QUERY:
+        raise UsageError(f"{what} must be at most {MAX_QUERY} characters")
+    return value
+
+
 def _static(request):
     name, ctype = STATIC_FILES[request.path]
     text = (STATIC / name).read_bytes()
@@ -204,17 +211,13 @@ async def _grade(request):
 
 async def _tree(request):
     q = request.query
-    path = q.get("path", "")
-    if len(path) > MAX_QUERY:
-        raise UsageError(f"path must be at most {MAX_QUERY} characters")
+    path = _short_text(q.get("path", ""), "path")
     offset = _int(q.get("offset", "0"), "offset", 0, 2**31 - 1, query=True)
     return web.json_response(await _run(request, request.app["session"].tree_level, path, offset))
 
 
 async def _names(request):
-    query = request.query.get("q", "")
-    if len(query) > MAX_QUERY:
-        raise UsageError(f"q must be at most {MAX_QUERY} characters")
+    query = _short_text(request.query.get("q", ""), "q")
     return web.json_response(await _run(request, request.app["session"].find_names, query))
 
 
